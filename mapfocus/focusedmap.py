@@ -1,0 +1,92 @@
+"""The focused map: the subset of the world model that is local to the robot.
+
+Only the Map Focuser writes a :class:`FocusedMap`; the Selector and anything
+else read it. Every write is an :class:`FocusEvent` (insert, update or
+delete) delivered to the subscribed listeners, in order, and recorded in a
+change log so that a reader that polls can ask what changed since a version,
+exactly as with the world model. Snapshots are copy-on-write.
+
+>>> from mapfocus.gs import Point
+>>> from mapfocus.worldobject import WorldObject
+>>> fm = FocusedMap()
+>>> fm.subscribe(lambda e: print(e.kind, e.obj.id))
+>>> fm._insert(WorldObject("i1", "item", Point(0, 0)))
+insert i1
+>>> "i1" in fm, len(fm)
+(True, 1)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Sequence
+
+from mapfocus.worldmodel import Change, Snapshot, WorldModel
+from mapfocus.worldobject import WorldObject
+
+#: A focused-map event is a change record: version, kind and object.
+FocusEvent = Change
+Listener = Callable[[FocusEvent], None]
+
+
+class FocusedMap:
+    """Objects local to the robot, with insert/update/delete events."""
+
+    def __init__(self, *, history: int = 1 << 14) -> None:
+        self._store = WorldModel(history=history)
+        self._listeners: list[Listener] = []
+
+    # -- reading ---------------------------------------------------------------
+    @property
+    def version(self) -> int:
+        return self._store.version
+
+    def __len__(self) -> int:
+        return len(self._store)
+
+    def __contains__(self, object_id: object) -> bool:
+        return isinstance(object_id, str) and self._store._contains(object_id)
+
+    def get(self, object_id: str) -> WorldObject | None:
+        return self._store.get(object_id)
+
+    def snapshot(self) -> Snapshot:
+        """A read-only copy of the focused map (O(1), copy-on-write)."""
+        return self._store.snapshot()
+
+    def ids(self) -> set[str]:
+        return set(self._store.snapshot())
+
+    def __iter__(self) -> Iterator[WorldObject]:
+        return iter(self._store.snapshot().values())
+
+    def changes_since(self, version: int) -> Sequence[FocusEvent]:
+        return self._store.changes_since(version)
+
+    def subscribe(self, listener: Listener) -> None:
+        """Call ``listener(event)`` after every insert, update and delete."""
+        self._listeners.append(listener)
+
+    def unsubscribe(self, listener: Listener) -> None:
+        self._listeners.remove(listener)
+
+    # -- writing: the Map Focuser only ----------------------------------------------
+    def _emit(self) -> None:
+        if self._listeners:
+            event = self._store._log[-1]
+            for listener in self._listeners:
+                listener(event)
+
+    def _insert(self, obj: WorldObject) -> None:
+        with self._store.lock:
+            self._store._insert(obj)
+            self._emit()
+
+    def _update(self, obj: WorldObject) -> None:
+        with self._store.lock:
+            self._store._update(obj)
+            self._emit()
+
+    def _delete(self, object_id: str) -> None:
+        with self._store.lock:
+            self._store._delete(object_id)
+            self._emit()
