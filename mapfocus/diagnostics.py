@@ -7,8 +7,9 @@ in the style of actionlint and pre-commit::
     >>> sink = Diagnostics()
     >>> sink.error(Mark("rules/a.yaml", 3, 5), "unknown-key", "unknown key 'radus'",
     ...            hint="did you mean 'radius'?", key_path="focus.item.radus")
-    >>> print(sink.items[0].format())
-    rules/a.yaml:3:5: error[unknown-key]: unknown key 'radus' (at focus.item.radus); did you mean 'radius'?
+    >>> print(sink.items[0].format())  # doctest: +NORMALIZE_WHITESPACE
+    rules/a.yaml:3:5: error[unknown-key]: unknown key 'radus' (at focus.item.radus);
+        did you mean 'radius'?
 """
 
 from __future__ import annotations

@@ -23,8 +23,10 @@ an object type the rules forgot is kept, not silently dropped.
 >>> cfg = FocusConfig({"item": Radius(1.5)})
 >>> far = WorldObject("i9", "item", Point(3, 0))
 >>> me = RobotState("r1", Point(0, 0))
->>> cfg.is_local(far, me), cfg.with_strength(0.5).is_local(far, me), cfg.switched_off().is_local(far, me)
-(False, True, True)
+>>> cfg.is_local(far, me), cfg.with_strength(0.5).is_local(far, me)
+(False, True)
+>>> cfg.switched_off().is_local(far, me)
+True
 """
 
 from __future__ import annotations

@@ -60,8 +60,8 @@ import numpy.typing as npt
 from mapfocus.errors import HistoryTruncatedError
 from mapfocus.focus import FocusConfig
 from mapfocus.focusedmap import FocusedMap
-from mapfocus.gs import Everywhere
-from mapfocus.metrics import Batch, BoolArray, FocusContext, Metric
+from mapfocus.gs import Point
+from mapfocus.metrics import Batch, BoolArray, FloatArray, FocusContext, Metric
 from mapfocus.robotstate import RobotState
 from mapfocus.worldmodel import Change, Snapshot, WorldModelView
 from mapfocus.worldobject import WorldObject
@@ -69,6 +69,7 @@ from mapfocus.worldobject import WorldObject
 IntArray = npt.NDArray[np.intp]
 StateSource = RobotState | Callable[[], RobotState]
 _NAN = math.nan
+_DEAD = (_NAN, _NAN, _NAN, _NAN)
 Cell = tuple[int, int]
 
 
@@ -93,26 +94,31 @@ class _Grid:
         self.size = size
         self.cells: dict[Cell, set[int]] = {}
 
-    def cell(self, x: float, y: float) -> Cell | None:
-        if x != x or y != y:  # NaN: located EVERYWHERE, never near anything
-            return None
-        s = self.size
-        return (math.floor(x / s), math.floor(y / s))
+    def move(self, rows: IntArray, old: FloatArray, new: FloatArray) -> None:
+        """Re-file ``rows`` from the cells of their ``old`` (x, y) to those of ``new``.
 
-    def add(self, cell: Cell | None, row: int) -> None:
-        if cell is not None:
-            bucket = self.cells.get(cell)
-            if bucket is None:
-                self.cells[cell] = {row}
-            else:
-                bucket.add(row)
-
-    def remove(self, cell: Cell | None, row: int) -> None:
-        if cell is not None:
-            bucket = self.cells[cell]
-            bucket.discard(row)
-            if not bucket:
-                del self.cells[cell]
+        NaN positions (EVERYWHERE, or no object yet) are in no cell.
+        """
+        oc, nc = np.floor(old / self.size), np.floor(new / self.size)
+        moved = np.flatnonzero((oc != nc).any(axis=1))  # NaN != NaN: checked below
+        if not len(moved):
+            return
+        cells = self.cells
+        for row, (a, b), (c, d) in zip(rows[moved].tolist(), oc[moved].tolist(),
+                                       nc[moved].tolist(), strict=True):
+            if a == a:
+                old_cell = (int(a), int(b))
+                bucket = cells[old_cell]
+                bucket.discard(row)
+                if not bucket:
+                    del cells[old_cell]
+            if c == c:
+                new_cell = (int(c), int(d))
+                target = cells.get(new_cell)
+                if target is None:
+                    cells[new_cell] = {row}
+                else:
+                    target.add(row)
 
     def query(self, x: float, y: float, radius: float) -> IntArray:
         """Rows in the cells overlapping the square of half-side ``radius``."""
@@ -135,101 +141,119 @@ class _Grid:
 
 
 class _Table:
-    """The mirror of one object type: columns by row, plus focus bookkeeping."""
+    """The mirror of one object type: columns by row, plus focus bookkeeping.
+
+    Coordinates are kept as rows of ``xy`` and ``zt`` (z, timestamp), so that
+    writing one object touches two cache lines, not four. Writes are staged
+    per row and flushed to the columns once per pass; rows freed by a delete
+    are reused only after the flush.
+    """
 
     def __init__(self, type_name: str, capacity: int = 64) -> None:
         self.type = type_name
         self.n = 0
-        self.x = np.full(capacity, _NAN)
-        self.y = np.full(capacity, _NAN)
-        self.z = np.full(capacity, _NAN)
-        self.ts = np.zeros(capacity)
+        self.xy = np.full((capacity, 2), _NAN)
+        self.zt = np.full((capacity, 2), _NAN)
         self.alive = np.zeros(capacity, dtype=np.bool_)
         self.focus = np.zeros(capacity, dtype=np.bool_)
         self.objs: list[WorldObject | None] = []
-        self.row_of: dict[str, int] = {}
         self.free: list[int] = []
+        self.born: list[int] = []
+        self.freed: list[int] = []
+        self.pending: dict[int, WorldObject | None] = {}
         self.focus_rows: set[int] = set()
         self.changed: set[int] = set()
         self.grid: _Grid | None = None
 
     def _grow(self) -> None:
-        cap = 2 * len(self.x)
-        for name, fill in (("x", _NAN), ("y", _NAN), ("z", _NAN), ("ts", 0.0)):
-            old = getattr(self, name)
-            new = np.full(cap, fill)
-            new[: len(old)] = old
-            setattr(self, name, new)
+        cap = 2 * len(self.alive)
+        for name in ("xy", "zt"):
+            old_xy = getattr(self, name)
+            new_xy = np.full((cap, 2), _NAN)
+            new_xy[: len(old_xy)] = old_xy
+            setattr(self, name, new_xy)
         for name in ("alive", "focus"):
-            old = getattr(self, name)
-            new = np.zeros(cap, dtype=np.bool_)
-            new[: len(old)] = old
-            setattr(self, name, new)
-
-    def write(self, row: int, obj: WorldObject) -> None:
-        loc = obj.location
-        if isinstance(loc, Everywhere):
-            x = y = z = _NAN
-        else:
-            x, y, z = loc
-        grid = self.grid
-        if grid is not None:
-            old = self.objs[row]
-            new_cell = grid.cell(x, y)
-            old_cell = None if old is None else grid.cell(self.x[row], self.y[row])
-            if old_cell != new_cell:
-                grid.remove(old_cell, row)
-                grid.add(new_cell, row)
-        self.x[row], self.y[row], self.z[row], self.ts[row] = x, y, z, obj.timestamp
-        self.objs[row] = obj
+            old_b = getattr(self, name)
+            new_b = np.zeros(cap, dtype=np.bool_)
+            new_b[: len(old_b)] = old_b
+            setattr(self, name, new_b)
 
     def insert(self, obj: WorldObject) -> int:
         if self.free:
             row = self.free.pop()
+            self.objs[row] = obj
         else:
             row = self.n
             self.n += 1
-            if row >= len(self.x):
+            if row >= len(self.alive):
                 self._grow()
-            self.objs.append(None)
-        self.alive[row] = True
-        self.row_of[obj.id] = row
-        self.write(row, obj)
+            self.objs.append(obj)
+        self.pending[row] = obj
+        self.born.append(row)
         return row
 
-    def delete(self, object_id: str) -> tuple[int, bool]:
-        """Remove ``object_id``; returns its row and whether it was focused."""
-        row = self.row_of.pop(object_id)
-        if self.grid is not None:
-            self.grid.remove(self.grid.cell(self.x[row], self.y[row]), row)
-        self.x[row] = self.y[row] = self.z[row] = _NAN
-        self.alive[row] = False
+    def delete(self, row: int) -> bool:
+        """Empty ``row``; returns whether its object was in the focused map."""
         self.objs[row] = None
-        self.free.append(row)
+        self.pending[row] = None
+        self.freed.append(row)
         self.changed.discard(row)
         was_focused = bool(self.focus[row])
         if was_focused:
             self.focus[row] = False
             self.focus_rows.discard(row)
-        return row, was_focused
+        return was_focused
+
+    def flush(self) -> None:
+        """Write the staged rows to the columns (and the grid)."""
+        pending = self.pending
+        if not pending:
+            return
+        rows = np.fromiter(pending, dtype=np.intp, count=len(pending))
+        # NaN coordinates for EVERYWHERE and for deleted rows.
+        flat: list[float] = []
+        extend, append = flat.extend, flat.append
+        for o in pending.values():
+            if o is None:
+                extend(_DEAD)
+                continue
+            loc = o.location
+            if loc.__class__ is Point:
+                extend(loc)
+                append(o.timestamp)
+            else:
+                extend((_NAN, _NAN, _NAN, o.timestamp))
+        cols = np.array(flat).reshape(-1, 4)
+        if self.grid is not None:
+            self.grid.move(rows, self.xy[rows], cols[:, :2])
+        self.xy[rows] = cols[:, :2]
+        self.zt[rows] = cols[:, 2:]
+        pending.clear()
+        if self.born:
+            self.alive[self.born] = True
+            self.born.clear()
+        if self.freed:
+            self.alive[self.freed] = False
+            self.free.extend(self.freed)
+            self.freed.clear()
 
     def rebuild_grid(self, bound: float | None) -> None:
         if bound is None or not math.isfinite(bound):
             self.grid = None
             return
         grid = _Grid(max(bound, 1e-6))
-        for row in np.flatnonzero(self.alive[: self.n]).tolist():
-            grid.add(grid.cell(self.x[row], self.y[row]), row)
+        rows = np.flatnonzero(self.alive[: self.n])
+        grid.move(rows, np.full((len(rows), 2), _NAN), self.xy[rows])
         self.grid = grid
 
     def batch(self, rows: IntArray | None = None) -> Batch:
         if rows is None:
             n, objs = self.n, self.objs
-            return Batch(self.x[:n], self.y[:n], self.z[:n], self.ts[:n], lambda: objs[:n])
-        return Batch(
-            self.x[rows], self.y[rows], self.z[rows], self.ts[rows],
-            lambda: [self.objs[r] for r in rows.tolist()],
-        )
+            xy, zt = self.xy[:n], self.zt[:n]
+            return Batch(xy[:, 0], xy[:, 1], zt[:, 0], zt[:, 1], lambda: objs[:n])
+        xy, zt = self.xy[rows], self.zt[rows]
+        return Batch(xy[:, 0], xy[:, 1], zt[:, 0], zt[:, 1],
+                     lambda: [self.objs[r] for r in rows.tolist()])
 
 
 class MapFocuser(FocusContext):
@@ -260,7 +284,7 @@ class MapFocuser(FocusContext):
         self._focus = focus
         self._fm = FocusedMap() if focused_map is None else focused_map
         self._tables: dict[str, _Table] = {}
-        self._where: dict[str, _Table] = {}
+        self._where: dict[str, tuple[_Table, int]] = {}
         self._version = 0
         self._counts = [0, 0, 0]  # inserted, updated, deleted during a pass
 
@@ -284,8 +308,8 @@ class MapFocuser(FocusContext):
         return self._state() if callable(self._state) else self._state
 
     def lookup(self, object_id: str) -> WorldObject | None:
-        table = self._where.get(object_id)
-        return None if table is None else table.objs[table.row_of[object_id]]
+        hit = self._where.get(object_id)
+        return None if hit is None else hit[0].objs[hit[1]]
 
     def step(self, t: float) -> None:
         """One period of the active entity: refocus with the runtime's time."""
@@ -383,10 +407,22 @@ class MapFocuser(FocusContext):
         except HistoryTruncatedError:
             self._resync(self.world.snapshot())
             return
+        where = self._where
         for change in changes:
-            self._apply(change)
+            obj = change.obj
+            hit = where.get(obj.id)
+            # The common case, inlined: an object that stays of its type moves.
+            if change.kind == "update" and hit is not None and hit[0].type == obj.type:
+                table, row = hit
+                table.objs[row] = obj
+                table.pending[row] = obj
+                table.changed.add(row)
+            else:
+                self._apply(change)
         if changes:
             self._version = changes[-1].version
+        for table in self._tables.values():
+            table.flush()
 
     def _table(self, type_name: str) -> _Table:
         table = self._tables.get(type_name)
@@ -400,23 +436,22 @@ class MapFocuser(FocusContext):
         if change.kind == "delete":
             self._forget(obj.id)
             return
-        table = self._where.get(obj.id)
-        if table is not None and table.type != obj.type:
+        hit = self._where.get(obj.id)
+        if hit is not None and hit[0].type != obj.type:
             self._forget(obj.id)  # an id that changed type moves to another table
-            table = None
-        if table is None:
+            hit = None
+        if hit is None:
             table = self._table(obj.type)
-            table.insert(obj)
-            self._where[obj.id] = table
+            self._where[obj.id] = (table, table.insert(obj))
         else:
-            row = table.row_of[obj.id]
-            table.write(row, obj)
+            table, row = hit
+            table.objs[row] = obj
+            table.pending[row] = obj
             table.changed.add(row)
 
     def _forget(self, object_id: str) -> None:
-        table = self._where.pop(object_id)
-        _, was_focused = table.delete(object_id)
-        if was_focused:
+        table, row = self._where.pop(object_id)
+        if table.delete(row):
             self._fm._delete(object_id)
             self._counts[2] += 1
 
@@ -426,12 +461,14 @@ class MapFocuser(FocusContext):
             if object_id not in snapshot:
                 self._forget(object_id)
         for obj in snapshot.values():
-            table = self._where.get(obj.id)
-            if table is None or table.type != obj.type:
+            hit = self._where.get(obj.id)
+            if hit is None or hit[0].type != obj.type:
                 self._apply(Change(snapshot.version, "insert", obj))
-            elif table.objs[table.row_of[obj.id]] is not obj:
+            elif hit[0].objs[hit[1]] is not obj:
                 self._apply(Change(snapshot.version, "update", obj))
         self._version = snapshot.version
+        for table in self._tables.values():
+            table.flush()
 
 
 def algorithm1(

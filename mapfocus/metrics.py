@@ -578,7 +578,10 @@ DEFAULT_REGISTRY = MetricRegistry.with_builtins()
 def register_metric(
     name: str, *, params: Mapping[str, Param] | None = None, bound: str | float | None = None
 ) -> Callable[[LocalFn], LocalFn]:
-    """Register a function metric in :data:`DEFAULT_REGISTRY` (see :meth:`MetricRegistry.function`)."""
+    """Register a function metric in :data:`DEFAULT_REGISTRY`.
+
+    See :meth:`MetricRegistry.function`.
+    """
     return DEFAULT_REGISTRY.function(name, params=params, bound=bound)
 
 

@@ -6,7 +6,7 @@ their value types, and where its objects may be located (at a point, at
 EVERYWHERE, or either). Later checks use it to say "unknown attribute" with a
 file position, and the World Modeler uses it to refuse malformed objects.
 
-The six types of the paper's case study are built in (see
+The six types of the paper's case study are built in (declared in
 ``mapfocus/data/builtin_types.yaml``); rule files add their own types, and
 may add attributes to existing ones.
 
@@ -101,8 +101,11 @@ class TypeRegistry:
 
     @classmethod
     def builtin(cls) -> TypeRegistry:
-        """The registry holding the paper's six object types."""
-        return cls(object_types=dict(BUILTIN_OBJECT_TYPES))
+        """A new registry holding the paper's six object types (declared in
+        ``mapfocus/data/builtin_types.yaml``)."""
+        from mapfocus.rules import builtin_types  # rules builds on this module
+
+        return builtin_types().copy()
 
     def copy(self) -> TypeRegistry:
         return TypeRegistry(dict(self.object_types), dict(self.message_types))
@@ -144,32 +147,3 @@ class TypeRegistry:
                     f"got {type(value).__name__}"
                 )
         return out
-
-
-def _attrs(**kinds: AttrKind) -> dict[str, AttributeSpec]:
-    return {name: AttributeSpec(name, kind) for name, kind in kinds.items()}
-
-
-#: The object types of the paper's case study. Intentions and communications
-#: are located EVERYWHERE; the attributes are what the built-in metrics read.
-BUILTIN_OBJECT_TYPES: Mapping[str, ObjectType] = {
-    "robot": ObjectType(
-        "robot", _attrs(heading="float", behaviour="str", holding="id"), "point",
-        "another robot, as sensed or told",
-    ),
-    "item": ObjectType("item", _attrs(held_by="id"), "point", "an item (puck) to forage"),
-    "home": ObjectType("home", _attrs(radius="float", busy="bool"), "point", "the home area"),
-    "obstacle": ObjectType("obstacle", _attrs(radius="float"), "point", "an obstacle"),
-    "intention": ObjectType(
-        "intention",
-        _attrs(sender="id", addressee="id", concerns="id", kind="str"),
-        "any",
-        "another robot's declared intention: who, to whom, about which object",
-    ),
-    "communication": ObjectType(
-        "communication",
-        _attrs(sender="id", addressee="id", concerns="id", kind="str", message="str"),
-        "everywhere",
-        "a message (Communication@EveryWhere)",
-    ),
-}

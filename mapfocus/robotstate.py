@@ -23,7 +23,7 @@ class RobotState:
     """An immutable snapshot of one robot's own state."""
 
     robot_id: str
-    pose: Point = Point(0.0, 0.0, 0.0)
+    pose: Point = Point(0.0, 0.0, 0.0)  # noqa: RUF009  (an immutable tuple)
     heading: float = 0.0
     time: float = 0.0
     held_item: str | None = None

@@ -78,7 +78,9 @@ class Snapshot(Mapping[str, WorldObject]):
     __slots__ = ("_objects", "version")
 
     def __init__(self, objects: Mapping[str, WorldObject], version: int) -> None:
-        self._objects = MappingProxyType(objects)  # type: ignore[arg-type]
+        self._objects: Mapping[str, WorldObject] = MappingProxyType(
+            objects if isinstance(objects, dict) else dict(objects)
+        )
         self.version = version
 
     def __getitem__(self, key: str) -> WorldObject:
@@ -186,6 +188,7 @@ class WorldModelView:
     """The read-only face of a world model, given to every module but the writer."""
 
     __slots__ = ("_model",)
+    _model: WorldModel
 
     def __init__(self, model: WorldModel) -> None:
         object.__setattr__(self, "_model", model)

@@ -56,7 +56,7 @@ class WorldObject:
     def __post_init__(self) -> None:
         object.__setattr__(self, "attributes", _freeze(self.attributes))
         if not isinstance(self.location, Point) and self.location is not EVERYWHERE:
-            object.__setattr__(self, "location", Point(*self.location))
+            object.__setattr__(self, "location", Point(*self.location))  # type: ignore[misc]
 
     def replace(self, **changes: Any) -> WorldObject:
         """A copy with ``changes`` applied (the original is untouched)."""

@@ -3,6 +3,7 @@ every focus strength, including on the boundary; bounds are sound."""
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Any
 
@@ -109,9 +110,9 @@ def test_strength_relaxes_monotonically(metric: Metric) -> None:
         m = metric.scaled(s)
         sets.append({o.id for o in objs if m.local(o, state, NO_CONTEXT)})
     if metric.name != "not":
-        assert all(a <= b for a, b in zip(sets, sets[1:], strict=False))
+        assert all(a <= b for a, b in itertools.pairwise(sets))
     else:
-        assert all(a >= b for a, b in zip(sets, sets[1:], strict=False))
+        assert all(a >= b for a, b in itertools.pairwise(sets))
 
 
 def test_strength_zero_is_focus_off_and_one_is_declared() -> None:

@@ -1,0 +1,1 @@
+"""Benchmarks run by ``mapfocus bench``: the code and its baselines side by side."""

@@ -1,0 +1,172 @@
+"""The ``mapfocus`` command: a thin layer over the library.
+
+Exit status: 0 success, 1 invalid input (diagnostics printed), 2 usage
+error. Whatever the input, no Python traceback reaches the user.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from mapfocus.diagnostics import Diagnostic
+from mapfocus.errors import ConfigError, MapFocusError
+
+EXIT_OK, EXIT_INVALID, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from mapfocus.validate import UsageError, format_report, validate_paths
+
+    try:
+        report = validate_paths(args.paths)
+    except UsageError as exc:
+        print(f"mapfocus validate: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    if args.format == "json":
+        print(json.dumps(report.to_json(), indent=2))
+    else:
+        print(format_report(report), file=sys.stdout if report.ok else sys.stderr)
+    return EXIT_OK if report.ok else EXIT_INVALID
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    from mapfocus.demo import run_demo
+
+    print(run_demo(rules_path=args.rules, seed=args.seed, duration=args.duration,
+                   focus=args.focus, strength=args.strength))
+    return EXIT_OK
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from mapfocus.bench import focus as bench_focus
+
+    sizes: dict[str, int] = (
+        {"m_full": 20_000, "m_small": 2_000, "m_large": 50_000, "repeats": 5} if args.quick else {}
+    )
+    result = bench_focus.run(seed=args.seed, **sizes)
+    if args.json:
+        print(json.dumps(result.to_json(), indent=2))
+    else:
+        print(bench_focus.report(result))
+    return EXIT_OK
+
+
+def _cmd_metrics(args: argparse.Namespace) -> int:
+    from mapfocus.metrics import DEFAULT_REGISTRY
+
+    reg = DEFAULT_REGISTRY
+    rows: list[dict[str, Any]] = []
+    for name in reg.names():
+        spec = reg.spec(name) or {}
+        params = {k: {"kind": p.kind, "required": p.required,
+                      **({} if p.required else {"default": _jsonable(p.default)}),
+                      "min": p.min, "max": p.max, "doc": p.doc} for k, p in spec.items()}
+        rows.append({"name": name, "doc": reg.docs.get(name, ""), "params": params})
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return EXIT_OK
+    for row in rows:
+        print(f"{row['name']}: {row['doc'].splitlines()[0] if row['doc'] else ''}")
+        for pname, p in row["params"].items():
+            default = "required" if p["required"] else f"default {p['default']!r}"
+            print(f"    {pname}: {p['kind']} ({default}){' - ' + p['doc'] if p['doc'] else ''}")
+    return EXIT_OK
+
+
+def _jsonable(value: Any) -> Any:
+    return list(value) if isinstance(value, tuple) else value
+
+
+def _cmd_schema(args: argparse.Namespace) -> int:
+    from mapfocus.rules import rules_schema
+    from mapfocus.schema import json_schema
+
+    print(json.dumps(json_schema(rules_schema(), title="mapfocus rule file"), indent=2))
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from mapfocus import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="mapfocus",
+        description="Map Focus for multi-robot systems: validate rules, run demos, benchmark.",
+    )
+    parser.add_argument("--version", action="version", version=f"mapfocus {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("validate", help="check rule files and folders; all errors at once")
+    p.add_argument("paths", nargs="+", metavar="PATH")
+    p.add_argument("--format", choices=("text", "json"), default="text")
+    p.set_defaults(func=_cmd_validate)
+
+    p = sub.add_parser("demo", help="sensors -> World Modeler -> Map Focuser, in simulated time")
+    p.add_argument("--rules", default=None, help="rule file with a focus: section")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--duration", type=float, default=20.0, help="simulated seconds")
+    p.add_argument("--focus", choices=("on", "off"), default="on")
+    p.add_argument("--strength", type=_unit_float, default=None)
+    p.set_defaults(func=_cmd_demo)
+
+    p = sub.add_parser("bench", help="benchmarks, side by side with their baselines")
+    bsub = p.add_subparsers(dest="bench", required=True, metavar="BENCH")
+    b = bsub.add_parser("focus", help="Map Focuser: full pass, refocus, memory")
+    b.add_argument("--quick", action="store_true", help="small sizes (a smoke run)")
+    b.add_argument("--json", action="store_true")
+    b.add_argument("--seed", type=int, default=7)
+    b.set_defaults(func=_cmd_bench)
+
+    p = sub.add_parser("metrics", help="list the registered locality metrics")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_metrics)
+
+    p = sub.add_parser("schema", help="print the JSON Schema of rule files")
+    p.set_defaults(func=_cmd_schema)
+    return parser
+
+
+def _unit_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"must be in [0, 1]: {value}")
+    return value
+
+
+def _print_diagnostics(items: Sequence[Diagnostic]) -> None:
+    for d in items:
+        print(d.format(), file=sys.stderr)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the console script; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    func: Callable[[argparse.Namespace], int] = args.func
+    try:
+        return func(args)
+    except ConfigError as exc:
+        _print_diagnostics(exc.diagnostics)
+        return EXIT_INVALID
+    except MapFocusError as exc:
+        print(f"mapfocus: error: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    except KeyboardInterrupt:
+        print("mapfocus: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return EXIT_OK
+    except Exception as exc:  # the promise: never a traceback
+        print(f"mapfocus: internal error: {type(exc).__name__}: {exc} (please report this)",
+              file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":
+    sys.exit(main())

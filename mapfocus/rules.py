@@ -1,0 +1,304 @@
+"""Rule files: the YAML documents that declare types, messages and focus metrics.
+
+A rule file (``kind: rules``) has a format ``version``, may ``import`` other
+rule files (paths relative to it), and holds any of these sections::
+
+    version: 1
+    kind: rules
+    imports: [common.yaml]
+    types:                       # object types: new ones, or attributes added
+      puck:
+        placement: point         # point | everywhere | any
+        attributes: {colour: str, weight: {kind: float, doc: kg}}
+    messages:                    # message types and their fields
+      help_call:
+        fields: {item: id}
+    focus: {...}                 # see mapfocus.focusspec
+
+Every problem of the file and its imports is collected and reported at once
+as ``path:line:col: error[code]: message``. The six types of the paper are
+built in (``mapfocus/data/builtin_types.yaml``).
+
+>>> rules = load_rules_text('''
+... version: 1
+... kind: rules
+... focus:
+...   metrics:
+...     item: {radius: 1.5}
+...     communication: everywhere
+... ''')
+>>> rules.focus.metric_for("item")
+radius(distance=1.5, dims=3)
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from functools import cache
+from importlib.resources import files
+from typing import Any
+
+from mapfocus.diagnostics import Diagnostics, Mark, did_you_mean
+from mapfocus.errors import ConfigError
+from mapfocus.focus import FocusConfig
+from mapfocus.focusspec import FOCUS_JSON_SCHEMA, parse_focus
+from mapfocus.metrics import DEFAULT_REGISTRY, MetricRegistry
+from mapfocus.objecttypes import (
+    ATTR_KINDS,
+    PLACEMENTS,
+    AttributeSpec,
+    MessageType,
+    ObjectType,
+    TypeRegistry,
+)
+from mapfocus.schema import INVALID, Custom, Field, Int, List, Map, MapOf, OneOf, Str, validate
+from mapfocus.yamlsource import MapNode, Node, load_yaml
+
+#: Format versions this release reads, per file kind.
+SUPPORTED_VERSIONS = {"rules": (1,)}
+#: File kinds known so far (later releases add behaviours and scenarios).
+KINDS = tuple(SUPPORTED_VERSIONS)
+
+_ATTR = OneOf(
+    Str(enum=list(ATTR_KINDS)),
+    Map({"kind": Field(Str(enum=list(ATTR_KINDS)), required=True),
+         "doc": Field(Str(), default="")}, name="attribute"),
+)
+_TYPE = Map(
+    {
+        "placement": Field(Str(enum=list(PLACEMENTS)), default="any",
+                           doc="where objects of the type are located"),
+        "doc": Field(Str(), default=""),
+        "attributes": Field(MapOf(_ATTR), default={}),
+    },
+    name="object type",
+)
+_MESSAGE = Map({"doc": Field(Str(), default=""), "fields": Field(MapOf(_ATTR), default={})},
+               name="message type")
+_HEADER = Map(
+    {
+        "version": Field(Int(min=1), required=True, doc="format version of the file"),
+        "kind": Field(Str(enum=["rules"]), required=True, doc="file kind"),
+        "imports": Field(List(Str()), default=[], doc="rule files to import, relative"),
+        "types": Field(MapOf(_TYPE), default={}, doc="object types"),
+        "messages": Field(MapOf(_MESSAGE), default={}, doc="message types"),
+        "focus": Field(Custom(lambda n, d, p: INVALID, name="focus section",
+                              json=FOCUS_JSON_SCHEMA), doc="locality metrics per object type"),
+    },
+    name="rule file",
+    doc="A mapfocus rule file: object and message types, focus metrics.",
+)
+TOP_KEYS = tuple(_HEADER.fields)
+
+
+@dataclass
+class RuleSet:
+    """What a rule file (with its imports) declares."""
+
+    path: str
+    types: TypeRegistry
+    focus: FocusConfig
+    files: list[str] = field(default_factory=list)
+
+
+def _attr_spec(name: str, value: Any) -> AttributeSpec:
+    if isinstance(value, str):
+        return AttributeSpec(name, value)  # type: ignore[arg-type]
+    return AttributeSpec(name, value["kind"], value.get("doc", ""))
+
+
+def check_header(root: Node, path: str, sink: Diagnostics) -> str | None:
+    """Check ``version`` and ``kind`` of any mapfocus file; returns the kind."""
+    if not isinstance(root, MapNode):
+        sink.error(root.mark, "type", "a mapfocus file is a mapping with 'version' and 'kind'")
+        return None
+    kind_node, version_node = root.get("kind"), root.get("version")
+    kind = getattr(kind_node, "value", None)
+    if kind_node is None:
+        sink.error(root.mark, "missing-key", "missing required key 'kind'",
+                   hint="one of: " + ", ".join(KINDS), key_path="kind")
+    elif kind not in SUPPORTED_VERSIONS:
+        sink.error(kind_node.mark, "unknown-kind", f"unknown file kind {kind!r}",
+                   hint=did_you_mean(str(kind), KINDS) or "one of: " + ", ".join(KINDS),
+                   key_path="kind")
+        kind = None
+    version = getattr(version_node, "value", None)
+    if version_node is None:
+        sink.error(root.mark, "missing-key", "missing required key 'version'",
+                   hint="add 'version: 1'", key_path="version")
+    elif kind is not None and (
+        isinstance(version, bool) or version not in SUPPORTED_VERSIONS[kind]
+    ):
+        known = ", ".join(map(str, SUPPORTED_VERSIONS[kind]))
+        sink.error(version_node.mark, "unknown-version",
+                   f"unknown {kind} format version {version!r}", hint=f"this release reads {known}",
+                   key_path="version")
+    return kind if isinstance(kind, str) else None
+
+
+class _Loader:
+    def __init__(self, registry: MetricRegistry, sink: Diagnostics) -> None:
+        self.registry, self.sink = registry, sink
+        self.done: dict[str, RuleSet | None] = {}
+        self.stack: list[str] = []
+
+    def load(self, path: str, text: str | bytes | None = None) -> RuleSet | None:
+        key = os.path.normpath(path)
+        if key in self.done:
+            return self.done[key]
+        root = load_yaml(path, text=text, diagnostics=self.sink)
+        if root is None:
+            return None
+        self.stack.append(key)
+        try:
+            result = self._rules(root, path)
+        finally:
+            self.stack.pop()
+        self.done[key] = result
+        return result
+
+    def _rules(self, root: Node, path: str) -> RuleSet | None:
+        before = len(self.sink.items)
+        if check_header(root, path, self.sink) != "rules":
+            return None
+        assert isinstance(root, MapNode)
+        for key, _ in root.items():
+            if key not in TOP_KEYS:
+                kn = root.key_node(key)
+                self.sink.error(kn.mark if kn else root.mark, "unknown-key",
+                                f"unknown key '{key}'", hint=did_you_mean(key, TOP_KEYS),
+                                key_path=key)
+        types = builtin_types().copy() if self.stack[0] != _BUILTIN_KEY else TypeRegistry()
+        base: FocusConfig | None = None
+        files = [path]
+        imports_node = root.get("imports")
+        if imports_node is not None:
+            for imported in self._imports(imports_node, path):
+                _merge_types(types, imported.types)
+                base = imported.focus if base is None else _merge_focus(base, imported.focus)
+                files.extend(f for f in imported.files if f not in files)
+        self._sections(root, types)
+        focus = base or FocusConfig()
+        focus_node = root.get("focus")
+        if focus_node is not None:
+            parsed = parse_focus(focus_node, self.sink, types=types, registry=self.registry,
+                                 base=base)
+            if isinstance(parsed, FocusConfig):
+                focus = parsed
+        if len(self.sink.items) > before:
+            return None
+        return RuleSet(path, types, focus, files)
+
+    def _sections(self, root: MapNode, types: TypeRegistry) -> None:
+        for key, schema in (("types", MapOf(_TYPE)), ("messages", MapOf(_MESSAGE))):
+            node = root.get(key)
+            if node is None:
+                continue
+            value = validate(node, schema, self.sink, key)
+            if value is INVALID:
+                continue
+            for name, decl in value.items():
+                if decl is INVALID or any(a is INVALID for a in
+                                          decl.get("attributes", decl.get("fields", {})).values()):
+                    continue
+                self._declare(types, key, name, decl)
+
+    @staticmethod
+    def _declare(types: TypeRegistry, section: str, name: str, decl: dict[str, Any]) -> None:
+        if section == "types":
+            attrs = {a: _attr_spec(a, v) for a, v in decl["attributes"].items()}
+            types.add_object_type(ObjectType(name, attrs, decl["placement"], decl["doc"]))
+        else:
+            fields = {a: _attr_spec(a, v) for a, v in decl["fields"].items()}
+            types.add_message_type(MessageType(name, fields, decl["doc"]))
+
+    def _imports(self, node: Node, path: str) -> Iterable[RuleSet]:
+        names = validate(node, List(Str()), self.sink, "imports")
+        if names is INVALID:
+            return
+        items = getattr(node, "items", ())
+        for i, (name, item) in enumerate(zip(names, items, strict=False)):
+            if name is INVALID:
+                continue
+            target = os.path.normpath(os.path.join(os.path.dirname(path), name))
+            where = f"imports[{i}]"
+            if target in self.stack:
+                chain = " -> ".join([*self.stack[self.stack.index(target):], target])
+                self.sink.error(item.mark, "import-cycle", f"import cycle: {chain}",
+                                key_path=where)
+                continue
+            if not os.path.isfile(target):
+                self.sink.error(item.mark, "import-missing", f"imported file not found: {name}",
+                                key_path=where)
+                continue
+            imported = self.load(target)
+            if imported is not None:
+                yield imported
+
+
+def _merge_types(into: TypeRegistry, other: TypeRegistry) -> None:
+    for otype in other.object_types.values():
+        into.add_object_type(otype)
+    for mtype in other.message_types.values():
+        into.add_message_type(mtype)
+
+
+def _merge_focus(base: FocusConfig, other: FocusConfig) -> FocusConfig:
+    return FocusConfig({**base.metrics, **other.metrics}, other.default, other.enabled,
+                       other.strength)
+
+
+def check_rules(path: str | os.PathLike[str], sink: Diagnostics, *,
+                text: str | bytes | None = None,
+                registry: MetricRegistry = DEFAULT_REGISTRY) -> RuleSet | None:
+    """Load and check a rule file; None (with diagnostics in ``sink``) if invalid."""
+    return _Loader(registry, sink).load(os.fspath(path), text)
+
+
+def load_rules(path: str | os.PathLike[str], *,
+               registry: MetricRegistry = DEFAULT_REGISTRY) -> RuleSet:
+    """Load a rule file, raising :class:`~mapfocus.errors.ConfigError` if invalid."""
+    sink = Diagnostics()
+    rules = check_rules(path, sink, registry=registry)
+    if rules is None or sink.has_errors:
+        raise ConfigError(sink.sorted() or [_generic(os.fspath(path))])
+    return rules
+
+
+def load_rules_text(text: str, name: str = "<rules>", *,
+                    registry: MetricRegistry = DEFAULT_REGISTRY) -> RuleSet:
+    """Like :func:`load_rules`, from a string (imports resolve from the cwd)."""
+    sink = Diagnostics()
+    rules = check_rules(name, sink, text=text, registry=registry)
+    if rules is None or sink.has_errors:
+        raise ConfigError(sink.sorted() or [_generic(name)])
+    return rules
+
+
+def _generic(path: str) -> Any:
+    from mapfocus.diagnostics import Diagnostic
+
+    return Diagnostic(Mark(path), "invalid", "invalid rule file")
+
+
+_BUILTIN_KEY = "<builtin_types.yaml>"
+
+
+@cache
+def builtin_types() -> TypeRegistry:
+    """The registry of the six built-in object types, read from package data."""
+    text = files("mapfocus").joinpath("data/builtin_types.yaml").read_text("utf-8")
+    sink = Diagnostics()
+    loader = _Loader(DEFAULT_REGISTRY, sink)
+    rules = loader.load(_BUILTIN_KEY, text)
+    if rules is None:  # a broken installation, not a user error
+        raise ConfigError(sink.sorted())
+    return rules.types
+
+
+def rules_schema() -> Map:
+    """The top-level schema of rule files (for ``mapfocus schema``)."""
+    return _HEADER
+

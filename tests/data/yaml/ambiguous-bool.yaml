@@ -1,0 +1,2 @@
+name: scout
+enabled: yes

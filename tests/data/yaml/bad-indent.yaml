@@ -1,0 +1,3 @@
+robot:
+  name: scout
+ speed: 2

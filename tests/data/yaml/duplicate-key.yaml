@@ -1,0 +1,3 @@
+name: scout
+speed: 1
+name: rover

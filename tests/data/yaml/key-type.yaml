@@ -1,0 +1,2 @@
+name: scout
+1: one

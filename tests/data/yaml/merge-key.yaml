@@ -1,0 +1,4 @@
+base: &base {speed: 1}
+rover:
+  <<: *base
+  name: rover

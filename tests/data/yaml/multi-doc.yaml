@@ -1,0 +1,3 @@
+name: scout
+---
+name: rover

@@ -1,0 +1,2 @@
+robot: !!python/object:os.system
+  cmd: ls

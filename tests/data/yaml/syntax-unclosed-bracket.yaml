@@ -1,0 +1,3 @@
+name: scout
+sensors: [lidar, camera
+speed: 2
