@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Sequence
 
-from mapfocus.worldmodel import Change, Snapshot, WorldModel
+from mapfocus.worldmodel import Change, Snapshot, VersionedStore
 from mapfocus.worldobject import WorldObject
 
 #: A focused-map event is a change record: version, kind and object.
@@ -32,7 +32,7 @@ class FocusedMap:
     """Objects local to the robot, with insert/update/delete events."""
 
     def __init__(self, *, history: int = 1 << 14) -> None:
-        self._store = WorldModel(history=history)
+        self._store = VersionedStore(history=history)
         self._listeners: list[Listener] = []
 
     # -- reading ---------------------------------------------------------------

@@ -1,11 +1,13 @@
 """The Map Focuser: Algorithm 1 of the paper, as an active entity.
 
-The focuser only reads the world model. It keeps its own *serial copy* of
-it -- a columnar mirror (coordinates and timestamps in numpy arrays, one
-table per object type) brought up to date from the world model's change log
--- and filters it into a :class:`~mapfocus.focusedmap.FocusedMap`, calling
-Insert, Update and Delete on it exactly as Algorithm 1 does. After any pass
-the focused map is exactly ``{o in world model : IsLocal(o, state)}``.
+The focuser only reads the world model. For each pass it holds the model
+still (:meth:`~mapfocus.worldmodel.WorldModelView.reading`: the writer
+waits, so the pass sees one consistent version, the paper's SerialCopy)
+and reads its columns -- coordinates and timestamps in numpy arrays, one
+table per object type, with a spatial grid -- then calls Insert, Update and
+Delete on the :class:`~mapfocus.focusedmap.FocusedMap` exactly as
+Algorithm 1 does, after releasing the model. After any pass the focused map
+is exactly ``{o in world model : IsLocal(o, state)}``.
 
 Two ways to run a pass, with the same result:
 
@@ -13,16 +15,19 @@ Two ways to run a pass, with the same result:
   metric's vectorised mask over the whole mirror (Algorithm 1's loop, in
   numpy);
 * :meth:`MapFocuser.refocus` (what :meth:`~MapFocuser.step` runs) is
-  incremental: it applies the changes since the last pass, and for a type
-  whose metric has a distance :meth:`~mapfocus.metrics.Metric.bound` it
-  evaluates only the objects in the grid cells around the robot, since no
-  object farther away can be local. Types without a bound (everywhere,
-  intentions, TTL alone, ``not``) are evaluated in full every pass, so
-  time-, heading- and state-dependent locality is always current.
+  incremental: for a type whose metric has a distance
+  :meth:`~mapfocus.metrics.Metric.bound` it evaluates only the objects in
+  the grid cells around the robot (and those it had in focus), since no
+  object farther away can be local; its cost depends on the size of the
+  neighbourhood and of the focused map, not on the size of the model.
+  Types without a bound (everywhere, intentions, TTL alone, ``not``) are
+  evaluated in full every pass, so time-, heading- and state-dependent
+  locality is always current.
 
 Update events are emitted for objects that stay local and whose value
 changed since the last pass (Algorithm 1 calls Update on every local object;
-updating an unchanged one is a no-op, so no event is sent for it).
+updating an unchanged one is a no-op, so no event is sent for it). Within a
+pass, deletes come first, then updates, then inserts.
 
 :func:`algorithm1` is the reference semantics in plain Python, used by the
 tests as an oracle and by ``mapfocus bench focus`` as the baseline.
@@ -49,28 +54,23 @@ tests as an oracle and by ``mapfocus bench focus`` as the baseline.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass
-from itertools import chain
+from dataclasses import dataclass, field
 
 import numpy as np
-import numpy.typing as npt
 
-from mapfocus.errors import HistoryTruncatedError
 from mapfocus.focus import FocusConfig
 from mapfocus.focusedmap import FocusedMap
-from mapfocus.gs import Point
-from mapfocus.metrics import Batch, BoolArray, FloatArray, FocusContext, Metric
+from mapfocus.metrics import FocusContext
 from mapfocus.robotstate import RobotState
-from mapfocus.worldmodel import Change, Snapshot, WorldModelView
+from mapfocus.worldmodel import BoolArray, IntArray, TypeTable, WorldModelView
 from mapfocus.worldobject import WorldObject
 
-IntArray = npt.NDArray[np.intp]
 StateSource = RobotState | Callable[[], RobotState]
-_NAN = math.nan
-_DEAD = (_NAN, _NAN, _NAN, _NAN)
-Cell = tuple[int, int]
+
+#: Grid queries are padded so that float rounding at the boundary can only
+#: add candidates (the metric then decides exactly).
+_PAD = 1e-9
 
 
 @dataclass(frozen=True)
@@ -85,175 +85,29 @@ class FocusStats:
     full: bool
 
 
-class _Grid:
-    """Uniform grid over (x, y): cell -> rows, for the objects near the robot."""
-
-    __slots__ = ("cells", "size")
-
-    def __init__(self, size: float) -> None:
-        self.size = size
-        self.cells: dict[Cell, set[int]] = {}
-
-    def move(self, rows: IntArray, old: FloatArray, new: FloatArray) -> None:
-        """Re-file ``rows`` from the cells of their ``old`` (x, y) to those of ``new``.
-
-        NaN positions (EVERYWHERE, or no object yet) are in no cell.
-        """
-        oc, nc = np.floor(old / self.size), np.floor(new / self.size)
-        moved = np.flatnonzero((oc != nc).any(axis=1))  # NaN != NaN: checked below
-        if not len(moved):
-            return
-        cells = self.cells
-        for row, (a, b), (c, d) in zip(rows[moved].tolist(), oc[moved].tolist(),
-                                       nc[moved].tolist(), strict=True):
-            if a == a:
-                old_cell = (int(a), int(b))
-                bucket = cells[old_cell]
-                bucket.discard(row)
-                if not bucket:
-                    del cells[old_cell]
-            if c == c:
-                new_cell = (int(c), int(d))
-                target = cells.get(new_cell)
-                if target is None:
-                    cells[new_cell] = {row}
-                else:
-                    target.add(row)
-
-    def query(self, x: float, y: float, radius: float) -> IntArray:
-        """Rows in the cells overlapping the square of half-side ``radius``."""
-        s = self.size
-        x0, x1 = math.floor((x - radius) / s), math.floor((x + radius) / s)
-        y0, y1 = math.floor((y - radius) / s), math.floor((y + radius) / s)
-        cells = self.cells
-        if (x1 - x0 + 1) * (y1 - y0 + 1) > len(cells):
-            hits: Iterable[set[int]] = (
-                b for (cx, cy), b in cells.items() if x0 <= cx <= x1 and y0 <= cy <= y1
-            )
-        else:
-            hits = (
-                b
-                for cx in range(x0, x1 + 1)
-                for cy in range(y0, y1 + 1)
-                if (b := cells.get((cx, cy))) is not None
-            )
-        return np.fromiter(chain.from_iterable(hits), dtype=np.intp)
+@dataclass
+class _Events:
+    deletes: list[str] = field(default_factory=list)
+    updates: list[WorldObject] = field(default_factory=list)
+    inserts: list[WorldObject] = field(default_factory=list)
 
 
-class _Table:
-    """The mirror of one object type: columns by row, plus focus bookkeeping.
+class _Focused:
+    """What the focused map holds from one type table, by row."""
 
-    Coordinates are kept as rows of ``xy`` and ``zt`` (z, timestamp), so that
-    writing one object touches two cache lines, not four. Writes are staged
-    per row and flushed to the columns once per pass; rows freed by a delete
-    are reused only after the flush.
-    """
+    __slots__ = ("mask", "objs", "rows")
 
-    def __init__(self, type_name: str, capacity: int = 64) -> None:
-        self.type = type_name
-        self.n = 0
-        self.xy = np.full((capacity, 2), _NAN)
-        self.zt = np.full((capacity, 2), _NAN)
-        self.alive = np.zeros(capacity, dtype=np.bool_)
-        self.focus = np.zeros(capacity, dtype=np.bool_)
-        self.objs: list[WorldObject | None] = []
-        self.free: list[int] = []
-        self.born: list[int] = []
-        self.freed: list[int] = []
-        self.pending: dict[int, WorldObject | None] = {}
-        self.focus_rows: set[int] = set()
-        self.changed: set[int] = set()
-        self.grid: _Grid | None = None
+    def __init__(self) -> None:
+        self.mask = np.zeros(64, dtype=np.bool_)
+        self.objs: dict[int, WorldObject] = {}
+        self.rows: set[int] = set()
 
-    def _grow(self) -> None:
-        cap = 2 * len(self.alive)
-        for name in ("xy", "zt"):
-            old_xy = getattr(self, name)
-            new_xy = np.full((cap, 2), _NAN)
-            new_xy[: len(old_xy)] = old_xy
-            setattr(self, name, new_xy)
-        for name in ("alive", "focus"):
-            old_b = getattr(self, name)
-            new_b = np.zeros(cap, dtype=np.bool_)
-            new_b[: len(old_b)] = old_b
-            setattr(self, name, new_b)
-
-    def insert(self, obj: WorldObject) -> int:
-        if self.free:
-            row = self.free.pop()
-            self.objs[row] = obj
-        else:
-            row = self.n
-            self.n += 1
-            if row >= len(self.alive):
-                self._grow()
-            self.objs.append(obj)
-        self.pending[row] = obj
-        self.born.append(row)
-        return row
-
-    def delete(self, row: int) -> bool:
-        """Empty ``row``; returns whether its object was in the focused map."""
-        self.objs[row] = None
-        self.pending[row] = None
-        self.freed.append(row)
-        self.changed.discard(row)
-        was_focused = bool(self.focus[row])
-        if was_focused:
-            self.focus[row] = False
-            self.focus_rows.discard(row)
-        return was_focused
-
-    def flush(self) -> None:
-        """Write the staged rows to the columns (and the grid)."""
-        pending = self.pending
-        if not pending:
-            return
-        rows = np.fromiter(pending, dtype=np.intp, count=len(pending))
-        # NaN coordinates for EVERYWHERE and for deleted rows.
-        flat: list[float] = []
-        extend, append = flat.extend, flat.append
-        for o in pending.values():
-            if o is None:
-                extend(_DEAD)
-                continue
-            loc = o.location
-            if loc.__class__ is Point:
-                extend(loc)
-                append(o.timestamp)
-            else:
-                extend((_NAN, _NAN, _NAN, o.timestamp))
-        cols = np.array(flat).reshape(-1, 4)
-        if self.grid is not None:
-            self.grid.move(rows, self.xy[rows], cols[:, :2])
-        self.xy[rows] = cols[:, :2]
-        self.zt[rows] = cols[:, 2:]
-        pending.clear()
-        if self.born:
-            self.alive[self.born] = True
-            self.born.clear()
-        if self.freed:
-            self.alive[self.freed] = False
-            self.free.extend(self.freed)
-            self.freed.clear()
-
-    def rebuild_grid(self, bound: float | None) -> None:
-        if bound is None or not math.isfinite(bound):
-            self.grid = None
-            return
-        grid = _Grid(max(bound, 1e-6))
-        rows = np.flatnonzero(self.alive[: self.n])
-        grid.move(rows, np.full((len(rows), 2), _NAN), self.xy[rows])
-        self.grid = grid
-
-    def batch(self, rows: IntArray | None = None) -> Batch:
-        if rows is None:
-            n, objs = self.n, self.objs
-            xy, zt = self.xy[:n], self.zt[:n]
-            return Batch(xy[:, 0], xy[:, 1], zt[:, 0], zt[:, 1], lambda: objs[:n])
-        xy, zt = self.xy[rows], self.zt[rows]
-        return Batch(xy[:, 0], xy[:, 1], zt[:, 0], zt[:, 1],
-                     lambda: [self.objs[r] for r in rows.tolist()])
+    def fit(self, n: int) -> BoolArray:
+        if len(self.mask) < n:
+            grown = np.zeros(max(n, 2 * len(self.mask)), dtype=np.bool_)
+            grown[: len(self.mask)] = self.mask
+            self.mask = grown
+        return self.mask[:n]
 
 
 class MapFocuser(FocusContext):
@@ -280,36 +134,21 @@ class MapFocuser(FocusContext):
         self.name = name
         self.period = period
         self.incremental = incremental
+        self.focus = focus
         self._state = state
-        self._focus = focus
         self._fm = FocusedMap() if focused_map is None else focused_map
-        self._tables: dict[str, _Table] = {}
-        self._where: dict[str, tuple[_Table, int]] = {}
-        self._version = 0
-        self._counts = [0, 0, 0]  # inserted, updated, deleted during a pass
+        self._focused: dict[str, _Focused] = {}
 
     # -- public ------------------------------------------------------------------
     @property
     def focused_map(self) -> FocusedMap:
         return self._fm
 
-    @property
-    def focus(self) -> FocusConfig:
-        return self._focus
-
-    @focus.setter
-    def focus(self, config: FocusConfig) -> None:
-        """Switch metrics, strength or on/off; the next pass applies it."""
-        self._focus = config
-        for table in self._tables.values():
-            table.rebuild_grid(self._metric(table).bound())
-
     def current_state(self) -> RobotState:
         return self._state() if callable(self._state) else self._state
 
     def lookup(self, object_id: str) -> WorldObject | None:
-        hit = self._where.get(object_id)
-        return None if hit is None else hit[0].objs[hit[1]]
+        return self.world.get(object_id)
 
     def step(self, t: float) -> None:
         """One period of the active entity: refocus with the runtime's time."""
@@ -327,148 +166,86 @@ class MapFocuser(FocusContext):
         return self._pass(state, full=True)
 
     # -- the pass --------------------------------------------------------------------
-    def _metric(self, table: _Table) -> Metric:
-        return self._focus.metric_for(table.type)
-
     def _pass(self, state: RobotState | None, *, full: bool) -> FocusStats:
         if state is None:
             state = self.current_state()
         elif not callable(self._state):
             self._state = state
-        self._counts = [0, 0, 0]
-        self._sync()
+        events = _Events()
         evaluated = 0
-        for table in self._tables.values():
-            evaluated += self._focus_table(table, state, full)
-        ins, upd, dele = self._counts
-        return FocusStats(self._version, evaluated, ins, upd, dele, full)
-
-    def _focus_table(self, table: _Table, state: RobotState, full: bool) -> int:
-        if table.n == 0:
-            return 0
-        metric = self._metric(table)
-        bound = metric.bound()
-        if full or table.grid is None or bound is None:
-            mask = metric.mask(table.batch(), state, self)
-            mask &= table.alive[: table.n]
-            self._diff_full(table, mask)
-            return table.n
-        # Padded so that float rounding at the boundary can only add candidates.
-        rows = table.grid.query(state.pose.x, state.pose.y, bound * (1 + 1e-9) + 1e-9)
-        local_rows = rows[metric.mask(table.batch(rows), state, self)] if len(rows) else rows
-        self._diff_rows(table, set(local_rows.tolist()))
-        return len(rows)
-
-    def _diff_full(self, table: _Table, mask: BoolArray) -> None:
-        old = table.focus[: table.n]
-        left = np.flatnonzero(old & ~mask).tolist()
-        entered = np.flatnonzero(mask & ~old).tolist()
-        stayed = [r for r in table.changed if mask[r] and old[r]]
-        table.focus[: table.n] = mask
-        table.focus_rows.difference_update(left)
-        table.focus_rows.update(entered)
-        self._emit(table, left, sorted(stayed), entered)
-
-    def _diff_rows(self, table: _Table, local: set[int]) -> None:
-        old = table.focus_rows
-        left = sorted(old - local)
-        entered = sorted(local - old)
-        stayed = sorted(table.changed & local & old) if table.changed else []
-        if left:
-            table.focus[left] = False
-        if entered:
-            table.focus[entered] = True
-        table.focus_rows = local
-        self._emit(table, left, stayed, entered)
-
-    def _emit(self, table: _Table, left: list[int], stayed: list[int], entered: list[int]) -> None:
-        fm, objs = self._fm, table.objs
-        for r in left:
-            obj = objs[r]
-            assert obj is not None
-            fm._delete(obj.id)
-        for r in stayed:
-            obj = objs[r]
-            assert obj is not None
+        with self.world.reading() as model:
+            version = model.version
+            for table in model.tables():
+                focused = self._focused.get(table.type)
+                if focused is None:
+                    focused = self._focused[table.type] = _Focused()
+                evaluated += self._focus_table(table, focused, state, full, events)
+        # The focused map's listeners run after the world model is released.
+        fm = self._fm
+        for oid in events.deletes:
+            fm._delete(oid)
+        for obj in events.updates:
             fm._update(obj)
-        for r in entered:
-            obj = objs[r]
-            assert obj is not None
+        for obj in events.inserts:
             fm._insert(obj)
-        self._counts[0] += len(entered)
-        self._counts[1] += len(stayed)
-        self._counts[2] += len(left)
-        table.changed.clear()
+        return FocusStats(version, evaluated, len(events.inserts), len(events.updates),
+                          len(events.deletes), full)
 
-    # -- keeping the serial copy in sync ----------------------------------------------------
-    def _sync(self) -> None:
-        try:
-            changes = self.world.changes_since(self._version)
-        except HistoryTruncatedError:
-            self._resync(self.world.snapshot())
-            return
-        where = self._where
-        for change in changes:
-            obj = change.obj
-            hit = where.get(obj.id)
-            # The common case, inlined: an object that stays of its type moves.
-            if change.kind == "update" and hit is not None and hit[0].type == obj.type:
-                table, row = hit
-                table.objs[row] = obj
-                table.pending[row] = obj
-                table.changed.add(row)
-            else:
-                self._apply(change)
-        if changes:
-            self._version = changes[-1].version
-        for table in self._tables.values():
-            table.flush()
-
-    def _table(self, type_name: str) -> _Table:
-        table = self._tables.get(type_name)
-        if table is None:
-            table = self._tables[type_name] = _Table(type_name)
-            table.rebuild_grid(self._metric(table).bound())
-        return table
-
-    def _apply(self, change: Change) -> None:
-        obj = change.obj
-        if change.kind == "delete":
-            self._forget(obj.id)
-            return
-        hit = self._where.get(obj.id)
-        if hit is not None and hit[0].type != obj.type:
-            self._forget(obj.id)  # an id that changed type moves to another table
-            hit = None
-        if hit is None:
-            table = self._table(obj.type)
-            self._where[obj.id] = (table, table.insert(obj))
+    def _focus_table(self, table: TypeTable, focused: _Focused, state: RobotState, full: bool,
+                     events: _Events) -> int:
+        metric = self.focus.metric_for(table.type)
+        bound = metric.bound()
+        old_mask = focused.fit(table.n)
+        if full or bound is None:
+            mask = metric.mask(table.batch(), state, self)
+            mask &= table.alive()
+            flips = np.flatnonzero(mask ^ old_mask)  # few rows: only what changed
+            now_in = mask[flips]
+            entered = flips[now_in].tolist()
+            left = flips[~now_in].tolist()
+            focused.rows.difference_update(left)
+            stayed: Iterable[int] = sorted(focused.rows)
+            focused.rows.update(entered)
+            old_mask[:] = mask
+            evaluated = table.n
         else:
-            table, row = hit
-            table.objs[row] = obj
-            table.pending[row] = obj
-            table.changed.add(row)
+            pose = state.pose
+            rows: IntArray = table.rows_near(pose.x, pose.y, bound * (1 + _PAD) + _PAD)
+            if len(rows):
+                rows = rows[metric.mask(table.batch(rows), state, self)]
+            local = set(rows.tolist())
+            left = sorted(focused.rows - local)
+            entered = sorted(local - focused.rows)
+            stayed = sorted(focused.rows & local)
+            old_mask[left] = False
+            old_mask[entered] = True
+            focused.rows = local
+            evaluated = len(rows)
+        self._diff(table, focused, left, stayed, entered, events)
+        return evaluated
 
-    def _forget(self, object_id: str) -> None:
-        table, row = self._where.pop(object_id)
-        if table.delete(row):
-            self._fm._delete(object_id)
-            self._counts[2] += 1
-
-    def _resync(self, snapshot: Snapshot) -> None:
-        """Rebuild the mirror from a snapshot when the change log is too short."""
-        for object_id in list(self._where):
-            if object_id not in snapshot:
-                self._forget(object_id)
-        for obj in snapshot.values():
-            hit = self._where.get(obj.id)
-            if hit is None or hit[0].type != obj.type:
-                self._apply(Change(snapshot.version, "insert", obj))
-            elif hit[0].objs[hit[1]] is not obj:
-                self._apply(Change(snapshot.version, "update", obj))
-        self._version = snapshot.version
-        for table in self._tables.values():
-            table.flush()
+    @staticmethod
+    def _diff(table: TypeTable, focused: _Focused, left: Iterable[int], stayed: Iterable[int],
+              entered: Iterable[int], events: _Events) -> None:
+        objs = focused.objs
+        for r in left:
+            events.deletes.append(objs.pop(r).id)
+        for r in stayed:
+            cur = table.object(r)
+            prev = objs[r]
+            if cur is prev or cur is None:
+                continue
+            if cur.id == prev.id:
+                events.updates.append(cur)
+            else:  # the row was reused by another object since the last pass
+                events.deletes.append(prev.id)
+                events.inserts.append(cur)
+            objs[r] = cur
+        for r in entered:
+            obj = table.object(r)
+            if obj is not None:
+                events.inserts.append(obj)
+                objs[r] = obj
 
 
 def algorithm1(

@@ -28,6 +28,7 @@ Error codes: ``unknown-metric``, ``metric-form``, ``unknown-param``,
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -106,37 +107,62 @@ class _MetricCompiler:
 
     def _params(self, name: str, spec: Mapping[str, Param], at: Node, args: Node | None,
                 path: str) -> dict[str, Any] | Invalid:
+        shorthand = False
         if args is None or (isinstance(args, ScalarNode) and args.value is None):
             given: dict[str, Node] = {}
         elif isinstance(args, MapNode) and not _takes_metrics(spec):
             given = dict(args.items())
         elif spec:
             given = {next(iter(spec)): args}  # shorthand for the first parameter
+            shorthand = True
         else:
             self.sink.error(args.mark, "unknown-param", f"metric '{name}' takes no parameters",
                             key_path=path)
             return INVALID
         out: dict[str, Any] = {}
         ok = True
+        suggested: set[str] = set()
         for key, value in given.items():
             param = spec.get(key)
             if param is None:
                 holder = args.key_node(key) if isinstance(args, MapNode) else None
+                hint = did_you_mean(key, spec)
+                if hint:
+                    suggested.add(hint.split("'")[1])
                 self.sink.error((holder or value).mark, "unknown-param",
                                 f"metric '{name}' has no parameter '{key}'",
-                                hint=did_you_mean(key, spec), key_path=_join(path, key))
+                                hint=hint, key_path=_join(path, key))
                 ok = False
                 continue
-            converted = self._value(param, value, _join(path, key))
+            # The key path names only what the user wrote, not an implied parameter.
+            converted = self._value(param, value, path if shorthand else _join(path, key))
             ok = ok and converted is not INVALID
             out[key] = converted
         for key, param in spec.items():
-            if param.required and key not in given:
+            # A misspelt parameter was reported with its did-you-mean already.
+            if param.required and key not in given and key not in suggested:
                 self.sink.error(at.mark, "missing-param",
                                 f"metric '{name}' needs parameter '{key}' ({param.kind})",
                                 key_path=_join(path, key))
                 ok = False
+            elif key not in given and param.kind in ("attribute", "attributes"):
+                ok = self._default_attributes(name, key, param, at, path) and ok
         return out if ok else INVALID
+
+    def _default_attributes(self, name: str, key: str, param: Param, at: Node,
+                            path: str) -> bool:
+        """A defaulted attribute parameter must exist on the type, as a written one must."""
+        if self.otype is None:
+            return True
+        names = [param.default] if param.kind == "attribute" else list(param.default)
+        missing = [a for a in names if a not in self.otype.attributes]
+        if missing:
+            self.sink.error(at.mark, "unknown-attribute",
+                            f"metric '{name}' reads attribute '{missing[0]}' (its default "
+                            f"'{key}'), which type '{self.otype.name}' does not declare",
+                            hint=f"declare it under types.{self.otype.name}.attributes, or "
+                                 f"set '{key}'", key_path=path)
+        return not missing
 
     def _value(self, param: Param, node: Node, path: str) -> Any:
         kind = param.kind
@@ -166,11 +192,12 @@ class _MetricCompiler:
                 self.sink.error(node.mark, "param-type", f"expected {kind}, got {v!r}",
                                 key_path=path)
                 return INVALID
-            if (param.min is not None and v < param.min) or (
+            if math.isnan(v) or (param.min is not None and v < param.min) or (
                 param.max is not None and v > param.max
             ):
                 self.sink.error(node.mark, "param-range",
-                                f"{v!r} is outside [{param.min}, {param.max}]", key_path=path)
+                                f"expected {kind} {_range_text(param)}, got {v!r}",
+                                key_path=path)
                 return INVALID
             return float(v) if kind == "float" else v
         if kind == "bool":
@@ -188,6 +215,16 @@ class _MetricCompiler:
                             hint=did_you_mean(v, self.otype.attributes), key_path=path)
             return INVALID
         return v
+
+
+def _range_text(param: Param) -> str:
+    if param.min is not None and param.max is not None:
+        return f"in [{param.min:g}, {param.max:g}]"
+    if param.min is not None:
+        return f">= {param.min:g}"
+    if param.max is not None:
+        return f"<= {param.max:g}"
+    return "that is a number"
 
 
 def _takes_metrics(spec: Mapping[str, Param]) -> bool:
@@ -236,8 +273,10 @@ def parse_focus(node: Node, sink: Diagnostics, *, types: TypeRegistry,
                    key_path=_join(key_path, "metrics"))
     if len(sink.items) > before or settings is INVALID:
         return INVALID
-    kwargs: dict[str, Any] = {"metrics": metrics, "enabled": settings["enabled"],
-                              "strength": settings["strength"]}
+    # Settings the section leaves out are inherited from the imported files.
+    enabled = settings["enabled"] if "enabled" in node or base is None else base.enabled
+    strength = settings["strength"] if "strength" in node or base is None else base.strength
+    kwargs: dict[str, Any] = {"metrics": metrics, "enabled": enabled, "strength": strength}
     if default is not None:
         kwargs["default"] = default
     return FocusConfig(**kwargs)

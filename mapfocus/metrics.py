@@ -46,7 +46,6 @@ import math
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
 from importlib.metadata import entry_points
 from typing import Any, ClassVar, Literal, Protocol
 
@@ -56,6 +55,7 @@ import numpy.typing as npt
 from mapfocus.errors import RegistryError
 from mapfocus.gs import Everywhere, Point, angle_diff, bearing, within
 from mapfocus.robotstate import RobotState
+from mapfocus.worldmodel import Batch
 from mapfocus.worldobject import WorldObject
 
 BoolArray = npt.NDArray[np.bool_]
@@ -82,49 +82,6 @@ class _NoContext:
 
 #: A context that knows no objects (for metrics that never look anything up).
 NO_CONTEXT: FocusContext = _NoContext()
-
-
-class Batch:
-    """Columns of ``n`` objects of one type, for vectorised evaluation.
-
-    ``x, y, z`` are float64 coordinates, NaN for objects located EVERYWHERE
-    (so every distance comparison with them is False, as :mod:`mapfocus.gs`
-    defines); ``timestamp`` is when each was sensed or told. ``objects`` is
-    built only if a metric asks for attributes.
-    """
-
-    __slots__ = ("__dict__", "_objects", "n", "timestamp", "x", "y", "z")
-
-    def __init__(
-        self,
-        x: FloatArray,
-        y: FloatArray,
-        z: FloatArray,
-        timestamp: FloatArray,
-        objects: Callable[[], Sequence[WorldObject | None]],
-    ) -> None:
-        self.x, self.y, self.z, self.timestamp = x, y, z, timestamp
-        self._objects = objects
-        self.n = len(x)
-
-    @classmethod
-    def of(cls, objs: Sequence[WorldObject]) -> Batch:
-        """A batch built from objects (used by tests and the reference path)."""
-        n = len(objs)
-        xyz = np.full((3, n), np.nan)
-        for i, o in enumerate(objs):
-            if not isinstance(o.location, Everywhere):
-                xyz[:, i] = o.location
-        ts = np.array([o.timestamp for o in objs], dtype=np.float64)
-        return cls(xyz[0], xyz[1], xyz[2], ts, lambda: objs)
-
-    @cached_property
-    def objects(self) -> Sequence[WorldObject | None]:
-        return self._objects()
-
-    def attr(self, name: str) -> list[Any]:
-        """Values of attribute ``name`` (None where unset or the row is empty)."""
-        return [None if o is None else o.attributes.get(name) for o in self.objects]
 
 
 @dataclass(frozen=True)
@@ -469,8 +426,14 @@ LocalFn = Callable[..., bool]
 class FunctionMetric(Metric):
     """A metric made from a function ``fn(obj, state, ctx, **params) -> bool``."""
 
-    def __init__(self, fn: LocalFn, bound: float | None, params: Mapping[str, Any]) -> None:
+    def __init__(self, fn: LocalFn, bound: float | None, params: Mapping[str, Any],
+                 name: str = "") -> None:
         self._fn, self._bound, self._params = fn, bound, dict(params)
+        self.metric_name = name or getattr(fn, "__name__", "metric")
+
+    def __repr__(self) -> str:
+        args = ", ".join(f"{k}={v!r}" for k, v in self._params.items())
+        return f"{self.metric_name}({args})"
 
     def local(self, obj: WorldObject, state: RobotState, ctx: FocusContext) -> bool:
         return bool(self._fn(obj, state, ctx, **self._params))
@@ -520,7 +483,7 @@ class MetricRegistry:
         def deco(fn: LocalFn) -> LocalFn:
             def factory(**kwargs: Any) -> Metric:
                 b = kwargs[bound] if isinstance(bound, str) else bound
-                return FunctionMetric(fn, b, kwargs)
+                return FunctionMetric(fn, b, kwargs, name)
 
             self._add(name, factory, dict(params or {}), (fn.__doc__ or "").strip())
             return fn

@@ -108,9 +108,13 @@ class WorldModeler:
     SENSOR_SOURCE: ClassVar[str] = "sensor:"
 
     def __init__(
-        self, *, types: TypeRegistry | None = None, history: int = DEFAULT_HISTORY
+        self,
+        *,
+        types: TypeRegistry | None = None,
+        history: int = DEFAULT_HISTORY,
+        cell_size: float = 1.0,
     ) -> None:
-        self._model = WorldModel(history=history)
+        self._model = WorldModel(history=history, cell_size=cell_size)
         self._view = WorldModelView(self._model)
         self.types = types
 

@@ -53,8 +53,20 @@ from mapfocus.objecttypes import (
     ObjectType,
     TypeRegistry,
 )
-from mapfocus.schema import INVALID, Custom, Field, Int, List, Map, MapOf, OneOf, Str, validate
-from mapfocus.yamlsource import MapNode, Node, load_yaml
+from mapfocus.schema import (
+    INVALID,
+    Custom,
+    Field,
+    Int,
+    List,
+    Map,
+    MapOf,
+    OneOf,
+    Str,
+    describe_node,
+    validate,
+)
+from mapfocus.yamlsource import MapNode, Node, ScalarNode, load_yaml
 
 #: Format versions this release reads, per file kind.
 SUPPORTED_VERSIONS = {"rules": (1,)}
@@ -119,6 +131,11 @@ def check_header(root: Node, path: str, sink: Diagnostics) -> str | None:
     if kind_node is None:
         sink.error(root.mark, "missing-key", "missing required key 'kind'",
                    hint="one of: " + ", ".join(KINDS), key_path="kind")
+    elif not isinstance(kind_node, ScalarNode) or not isinstance(kind, str):
+        sink.error(kind_node.mark, "type", f"expected a file kind (a string), got "
+                   f"{describe_node(kind_node)}", hint="one of: " + ", ".join(KINDS),
+                   key_path="kind")
+        kind = None
     elif kind not in SUPPORTED_VERSIONS:
         sink.error(kind_node.mark, "unknown-kind", f"unknown file kind {kind!r}",
                    hint=did_you_mean(str(kind), KINDS) or "one of: " + ", ".join(KINDS),
@@ -128,9 +145,11 @@ def check_header(root: Node, path: str, sink: Diagnostics) -> str | None:
     if version_node is None:
         sink.error(root.mark, "missing-key", "missing required key 'version'",
                    hint="add 'version: 1'", key_path="version")
-    elif kind is not None and (
-        isinstance(version, bool) or version not in SUPPORTED_VERSIONS[kind]
-    ):
+    elif not isinstance(version_node, ScalarNode) or type(version) is not int:
+        sink.error(version_node.mark, "type",
+                   f"expected the format version as an integer, got {describe_node(version_node)}",
+                   hint="write 'version: 1'", key_path="version")
+    elif kind is not None and version not in SUPPORTED_VERSIONS[kind]:
         known = ", ".join(map(str, SUPPORTED_VERSIONS[kind]))
         sink.error(version_node.mark, "unknown-version",
                    f"unknown {kind} format version {version!r}", hint=f"this release reads {known}",
@@ -200,9 +219,17 @@ class _Loader:
             if value is INVALID:
                 continue
             for name, decl in value.items():
-                if decl is INVALID or any(a is INVALID for a in
-                                          decl.get("attributes", decl.get("fields", {})).values()):
+                if decl is INVALID:
                     continue
+                # Declare what did validate, so one bad attribute does not make
+                # every later use of the type an "unknown type" as well.
+                attr_key = "attributes" if key == "types" else "fields"
+                attrs = decl.get(attr_key)
+                decl[attr_key] = {} if not isinstance(attrs, dict) else {
+                    a: v for a, v in attrs.items() if v is not INVALID}
+                for k, default in (("placement", "any"), ("doc", "")):
+                    if decl.get(k, INVALID) is INVALID:
+                        decl[k] = default
                 self._declare(types, key, name, decl)
 
     @staticmethod

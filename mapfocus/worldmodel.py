@@ -34,11 +34,18 @@ mapfocus.errors.ReadOnlyError: a world-model snapshot is read-only: only the Wor
 
 from __future__ import annotations
 
+import math
 import threading
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import cached_property
+from itertools import chain
 from types import MappingProxyType
-from typing import Literal, NoReturn
+from typing import Any, Literal, NoReturn, TypeAlias
+
+import numpy as np
+import numpy.typing as npt
 
 from mapfocus.errors import (
     DuplicateObjectError,
@@ -46,7 +53,13 @@ from mapfocus.errors import (
     ObjectNotFoundError,
     ReadOnlyError,
 )
+from mapfocus.gs import Everywhere, Point
 from mapfocus.worldobject import WorldObject
+
+BoolArray: TypeAlias = npt.NDArray[np.bool_]
+FloatArray: TypeAlias = npt.NDArray[np.float64]
+IntArray: TypeAlias = npt.NDArray[np.intp]
+Cell: TypeAlias = tuple[int, int]
 
 ChangeKind = Literal["insert", "update", "delete"]
 
@@ -61,6 +74,49 @@ class Change:
     version: int
     kind: ChangeKind
     obj: WorldObject
+
+
+class Batch:
+    """Columns of ``n`` objects of one type, for vectorised evaluation.
+
+    ``x, y, z`` are float64 coordinates, NaN for objects located EVERYWHERE
+    (so every distance comparison with them is False, as :mod:`mapfocus.gs`
+    defines); ``timestamp`` is when each was sensed or told. ``objects`` is
+    built only if a metric asks for attributes.
+    """
+
+    __slots__ = ("__dict__", "_objects", "n", "timestamp", "x", "y", "z")
+
+    def __init__(
+        self,
+        x: FloatArray,
+        y: FloatArray,
+        z: FloatArray,
+        timestamp: FloatArray,
+        objects: Callable[[], Sequence[WorldObject | None]],
+    ) -> None:
+        self.x, self.y, self.z, self.timestamp = x, y, z, timestamp
+        self._objects = objects
+        self.n = len(x)
+
+    @classmethod
+    def of(cls, objs: Sequence[WorldObject]) -> Batch:
+        """A batch built from objects (used by tests and the reference path)."""
+        n = len(objs)
+        xyz = np.full((3, n), np.nan)
+        for i, o in enumerate(objs):
+            if not isinstance(o.location, Everywhere):
+                xyz[:, i] = o.location
+        ts = np.array([o.timestamp for o in objs], dtype=np.float64)
+        return cls(xyz[0], xyz[1], xyz[2], ts, lambda: objs)
+
+    @cached_property
+    def objects(self) -> Sequence[WorldObject | None]:
+        return self._objects()
+
+    def attr(self, name: str) -> list[Any]:
+        """Values of attribute ``name`` (None where unset or the row is empty)."""
+        return [None if o is None else o.attributes.get(name) for o in self.objects]
 
 
 def _read_only(*_: object, **__: object) -> NoReturn:
@@ -104,10 +160,11 @@ class Snapshot(Mapping[str, WorldObject]):
         object.__setattr__(self, name, value)
 
 
-class WorldModel:
-    """Storage of the world model; written only through a WorldModeler.
+class VersionedStore:
+    """A versioned id -> object mapping: copy-on-write snapshots and a change log.
 
-    Thread-safe: writes and snapshots are serialised by one lock.
+    Thread-safe: writes and snapshots are serialised by one lock. The world
+    model and the focused map are both built on it.
     """
 
     def __init__(self, *, history: int = DEFAULT_HISTORY) -> None:
@@ -184,6 +241,212 @@ class WorldModel:
         return object_id in self._objects
 
 
+class TypeTable:
+    """The objects of one type as columns, for vectorised focus passes.
+
+    Rows are stable for an object's lifetime and reused after a delete. The
+    columns ``x, y, z, timestamp`` are contiguous float64 arrays (a focus
+    pass streams ``x`` and ``y`` only), NaN coordinates for objects located
+    EVERYWHERE and for empty rows, so every distance test on them is False.
+    A uniform grid over (x, y) answers "which rows may be within r of this
+    point" in time proportional to the answer.
+
+    Owned and written by the World Modeler; readers get read-only views,
+    and only while they hold the model's lock (:meth:`WorldModelView.reading`).
+    """
+
+    def __init__(self, type_name: str, cell_size: float, capacity: int = 64) -> None:
+        self.type = type_name
+        self.cell_size = cell_size
+        self.n = 0
+        self._x = np.full(capacity, np.nan)
+        self._y = np.full(capacity, np.nan)
+        self._z = np.full(capacity, np.nan)
+        self._ts = np.full(capacity, np.nan)
+        self._alive = np.zeros(capacity, dtype=np.bool_)
+        self._objs: list[WorldObject | None] = []
+        self._free: list[int] = []
+        self._cell_of: list[Cell | None] = []
+        self._grid: dict[Cell, set[int]] = {}
+
+    # -- reading (under the model's lock) -----------------------------------
+    def __len__(self) -> int:
+        return self.n - len(self._free)
+
+    @property
+    def capacity(self) -> int:
+        return len(self._alive)
+
+    def object(self, row: int) -> WorldObject | None:
+        """The object in ``row``, or None for an empty row."""
+        return self._objs[row]
+
+    def alive(self) -> BoolArray:
+        """Read-only mask of the rows ``[0, n)`` that hold an object."""
+        return _frozen(self._alive[: self.n])
+
+    def batch(self, rows: IntArray | None = None) -> Batch:
+        """Columns of all rows ``[0, n)``, or of ``rows``, as a :class:`Batch`."""
+        objs = self._objs
+        if rows is None:
+            n = self.n
+            return Batch(_frozen(self._x[:n]), _frozen(self._y[:n]), _frozen(self._z[:n]),
+                         _frozen(self._ts[:n]), lambda: objs[:n])
+        return Batch(self._x[rows], self._y[rows], self._z[rows], self._ts[rows],
+                     lambda: [objs[r] for r in rows.tolist()])
+
+    def rows_near(self, x: float, y: float, radius: float) -> IntArray:
+        """Rows in the grid cells that overlap the square of half-side ``radius``
+        around (x, y): a superset of the rows within ``radius``."""
+        s = self.cell_size
+        x0, x1 = math.floor((x - radius) / s), math.floor((x + radius) / s)
+        y0, y1 = math.floor((y - radius) / s), math.floor((y + radius) / s)
+        grid = self._grid
+        if (x1 - x0 + 1) * (y1 - y0 + 1) > len(grid):
+            hits: Iterable[set[int]] = (
+                b for (cx, cy), b in grid.items() if x0 <= cx <= x1 and y0 <= cy <= y1
+            )
+        else:
+            hits = (
+                b
+                for cx in range(x0, x1 + 1)
+                for cy in range(y0, y1 + 1)
+                if (b := grid.get((cx, cy))) is not None
+            )
+        return np.fromiter(chain.from_iterable(hits), dtype=np.intp)
+
+    # -- writing (the World Modeler only) -----------------------------------------
+    def _grow(self) -> None:
+        cap = 2 * self.capacity
+        for name in ("_x", "_y", "_z", "_ts"):
+            old = getattr(self, name)
+            new = np.full(cap, np.nan)
+            new[: len(old)] = old
+            setattr(self, name, new)
+        alive = np.zeros(cap, dtype=np.bool_)
+        alive[: len(self._alive)] = self._alive
+        self._alive = alive
+
+    def _put(self, obj: WorldObject, row: int | None) -> int:
+        """Write ``obj`` into ``row`` (None: a new row); returns the row."""
+        if row is None:
+            if self._free:
+                row = self._free.pop()
+            else:
+                row = self.n
+                self.n += 1
+                if row >= self.capacity:
+                    self._grow()
+                self._objs.append(None)
+                self._cell_of.append(None)
+            self._alive[row] = True
+        loc = obj.location
+        if loc.__class__ is Point:
+            x, y, z = loc  # type: ignore[misc]
+            s = self.cell_size
+            cell: Cell | None = (math.floor(x / s), math.floor(y / s))
+        else:
+            x = y = z = math.nan
+            cell = None
+        self._x[row], self._y[row], self._z[row], self._ts[row] = x, y, z, obj.timestamp
+        self._objs[row] = obj
+        self._refile(row, cell)
+        return row
+
+    def _remove(self, row: int) -> None:
+        self._x[row] = self._y[row] = self._z[row] = self._ts[row] = math.nan
+        self._alive[row] = False
+        self._objs[row] = None
+        self._refile(row, None)
+        self._free.append(row)
+
+    def _refile(self, row: int, cell: Cell | None) -> None:
+        old = self._cell_of[row]
+        if old == cell:
+            return
+        if old is not None:
+            bucket = self._grid[old]
+            bucket.discard(row)
+            if not bucket:
+                del self._grid[old]
+        if cell is not None:
+            target = self._grid.get(cell)
+            if target is None:
+                self._grid[cell] = {row}
+            else:
+                target.add(row)
+        self._cell_of[row] = cell
+
+
+def _frozen(a: npt.NDArray[Any]) -> npt.NDArray[Any]:
+    view = a.view()
+    view.flags.writeable = False
+    return view
+
+
+class WorldModel(VersionedStore):
+    """The world model: the versioned store plus a :class:`TypeTable` per type.
+
+    Written only through a :class:`~mapfocus.modeler.WorldModeler`.
+    ``cell_size`` is the side (m) of the grid cells of the spatial index.
+    """
+
+    def __init__(self, *, history: int = DEFAULT_HISTORY, cell_size: float = 1.0) -> None:
+        super().__init__(history=history)
+        self.cell_size = cell_size
+        self._tables: dict[str, TypeTable] = {}
+        self._rows: dict[str, tuple[TypeTable, int]] = {}
+
+    def tables(self) -> tuple[TypeTable, ...]:
+        """The tables, in the order their types first appeared."""
+        return tuple(self._tables.values())
+
+    def _table(self, type_name: str) -> TypeTable:
+        table = self._tables.get(type_name)
+        if table is None:
+            table = self._tables[type_name] = TypeTable(type_name, self.cell_size)
+        return table
+
+    def _insert(self, obj: WorldObject) -> None:
+        super()._insert(obj)
+        table = self._table(obj.type)
+        self._rows[obj.id] = (table, table._put(obj, None))
+
+    def _update(self, obj: WorldObject) -> None:
+        super()._update(obj)
+        table, row = self._rows[obj.id]
+        if table.type == obj.type:
+            table._put(obj, row)
+            return
+        table._remove(row)  # an id that changes type moves to the other table
+        new = self._table(obj.type)
+        self._rows[obj.id] = (new, new._put(obj, None))
+
+    def _delete(self, object_id: str) -> None:
+        super()._delete(object_id)
+        table, row = self._rows.pop(object_id)
+        table._remove(row)
+
+
+class ColumnarView:
+    """The world model's tables, for a reader holding the model's lock."""
+
+    __slots__ = ("_model",)
+
+    def __init__(self, model: WorldModel) -> None:
+        self._model = model
+
+    @property
+    def version(self) -> int:
+        return self._model.version
+
+    def tables(self) -> tuple[TypeTable, ...]:
+        return self._model.tables()
+
+    def get(self, object_id: str) -> WorldObject | None:
+        return self._model.get(object_id)
+
+
 class WorldModelView:
     """The read-only face of a world model, given to every module but the writer."""
 
@@ -212,6 +475,16 @@ class WorldModelView:
 
     def get(self, object_id: str) -> WorldObject | None:
         return self._model.get(object_id)
+
+    @contextmanager
+    def reading(self) -> Iterator[ColumnarView]:
+        """Hold the model still and read its columns (the focuser's SerialCopy).
+
+        While the block runs the World Modeler waits, so the columns are one
+        consistent version; keep the block short and emit nothing from it.
+        """
+        with self._model.lock:
+            yield ColumnarView(self._model)
 
     def __len__(self) -> int:
         return len(self._model)

@@ -94,7 +94,7 @@ def test_a_refused_batch_writes_nothing() -> None:
     assert sorted(wm.view.snapshot()) == ["i1", "i4"]
 
 
-def test_focuser_resyncs_when_the_change_log_was_truncated() -> None:
+def test_focuser_does_not_depend_on_the_change_log_history() -> None:
     wm = WorldModeler(history=4)
     state = RobotState("r1", Point(0, 0))
     cfg = FocusConfig({"item": Radius(1.5)})

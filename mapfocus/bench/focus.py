@@ -15,7 +15,7 @@ Measured, each as the median of repeats:
    objects changed, at ``M = 10k`` and ``M = 1M``: time per changed object
    and the 1M/10k ratio (the writer's cost of applying the K changes is
    reported separately: it is the World Modeler's, not the focuser's);
-3. memory per object of the world model (and of the focuser's serial copy)
+3. memory per object of the world model (and of the Map Focuser's own state)
    at ``M = 1M``, by tracemalloc.
 """
 
@@ -66,18 +66,31 @@ class FocusBenchResult:
     focused_size_large: int
     memory_m: int
     world_model_bytes_per_object: float
-    serial_copy_bytes_per_object: float
+    focuser_bytes_per_object: float
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
 
 
+class _NoGC:
+    """Timing without the cyclic garbage collector, as :mod:`timeit` does: with a
+    million live objects one collection costs more than what is measured."""
+
+    def __enter__(self) -> None:
+        gc.collect()
+        gc.disable()
+
+    def __exit__(self, *exc: object) -> None:
+        gc.enable()
+
+
 def _median_time(fn: Callable[[], object], repeats: int) -> float:
     times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
+    with _NoGC():
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            fn()
+            times.append(time.perf_counter() - t0)
     return statistics.median(times)
 
 
@@ -137,8 +150,10 @@ def bench_full_pass(m: int, *, seed: int, repeats: int) -> tuple[float, float, f
 
     python_loop = _median_time(python_algorithm1, max(3, repeats // 10))
 
-    table = focuser._tables["item"]
-    x, y = table.xy[: table.n, 0], table.xy[: table.n, 1]
+    with focuser.world.reading() as model:
+        table = next(t for t in model.tables() if t.type == "item")
+        batch = table.batch()
+    x, y = batch.x, batch.y
     floor = _median_time(lambda: np.flatnonzero((x - px) ** 2 + (y - py) ** 2 <= r2), repeats)
     return full, python_loop, floor
 
@@ -148,7 +163,17 @@ def bench_refocus(m: int, *, k: int, seed: int, repeats: int) -> tuple[float, fl
     wm, focuser, state, objs = _setup(m, seed)
     rng = np.random.default_rng(seed + 1)
     items = objs[:m]
-    refocus_times, write_times = [], []
+    refocus_times: list[float] = []
+    write_times: list[float] = []
+    with _NoGC():
+        _refocus_reps(wm, focuser, state, items, rng, k, m, repeats, refocus_times, write_times)
+    return (statistics.median(refocus_times), statistics.median(write_times),
+            len(focuser.focused_map))
+
+
+def _refocus_reps(wm: WorldModeler, focuser: MapFocuser, state: RobotState,
+                  items: list[WorldObject], rng: np.random.Generator, k: int, m: int,
+                  repeats: int, refocus_times: list[float], write_times: list[float]) -> None:
     for rep in range(repeats):
         picks = rng.choice(m, size=k, replace=False).tolist()
         jitter = rng.normal(0.0, 0.05, size=(k, 2)).tolist()
@@ -169,8 +194,6 @@ def bench_refocus(m: int, *, k: int, seed: int, repeats: int) -> tuple[float, fl
         t2 = time.perf_counter()
         write_times.append(t1 - t0)
         refocus_times.append(t2 - t1)
-    return (statistics.median(refocus_times), statistics.median(write_times),
-            len(focuser.focused_map))
 
 
 def bench_memory(m: int, *, seed: int) -> tuple[float, float]:
@@ -184,10 +207,10 @@ def bench_memory(m: int, *, seed: int) -> tuple[float, float]:
     wm.apply(Insert(WorldObject(f"item-{i}", "item", Point(x, y))) for i, (x, y) in enumerate(xy))
     model_bytes = tracemalloc.get_traced_memory()[0] - base
     focuser = MapFocuser(wm.view, _config(), RobotState("r1"), incremental=True)
-    focuser._resync(wm.view.snapshot())  # the log was truncated: build the mirror once
-    mirror_bytes = tracemalloc.get_traced_memory()[0] - base - model_bytes
+    focuser.full_pass()
+    focuser_bytes = tracemalloc.get_traced_memory()[0] - base - model_bytes
     tracemalloc.stop()
-    return model_bytes / m, mirror_bytes / m
+    return model_bytes / m, focuser_bytes / m
 
 
 def run(*, m_full: int = 100_000, m_small: int = 10_000, m_large: int = 1_000_000,
@@ -206,7 +229,7 @@ def run(*, m_full: int = 100_000, m_small: int = 10_000, m_large: int = 1_000_00
         refocus_us_per_change_small=small / k * 1e6, refocus_us_per_change_large=large / k * 1e6,
         writer_us_per_change_large=writer / k * 1e6, focused_size_large=fsize,
         memory_m=memory_m or m_large, world_model_bytes_per_object=mem_model,
-        serial_copy_bytes_per_object=mem_mirror,
+        focuser_bytes_per_object=mem_mirror,
     )
 
 
@@ -235,6 +258,6 @@ def report(r: FocusBenchResult) -> str:
         f" focused map: {r.focused_size_large} objects)",
         f"memory at M = {r.memory_m:,}",
         f"  world model               {r.world_model_bytes_per_object:9.0f} B/object",
-        f"  focuser serial copy       {r.serial_copy_bytes_per_object:9.0f} B/object",
+        f"  Map Focuser state         {r.focuser_bytes_per_object:9.0f} B/object",
     ]
     return "\n".join(lines)

@@ -1,0 +1,7 @@
+# 'all' of nothing.
+version: 1
+kind: rules
+focus:
+  metrics:
+    communication:
+      all: []

@@ -1,0 +1,5 @@
+# No version.
+kind: rules
+focus:
+  metrics:
+    item: {radius: 1.5}

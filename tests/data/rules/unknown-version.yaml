@@ -1,0 +1,6 @@
+# A format version from the future.
+version: 2
+kind: rules
+focus:
+  metrics:
+    item: {radius: 1.5}
