@@ -342,7 +342,7 @@ class TypeTable:
             self._alive[row] = True
         loc = obj.location
         if loc.__class__ is Point:
-            x, y, z = loc  # type: ignore[misc]
+            x, y, z = loc
             s = self.cell_size
             cell: Cell | None = (math.floor(x / s), math.floor(y / s))
         else:

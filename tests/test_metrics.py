@@ -159,3 +159,38 @@ def test_user_metric_with_bound_from_parameter() -> None:
     assert m.bound() == 1.0
     assert m.local(WorldObject("a", "item", Point(0.9, -0.9)), RobotState("r1"), NO_CONTEXT)
     assert "square" in reg.names()
+
+
+def test_plugin_metrics_come_from_entry_points(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A package declares `[project.entry-points."mapfocus.metrics"]`; the entry
+    is a callable that receives the registry and registers its metrics."""
+    import mapfocus.metrics as metrics_module
+    from mapfocus.rules import load_rules_text
+
+    def register(registry: MetricRegistry) -> None:
+        @registry.function("north_of_me")
+        def north_of_me(obj: WorldObject, state: RobotState, ctx: Any) -> bool:
+            loc = obj.location
+            return isinstance(loc, Point) and loc.y > state.pose.y
+
+    class FakeEntryPoint:
+        name = "demo-plugin"
+
+        def load(self) -> Any:
+            return register
+
+    groups: list[str] = []
+
+    def fake_entry_points(*, group: str) -> list[FakeEntryPoint]:
+        groups.append(group)
+        return [FakeEntryPoint()]
+
+    monkeypatch.setattr(metrics_module, "entry_points", fake_entry_points)
+    reg = MetricRegistry.with_builtins()
+    rules = load_rules_text("version: 1\nkind: rules\nfocus: {metrics: {item: north_of_me}}\n",
+                            registry=reg)
+    assert groups == ["mapfocus.metrics"]
+    cfg = rules.focus
+    me = RobotState("r1", Point(0, 0))
+    assert cfg.is_local(WorldObject("a", "item", Point(0, 1)), me)
+    assert not cfg.is_local(WorldObject("b", "item", Point(0, -1)), me)
