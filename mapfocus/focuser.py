@@ -93,14 +93,14 @@ class _Events:
 
 
 class _Focused:
-    """What the focused map holds from one type table, by row."""
+    """What the focused map holds from one type table: row -> object, and the
+    same rows as a mask for the vectorised full pass."""
 
-    __slots__ = ("mask", "objs", "rows")
+    __slots__ = ("mask", "objs")
 
     def __init__(self) -> None:
         self.mask = np.zeros(64, dtype=np.bool_)
         self.objs: dict[int, WorldObject] = {}
-        self.rows: set[int] = set()
 
     def fit(self, n: int) -> BoolArray:
         if len(self.mask) < n:
@@ -203,24 +203,22 @@ class MapFocuser(FocusContext):
             now_in = mask[flips]
             entered = flips[now_in].tolist()
             left = flips[~now_in].tolist()
-            focused.rows.difference_update(left)
-            stayed: Iterable[int] = sorted(focused.rows)
-            focused.rows.update(entered)
+            stayed: Iterable[int] = sorted(focused.objs.keys() - set(left))
             old_mask[:] = mask
             evaluated = table.n
         else:
             pose = state.pose
             rows: IntArray = table.rows_near(pose.x, pose.y, bound * (1 + _PAD) + _PAD)
-            if len(rows):
+            evaluated = len(rows)
+            if evaluated:
                 rows = rows[metric.mask(table.batch(rows), state, self)]
             local = set(rows.tolist())
-            left = sorted(focused.rows - local)
-            entered = sorted(local - focused.rows)
-            stayed = sorted(focused.rows & local)
+            held = focused.objs.keys()
+            left = sorted(held - local)
+            entered = sorted(local - held)
+            stayed = sorted(held & local)
             old_mask[left] = False
             old_mask[entered] = True
-            focused.rows = local
-            evaluated = len(rows)
         self._diff(table, focused, left, stayed, entered, events)
         return evaluated
 
