@@ -235,7 +235,12 @@ def run(*, m_full: int = 100_000, m_small: int = 10_000, m_large: int = 1_000_00
 
 def report(r: FocusBenchResult) -> str:
     """A readable table with the targets of the issue beside each figure."""
+    # The issue's targets are stated for these sizes; a --quick run only smokes.
+    at_target = (r.m_full, r.refocus_small_m, r.refocus_large_m) == (100_000, 10_000, 1_000_000)
+
     def ok(flag: bool) -> str:
+        if not at_target:
+            return "not judged: smaller sizes than the target's"
         return "ok" if flag else "MISSED"
 
     lines = [
