@@ -1,0 +1,2 @@
+"""Behaviour trees: the intermediate form of compiled behaviours and its
+translation into genuine py_trees trees (see :mod:`mapfocus.bt.spec`)."""
