@@ -34,6 +34,8 @@ class FocusedMap:
     def __init__(self, *, history: int = 1 << 14) -> None:
         self._store = VersionedStore(history=history)
         self._listeners: list[Listener] = []
+        # Conditions quantify over one type at a time: keep each type's objects.
+        self._by_type: dict[str, dict[str, WorldObject]] = {}
 
     # -- reading ---------------------------------------------------------------
     @property
@@ -59,6 +61,11 @@ class FocusedMap:
     def __iter__(self) -> Iterator[WorldObject]:
         return iter(self._store.snapshot().values())
 
+    def of_type(self, type_name: str) -> Sequence[WorldObject]:
+        """The focused objects of ``type_name``, in the order they entered."""
+        bucket = self._by_type.get(type_name)
+        return () if bucket is None else tuple(bucket.values())
+
     def changes_since(self, version: int) -> Sequence[FocusEvent]:
         return self._store.changes_since(version)
 
@@ -79,14 +86,22 @@ class FocusedMap:
     def _insert(self, obj: WorldObject) -> None:
         with self._store.lock:
             self._store._insert(obj)
+            self._by_type.setdefault(obj.type, {})[obj.id] = obj
             self._emit()
 
     def _update(self, obj: WorldObject) -> None:
         with self._store.lock:
+            old = self._store.get(obj.id)
             self._store._update(obj)
+            if old is not None and old.type != obj.type:
+                del self._by_type[old.type][obj.id]
+            self._by_type.setdefault(obj.type, {})[obj.id] = obj
             self._emit()
 
     def _delete(self, object_id: str) -> None:
         with self._store.lock:
+            old = self._store.get(object_id)
             self._store._delete(object_id)
+            if old is not None:
+                del self._by_type[old.type][object_id]
             self._emit()

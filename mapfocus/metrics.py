@@ -60,8 +60,10 @@ from mapfocus.worldobject import WorldObject
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
-ParamKind = Literal["float", "int", "bool", "str", "strs", "attribute", "attributes", "metric",
-                    "metrics"]
+ParamKind = Literal[
+    "float", "int", "bool", "str", "strs", "attribute", "attributes", "metric", "metrics",
+    "type", "message",
+]
 
 _TWO_PI = 2.0 * math.pi
 _REQUIRED: Any = object()
