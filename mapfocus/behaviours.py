@@ -721,6 +721,14 @@ class Expander:
 
     def role_spec(self, d: BehaviourDef, role: str, scope: _Scope | None = None
                   ) -> spec.Node | None:
+        """The tree a robot runs in ``role`` of CB ``d``.
+
+        ``Selector(complete?, Parallel(mate present?, <role behaviour>))``,
+        under a clock timeout when ``abort.timeout`` is set (impatience). The
+        role behaviour holds the explicit handshake (call, answer, confirm);
+        ``cb_watch_mate`` fails when the confirmed mate has been silent for
+        ``abort.mate_lost`` seconds, which aborts the CB for this robot.
+        """
         scope = scope or _Scope(d, {k: p.default for k, p in d.params.items()}, (d.name,))
         r = d.roles.get(role)
         if r is None or r.runs is None:
@@ -728,16 +736,19 @@ class Expander:
         body = self._node(r.runs, scope, f"cb.{d.name}.roles.{role}.runs")
         if body is None:
             return None
-        leader = role == d.recruit.get("by")
-        join = spec.Leaf(f"{'recruit' if leader else 'join'} ({d.name})", "action",
-                         "cb_recruit" if leader else "cb_join",
-                         {k: v for k, v in d.recruit.items() if "@" not in k}, r.mark)
         watch = spec.Leaf("mate present?", "action", "cb_watch_mate",
-                          {"mate_lost": d.abort.get("mate_lost", 5.0)}, r.mark)
+                          {"mate_lost": d.abort.get("mate_lost", 5.0), "cb": d.name,
+                           "role": role}, r.mark)
         run = spec.Composite(f"{d.name}/{role}", "parallel", (watch, body),
                              policy="success_on_one", synchronise=False, mark=r.mark)
-        tree: spec.Node = spec.Composite(f"{d.name} as {role}", "sequence", (join, run),
-                                         memory=True, mark=r.mark)
+        children: tuple[spec.Node, ...] = (run,)
+        if d.complete is not None:
+            self.conditions.append((f"cb.{d.name}.complete", d.complete, scope))
+            done = spec.Leaf("complete?", "condition", str(d.complete.value),
+                             dict(scope.bindings), d.complete.mark)
+            children = (done, run)
+        tree: spec.Node = spec.Composite(f"{d.name} as {role}", "selector", children,
+                                         memory=False, mark=r.mark)
         if "timeout" in d.abort:
             tree = spec.Decorator(f"impatience {d.abort['timeout']:g}s", "timeout", tree,
                                   d.abort["timeout"], r.mark)

@@ -82,11 +82,54 @@ def _jsonable(value: Any) -> Any:
 
 
 def _cmd_schema(args: argparse.Namespace) -> int:
-    from mapfocus.rules import rules_schema
-    from mapfocus.schema import json_schema
+    from mapfocus.jsonschemas import SCHEMAS
 
-    print(json.dumps(json_schema(rules_schema(), title="mapfocus rule file"), indent=2))
+    print(json.dumps(SCHEMAS[args.kind], indent=2))
     return EXIT_OK
+
+
+def _cmd_primitives(args: argparse.Namespace) -> int:
+    from mapfocus.primitives import DEFAULT_ACTIONS
+
+    reg = DEFAULT_ACTIONS
+    rows = [{"name": n, "kind": "action", "doc": reg.doc(n),
+             "params": {k: _param_json(p) for k, p in (reg.spec(n) or {}).items()}}
+            for n in reg.names()]
+    rows += _condition_functions()
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return EXIT_OK
+    for kind in ("action", "function"):
+        print(f"{kind}s:")
+        for row in (r for r in rows if r["kind"] == kind):
+            first = row["doc"].splitlines()[0] if row["doc"] else ""
+            print(f"  {row['name']}: {first}")
+            for pname, p in row["params"].items():
+                default = "required" if p["required"] else f"default {p['default']!r}"
+                print(f"      {pname}: {p['kind']} ({default})")
+    print("locality metrics: see 'mapfocus metrics'")
+    return EXIT_OK
+
+
+def _condition_functions() -> list[dict[str, Any]]:
+    try:
+        from mapfocus.conditions import DEFAULT_FUNCTIONS
+    except ImportError:  # pragma: no cover - the language ships with the package
+        return []
+    rows = []
+    for name in DEFAULT_FUNCTIONS.names():
+        fn = DEFAULT_FUNCTIONS.get(name)
+        rows.append({"name": name, "kind": "function", "doc": getattr(fn, "doc", ""),
+                     "params": {f"arg{i}": {"kind": k, "required": True}
+                                for i, k in enumerate(getattr(fn, "params", ()))}})
+    return rows
+
+
+def _param_json(p: Any) -> dict[str, Any]:
+    out: dict[str, Any] = {"kind": p.kind, "required": p.required, "doc": p.doc}
+    if not p.required:
+        out["default"] = _jsonable(p.default)
+    return out
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -124,8 +167,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_metrics)
 
-    p = sub.add_parser("schema", help="print the JSON Schema of rule files")
+    p = sub.add_parser("schema", help="print the JSON Schema of a file kind")
+    p.add_argument("kind", nargs="?", choices=("rules", "behaviours"), default="rules")
     p.set_defaults(func=_cmd_schema)
+
+    p = sub.add_parser("primitives", help="list the registered actions and condition functions")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_primitives)
     return parser
 
 

@@ -34,12 +34,13 @@ radius(distance=1.5, dims=3)
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from functools import cache
 from importlib.resources import files
 from typing import Any
 
+from mapfocus.behaviours import BehaviourSet, Expander, parse_behaviour_sections
 from mapfocus.diagnostics import Diagnostics, Mark, did_you_mean
 from mapfocus.errors import ConfigError
 from mapfocus.focus import FocusConfig
@@ -66,10 +67,11 @@ from mapfocus.schema import (
     describe_node,
     validate,
 )
+from mapfocus.selector import SelectorContext, SelectorSpec, parse_selector
 from mapfocus.yamlsource import MapNode, Node, ScalarNode, load_yaml
 
 #: Format versions this release reads, per file kind.
-SUPPORTED_VERSIONS = {"rules": (1,)}
+SUPPORTED_VERSIONS = {"rules": (1,), "behaviours": (1,)}
 #: File kinds known so far (later releases add behaviours and scenarios).
 KINDS = tuple(SUPPORTED_VERSIONS)
 
@@ -92,7 +94,7 @@ _MESSAGE = Map({"doc": Field(Str(), default=""), "fields": Field(MapOf(_ATTR), d
 _HEADER = Map(
     {
         "version": Field(Int(min=1), required=True, doc="format version of the file"),
-        "kind": Field(Str(enum=["rules"]), required=True, doc="file kind"),
+        "kind": Field(Str(enum=["rules", "behaviours"]), required=True, doc="file kind"),
         "imports": Field(List(Str()), default=[], doc="rule files to import, relative"),
         "types": Field(MapOf(_TYPE), default={}, doc="object types"),
         "messages": Field(MapOf(_MESSAGE), default={}, doc="message types"),
@@ -102,17 +104,27 @@ _HEADER = Map(
     name="rule file",
     doc="A mapfocus rule file: object and message types, focus metrics.",
 )
-TOP_KEYS = tuple(_HEADER.fields)
+_COMMON_KEYS = ("version", "kind", "imports", "types", "messages")
+#: The top-level keys each file kind may hold.
+TOP_KEYS: dict[str, tuple[str, ...]] = {
+    "rules": (*_COMMON_KEYS, "focus", "conditions", "selector"),
+    "behaviours": (*_COMMON_KEYS, "llb", "hlb", "cb"),
+}
 
 
 @dataclass
 class RuleSet:
-    """What a rule file (with its imports) declares."""
+    """What a rule or behaviour file (with its imports) declares."""
 
     path: str
     types: TypeRegistry
     focus: FocusConfig
     files: list[str] = field(default_factory=list)
+    kind: str = "rules"
+    behaviours: BehaviourSet = field(default_factory=BehaviourSet)
+    conditions: dict[str, ScalarNode] = field(default_factory=dict)
+    selector_node: Node | None = None
+    selector: SelectorSpec | None = None
 
 
 def _attr_spec(name: str, value: Any) -> AttributeSpec:
@@ -180,35 +192,67 @@ class _Loader:
 
     def _rules(self, root: Node, path: str) -> RuleSet | None:
         before = len(self.sink.items)
-        if check_header(root, path, self.sink) != "rules":
+        kind = check_header(root, path, self.sink)
+        if kind is None:
             return None
         assert isinstance(root, MapNode)
+        allowed = TOP_KEYS[kind]
         for key, _ in root.items():
-            if key not in TOP_KEYS:
+            if key not in allowed:
                 kn = root.key_node(key)
+                hint = did_you_mean(key, allowed)
+                if hint is None and any(key in keys for keys in TOP_KEYS.values()):
+                    hint = f"'{key}' belongs in a file of another kind"
                 self.sink.error(kn.mark if kn else root.mark, "unknown-key",
-                                f"unknown key '{key}'", hint=did_you_mean(key, TOP_KEYS),
+                                f"unknown key '{key}' in a {kind} file", hint=hint,
                                 key_path=key)
-        types = builtin_types().copy() if self.stack[0] != _BUILTIN_KEY else TypeRegistry()
+        top = len(self.stack) == 1
+        rules = RuleSet(path, builtin_types().copy() if self.stack[0] != _BUILTIN_KEY
+                        else TypeRegistry(), FocusConfig(), [path], kind)
+        rules.behaviours.types = rules.types
         base: FocusConfig | None = None
-        files = [path]
         imports_node = root.get("imports")
         if imports_node is not None:
             for imported in self._imports(imports_node, path):
-                _merge_types(types, imported.types)
-                base = imported.focus if base is None else _merge_focus(base, imported.focus)
-                files.extend(f for f in imported.files if f not in files)
-        self._sections(root, types)
-        focus = base or FocusConfig()
+                base = _merge_into(rules, imported, base, self.sink)
+        self._sections(root, rules.types)
+        if base is not None:
+            rules.focus = base
         focus_node = root.get("focus")
         if focus_node is not None:
-            parsed = parse_focus(focus_node, self.sink, types=types, registry=self.registry,
-                                 base=base)
+            parsed = parse_focus(focus_node, self.sink, types=rules.types,
+                                 registry=self.registry, base=base)
             if isinstance(parsed, FocusConfig):
-                focus = parsed
+                rules.focus = parsed
+        parse_behaviour_sections(root, path, rules.behaviours, self.sink)
+        self._named_conditions(root, rules)
+        if root.get("selector") is not None:
+            rules.selector_node = root.get("selector")
+        if top:
+            check_semantics(rules, self.sink)
         if len(self.sink.items) > before:
             return None
-        return RuleSet(path, types, focus, files)
+        return rules
+
+    def _named_conditions(self, root: MapNode, rules: RuleSet) -> None:
+        node = root.get("conditions")
+        if node is None:
+            return
+        if not isinstance(node, MapNode):
+            self.sink.error(node.mark, "type", "'conditions' maps names to expressions",
+                            key_path="conditions")
+            return
+        for name, expr in node.items():
+            if not (isinstance(expr, ScalarNode) and isinstance(expr.value, str)):
+                self.sink.error(expr.mark, "type", f"condition '{name}' is an expression "
+                                "(a string)", key_path=f"conditions.{name}")
+            elif not name.isidentifier():
+                kn = node.key_node(name)
+                self.sink.error(kn.mark if kn else node.mark, "condition-name",
+                                f"condition name '{name}' is not an identifier",
+                                key_path=f"conditions.{name}")
+            else:
+                rules.conditions[name] = expr
 
     def _sections(self, root: MapNode, types: TypeRegistry) -> None:
         for key, schema in (("types", MapOf(_TYPE)), ("messages", MapOf(_MESSAGE))):
@@ -263,6 +307,68 @@ class _Loader:
             imported = self.load(target)
             if imported is not None:
                 yield imported
+
+
+def _merge_into(rules: RuleSet, imported: RuleSet, base: FocusConfig | None,
+                sink: Diagnostics) -> FocusConfig | None:
+    """Fold an imported file into ``rules``; returns the merged focus settings."""
+    _merge_types(rules.types, imported.types)
+    for name, d in imported.behaviours.defs.items():
+        other = rules.behaviours.defs.get(name)
+        if other is not None and other is not d:
+            sink.error(d.mark, "duplicate-behaviour",
+                       f"behaviour '{name}' is also defined at {other.mark}")
+        rules.behaviours.defs.setdefault(name, d)
+    rules.conditions.update(imported.conditions)
+    if imported.selector_node is not None:
+        rules.selector_node = imported.selector_node
+    rules.files.extend(f for f in imported.files if f not in rules.files)
+    if imported.kind != "rules":
+        return base
+    return imported.focus if base is None else _merge_focus(base, imported.focus)
+
+
+def check_semantics(rules: RuleSet, sink: Diagnostics) -> None:
+    """The checks that need the whole document: expand every behaviour (unknown
+    references, parameters, cycles, arities), compile every condition against
+    the declared types, and check the Selector's automaton."""
+    expander = Expander(rules.behaviours, sink)
+    for d in rules.behaviours.defs.values():
+        if d.layer == "cb":
+            for role in d.roles:
+                expander.role_spec(d, role)
+        elif not any(p.required for p in d.params.values()):
+            expander.expand(d.name)
+    compiled: dict[tuple[int, str], Any] = {}
+    for where, node, scope in expander.conditions:
+        key = (id(node), scope.behaviour.name)
+        if key not in compiled:
+            params = {k: p.kind for k, p in scope.behaviour.params.items()}
+            compiled[key] = compile_expression(str(node.value), node, where, rules.types,
+                                               sink, params=params)
+    named = {name: compile_expression(str(n.value), n, f"conditions.{name}", rules.types, sink)
+             for name, n in rules.conditions.items()}
+    if rules.selector_node is not None:
+        ctx = SelectorContext(
+            behaviours={n: d.layer for n, d in rules.behaviours.defs.items()},
+            roles={n: tuple(d.roles) for n, d in rules.behaviours.defs.items()
+                   if d.layer == "cb"},
+            named={n: rules.conditions[n] for n, c in named.items() if c is not None},
+            compile=lambda text, node, where: compile_expression(text, node, where,
+                                                                 rules.types, sink),
+        )
+        bad_named = {n for n, c in named.items() if c is None}
+        ctx.named = {**ctx.named, **{n: rules.conditions[n] for n in bad_named}}
+        rules.selector = parse_selector(rules.selector_node, ctx, sink)
+
+
+def compile_expression(text: str, node: ScalarNode, where: str, types: TypeRegistry,
+                       sink: Diagnostics, *, params: Mapping[str, str] | None = None) -> Any:
+    """Compile a condition written at ``node`` (None after recording diagnostics)."""
+    from mapfocus.conditions import compile_condition
+
+    return compile_condition(text, origin=node.mark, style=node.style, types=types,
+                             params=dict(params or {}), diagnostics=sink, key_path=where)
 
 
 def _merge_types(into: TypeRegistry, other: TypeRegistry) -> None:

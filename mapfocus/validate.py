@@ -72,7 +72,7 @@ def check_file(path: str, sink: Diagnostics, *,
     scratch = Diagnostics()
     root = load_yaml(path, diagnostics=scratch)
     kind = None if root is None else check_header(root, path, scratch)
-    if kind == "rules":
+    if kind in ("rules", "behaviours"):
         check_rules(path, sink, registry=registry)
     else:
         sink.extend(scratch.items)

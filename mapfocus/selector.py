@@ -1,0 +1,384 @@
+"""The Selector: a finite-state automaton choosing one behaviour, winner-take-all.
+
+Section 4.3 of the paper: the focused map is scanned and a set of boolean
+conditions is set; on the basis of the verified conditions and of the
+Selector's current state, one behaviour is triggered. In a rule file::
+
+    conditions:                       # named conditions, reusable
+      holding: "me.holding != none"
+      help_called: "any communication where kind == 'help_call' and sender != me.id"
+    selector:
+      initial: searching
+      states:
+        searching:
+          rules:                      # priority list: the first true one wins
+            - {when: help_called, run: BRING-ITEM-TO-HOME, role: supporter}
+            - {run: GET-ITEM}         # no 'when': always
+          transitions:                # checked first; the first true one fires
+            - {when: holding, to: carrying}
+        carrying:
+          rules:
+            - {run: BRING-ITEM-TO-HOME, role: leader}
+          transitions:
+            - {when: "not holding", to: searching}
+
+``when`` is a named condition or an expression. A decision
+(:meth:`Selector.decide`) is computed apart from ticking the chosen
+behaviour, and returns the work it counted (conditions and objects
+evaluated), so that a simulation can charge it the time bounded on-board
+computing needs while the current behaviour goes on.
+
+Checked before anything runs: unknown behaviours, roles and conditions,
+states that cannot be reached from ``initial`` or cannot be left (a state
+with no transitions is allowed only when declared ``final: true``), rules
+that can never fire because an unconditional rule comes before them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import networkx as nx
+
+from mapfocus.diagnostics import Diagnostics, Mark, did_you_mean
+from mapfocus.yamlsource import MapNode, Node, ScalarNode, SeqNode
+
+
+class CompiledCondition(Protocol):
+    """What the Selector needs of a compiled condition (:mod:`mapfocus.conditions`)."""
+
+    text: str
+
+    def test(self, view: Any, counter: Any = None) -> bool: ...
+
+
+ConditionCompiler = Callable[[str, ScalarNode, str], CompiledCondition | None]
+
+
+@dataclass(frozen=True)
+class Guard:
+    """A ``when``: the name it was written with and the compiled condition."""
+
+    label: str
+    condition: CompiledCondition
+    mark: Mark
+
+
+@dataclass(frozen=True)
+class Rule:
+    """``when -> run`` (in ``role`` for a CB); ``when`` None means always."""
+
+    when: Guard | None
+    run: str
+    role: str | None
+    mark: Mark
+    choose: Mapping[str, Any] | None = None
+
+
+@dataclass(frozen=True)
+class Transition:
+    when: Guard
+    to: str
+    mark: Mark
+
+
+@dataclass
+class State:
+    name: str
+    mark: Mark
+    rules: list[Rule] = field(default_factory=list)
+    transitions: list[Transition] = field(default_factory=list)
+    final: bool = False
+
+
+@dataclass
+class SelectorSpec:
+    """The automaton as declared."""
+
+    initial: str
+    states: dict[str, State]
+    mark: Mark
+
+    def graph(self) -> nx.MultiDiGraph:
+        """States as nodes, transitions as edges labelled with their conditions."""
+        g = nx.MultiDiGraph()
+        for s in self.states.values():
+            g.add_node(s.name, initial=s.name == self.initial, final=s.final,
+                       behaviours=[r.run for r in s.rules])
+        for s in self.states.values():
+            for t in s.transitions:
+                if t.to in self.states:
+                    g.add_edge(s.name, t.to, label=t.when.label)
+        return g
+
+
+@dataclass(frozen=True)
+class Decision:
+    """One decision of the Selector: what to run, why, and what it cost."""
+
+    state: str
+    behaviour: str | None
+    role: str | None
+    rule: int | None
+    fired: str | None            # the transition taken this decision, if any
+    conditions: Mapping[str, bool]
+    work_conditions: int
+    work_objects: int
+
+    @property
+    def key(self) -> str:
+        """The behaviour (and role) as one string: what the tree switches on."""
+        if self.behaviour is None:
+            return ""
+        return self.behaviour if self.role is None else f"{self.behaviour}@{self.role}"
+
+
+class Selector:
+    """The running automaton of one robot."""
+
+    def __init__(self, spec: SelectorSpec, *, counter_factory: Callable[[], Any]) -> None:
+        self.spec = spec
+        self.state = spec.initial
+        self._counter_factory = counter_factory
+
+    def reset(self) -> None:
+        self.state = self.spec.initial
+
+    def decide(self, view: Any) -> Decision:
+        """Fire at most one transition, then pick the first rule whose guard holds."""
+        counter = self._counter_factory()
+        values: dict[str, bool] = {}
+
+        def holds(g: Guard) -> bool:
+            if g.label not in values:
+                values[g.label] = g.condition.test(view, counter)
+            return values[g.label]
+
+        fired = None
+        for t in self.spec.states[self.state].transitions:
+            if holds(t.when):
+                fired = f"{self.state} -> {t.to}"
+                self.state = t.to
+                break
+        state = self.spec.states[self.state]
+        for i, rule in enumerate(state.rules):
+            if rule.when is None or holds(rule.when):
+                return Decision(self.state, rule.run, rule.role, i, fired, values,
+                                counter.conditions, counter.objects)
+        return Decision(self.state, None, None, None, fired, values, counter.conditions,
+                        counter.objects)
+
+
+# -- parsing and checking -------------------------------------------------------------------
+@dataclass
+class SelectorContext:
+    """What a selector section may refer to."""
+
+    behaviours: Mapping[str, str]            # name -> layer
+    roles: Mapping[str, tuple[str, ...]]     # CB name -> its roles
+    named: Mapping[str, ScalarNode]          # named conditions
+    compile: ConditionCompiler
+
+
+def parse_selector(node: Node, ctx: SelectorContext, sink: Diagnostics) -> SelectorSpec | None:
+    """Check a ``selector:`` section and build its spec (None after errors)."""
+    before = len(sink.items)
+    if not isinstance(node, MapNode):
+        sink.error(node.mark, "type", "'selector' is a mapping with 'initial' and 'states'",
+                   key_path="selector")
+        return None
+    _unknown(node, ("initial", "states"), "selector", sink)
+    states_node = node.get("states")
+    if not isinstance(states_node, MapNode) or len(states_node) == 0:
+        sink.error((states_node or node).mark, "missing-key",
+                   "'selector.states' needs at least one state", key_path="selector.states")
+        return None
+    names = states_node.keys()
+    initial = _initial(node, names, sink)
+    guards: dict[str, Guard | None] = {}
+    states: dict[str, State] = {}
+    for name, body in states_node.items():
+        key = states_node.key_node(name)
+        states[name] = _state(name, body, key.mark if key else states_node.mark, names, ctx,
+                              guards, sink)
+    if initial is None or len(sink.items) > before:
+        return None
+    spec = SelectorSpec(initial, states, node.mark)
+    _check_graph(spec, sink)
+    return None if len(sink.items) > before else spec
+
+
+def _initial(node: MapNode, names: list[str], sink: Diagnostics) -> str | None:
+    init = node.get("initial")
+    if init is None:
+        sink.error(node.mark, "missing-key", "'selector.initial' names the first state",
+                   key_path="selector.initial")
+        return None
+    value = getattr(init, "value", None)
+    if value not in names:
+        sink.error(init.mark, "unknown-state", f"unknown state {value!r}",
+                   hint=did_you_mean(str(value), names), key_path="selector.initial")
+        return None
+    return str(value)
+
+
+def _state(name: str, body: Node, mark: Mark, names: list[str], ctx: SelectorContext,
+           guards: dict[str, Guard | None], sink: Diagnostics) -> State:
+    where = f"selector.states.{name}"
+    state = State(name, mark)
+    if not isinstance(body, MapNode):
+        sink.error(body.mark, "type", f"state '{name}' is a mapping with 'rules'", key_path=where)
+        return state
+    _unknown(body, ("rules", "transitions", "final", "doc"), where, sink)
+    final = body.get("final")
+    state.final = bool(getattr(final, "value", False))
+    rules = body.get("rules")
+    if not isinstance(rules, SeqNode) or not rules.items:
+        sink.error((rules or body).mark, "missing-key",
+                   f"state '{name}' needs a non-empty 'rules' list (condition -> behaviour)",
+                   key_path=f"{where}.rules")
+    else:
+        for i, r in enumerate(rules.items):
+            rule = _rule(r, f"{where}.rules[{i}]", ctx, guards, sink)
+            if rule is not None:
+                state.rules.append(rule)
+        _check_shadowing(state, rules, where, sink)
+    transitions = body.get("transitions")
+    if isinstance(transitions, SeqNode):
+        for i, t in enumerate(transitions.items):
+            tr = _transition(t, f"{where}.transitions[{i}]", names, ctx, guards, sink)
+            if tr is not None:
+                state.transitions.append(tr)
+    elif transitions is not None:
+        sink.error(transitions.mark, "type", "'transitions' is a list",
+                   key_path=f"{where}.transitions")
+    return state
+
+
+def _check_shadowing(state: State, rules: SeqNode, where: str, sink: Diagnostics) -> None:
+    for i, rule in enumerate(state.rules[:-1]):
+        if rule.when is None:
+            later = state.rules[i + 1]
+            sink.error(later.mark, "unreachable-rule",
+                       f"rule {i + 2} of state '{state.name}' can never fire: rule {i + 1} "
+                       "has no 'when' and always wins", key_path=f"{where}.rules[{i + 1}]")
+            return
+
+
+def _guard(node: Node | None, where: str, ctx: SelectorContext, guards: dict[str, Guard | None],
+           sink: Diagnostics) -> Guard | None:
+    if not (isinstance(node, ScalarNode) and isinstance(node.value, str)):
+        if node is not None:
+            sink.error(node.mark, "type", "'when' is a condition name or an expression",
+                       key_path=where)
+        return None
+    text = node.value.strip()
+    if text in ctx.named:
+        source, label = ctx.named[text], text
+    elif text.isidentifier() and text not in ("true", "false"):
+        sink.error(node.mark, "unknown-condition", f"unknown condition '{text}'",
+                   hint=did_you_mean(text, ctx.named), key_path=where)
+        return None
+    else:
+        source, label = node, text
+    if label not in guards:
+        compiled = ctx.compile(str(source.value), source, where)
+        guards[label] = None if compiled is None else Guard(label, compiled, source.mark)
+    g = guards[label]
+    return None if g is None else Guard(g.label, g.condition, node.mark)
+
+
+def _rule(node: Node, where: str, ctx: SelectorContext, guards: dict[str, Guard | None],
+          sink: Diagnostics) -> Rule | None:
+    if not isinstance(node, MapNode):
+        sink.error(node.mark, "type", "a rule is a mapping {when, run[, role]}", key_path=where)
+        return None
+    _unknown(node, ("when", "run", "role", "choose"), where, sink)
+    run = node.get("run")
+    name = getattr(run, "value", None)
+    if run is None or not isinstance(name, str):
+        sink.error((run or node).mark, "missing-key", "a rule needs 'run: <behaviour>'",
+                   key_path=f"{where}.run")
+        return None
+    if name not in ctx.behaviours:
+        sink.error(run.mark, "unknown-behaviour", f"unknown behaviour '{name}'",
+                   hint=did_you_mean(name, ctx.behaviours), key_path=f"{where}.run")
+        return None
+    role = _role(node, name, where, ctx, sink)
+    when_node = node.get("when")
+    when = None if when_node is None else _guard(when_node, f"{where}.when", ctx, guards, sink)
+    if when_node is not None and when is None:
+        return None
+    choose = node.get("choose")
+    return Rule(when, name, role, node.mark,
+                None if choose is None else {"node": choose})
+
+
+def _role(node: MapNode, name: str, where: str, ctx: SelectorContext,
+          sink: Diagnostics) -> str | None:
+    role_node = node.get("role")
+    roles = ctx.roles.get(name)
+    if roles is None:
+        if role_node is not None:
+            sink.error(role_node.mark, "role-on-non-cb",
+                       f"'{name}' is not a cooperative behaviour: it has no roles",
+                       key_path=f"{where}.role")
+        return None
+    role = getattr(role_node, "value", None)
+    if role_node is None:
+        sink.error(node.mark, "missing-role", f"CB '{name}' is run in a role: add "
+                   f"'role: <{'|'.join(roles)}>'", key_path=f"{where}.role")
+        return None
+    if role not in roles:
+        sink.error(role_node.mark, "unknown-role", f"CB '{name}' has no role {role!r}",
+                   hint=did_you_mean(str(role), roles), key_path=f"{where}.role")
+        return None
+    return str(role)
+
+
+def _transition(node: Node, where: str, names: list[str], ctx: SelectorContext,
+                guards: dict[str, Guard | None], sink: Diagnostics) -> Transition | None:
+    if not isinstance(node, MapNode):
+        sink.error(node.mark, "type", "a transition is a mapping {when, to}", key_path=where)
+        return None
+    _unknown(node, ("when", "to"), where, sink)
+    to = node.get("to")
+    target = getattr(to, "value", None)
+    if to is None or target not in names:
+        sink.error((to or node).mark, "unknown-state" if to else "missing-key",
+                   f"unknown state {target!r}" if to else "a transition needs 'to: <state>'",
+                   hint=did_you_mean(str(target), names) if to else None,
+                   key_path=f"{where}.to")
+        return None
+    if node.get("when") is None:
+        sink.error(node.mark, "missing-key", "a transition needs 'when'", key_path=f"{where}.when")
+        return None
+    when = _guard(node.get("when"), f"{where}.when", ctx, guards, sink)
+    return None if when is None else Transition(when, str(target), node.mark)
+
+
+def _check_graph(spec: SelectorSpec, sink: Diagnostics) -> None:
+    g = spec.graph()
+    reachable = nx.descendants(g, spec.initial) | {spec.initial}
+    for s in spec.states.values():
+        where = f"selector.states.{s.name}"
+        if s.name not in reachable:
+            sink.error(s.mark, "unreachable-state",
+                       f"state '{s.name}' cannot be reached from '{spec.initial}'",
+                       key_path=where)
+        elif not s.final and len(spec.states) > 1 and not any(
+                t.to != s.name for t in s.transitions):
+            sink.error(s.mark, "dead-end-state",
+                       f"state '{s.name}' cannot be left: add a transition, or 'final: true'",
+                       key_path=where)
+
+
+def _unknown(node: MapNode, allowed: tuple[str, ...], where: str, sink: Diagnostics) -> None:
+    for key, _ in node.items():
+        if key not in allowed:
+            kn = node.key_node(key)
+            sink.error(kn.mark if kn else node.mark, "unknown-key", f"unknown key '{key}'",
+                       hint=did_you_mean(key, allowed) or "allowed keys: " + ", ".join(allowed),
+                       key_path=f"{where}.{key}")
