@@ -146,7 +146,7 @@ class BehaviourSet:
     """All behaviours known to a robot's rules, with what they can refer to."""
 
     defs: dict[str, BehaviourDef] = field(default_factory=dict)
-    types: TypeRegistry = field(default_factory=TypeRegistry.builtin)
+    types: TypeRegistry = field(default_factory=TypeRegistry)
     files: list[str] = field(default_factory=list)
 
     def layer_of(self, name: str) -> Layer | None:

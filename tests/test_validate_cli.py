@@ -455,7 +455,8 @@ def test_cli_schema_is_valid_json(capsys: pytest.CaptureFixture[str]) -> None:
     assert doc["$schema"] == "https://json-schema.org/draft/2020-12/schema"
     assert doc["title"] == "mapfocus rule file"
     assert doc["required"] == ["version", "kind"]
-    assert set(doc["properties"]) == {"version", "kind", "imports", "types", "messages", "focus"}
+    assert set(doc["properties"]) == {"version", "kind", "imports", "types", "messages", "focus",
+                                      "conditions", "selector"}
     assert doc["additionalProperties"] is False
     focus = doc["properties"]["focus"]
     assert set(focus["properties"]) == {"enabled", "strength", "default", "metrics"}
