@@ -150,7 +150,7 @@ MAIN_MISTAKE = {
     "all-empty.yaml": ("param-type", 7, 12, None),
     "not-list.yaml": ("metric-form", 8, 9, None),
     "missing-version.yaml": ("missing-key", 2, 1, "add 'version: 1'"),
-    "missing-kind.yaml": ("missing-key", 2, 1, "one of: rules"),
+    "missing-kind.yaml": ("missing-key", 2, 1, "one of: rules, behaviours"),
     "unknown-version.yaml": ("unknown-version", 2, 10, "this release reads 1"),
     "version-string.yaml": ("type", 2, 10, "write 'version: 1'"),
     "strength-out-of-range.yaml": ("range", 5, 13, None),
