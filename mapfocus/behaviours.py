@@ -736,9 +736,12 @@ class Expander:
         body = self._node(r.runs, scope, f"cb.{d.name}.roles.{role}.runs")
         if body is None:
             return None
+        timing: dict[str, Any] = {k: d.recruit[k] for k in (
+            "answer_window", "call_timeout", "confirm_timeout") if k in d.recruit}
         watch = spec.Leaf("mate present?", "action", "cb_watch_mate",
                           {"mate_lost": d.abort.get("mate_lost", 5.0), "cb": d.name,
-                           "role": role}, r.mark)
+                           "role": role, "leader": role == d.recruit.get("by"), **timing},
+                          r.mark)
         run = spec.Composite(f"{d.name}/{role}", "parallel", (watch, body),
                              policy="success_on_one", synchronise=False, mark=r.mark)
         children: tuple[spec.Node, ...] = (run,)

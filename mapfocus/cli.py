@@ -92,7 +92,7 @@ def _cmd_primitives(args: argparse.Namespace) -> int:
     from mapfocus.primitives import DEFAULT_ACTIONS
 
     reg = DEFAULT_ACTIONS
-    rows = [{"name": n, "kind": "action", "doc": reg.doc(n),
+    rows: list[dict[str, Any]] = [{"name": n, "kind": "action", "doc": reg.doc(n),
              "params": {k: _param_json(p) for k, p in (reg.spec(n) or {}).items()}}
             for n in reg.names()]
     rows += _condition_functions()

@@ -47,6 +47,8 @@ class RobotContext:
     focused_map: FocusedMap
     rng: np.random.Generator
     state_override: Callable[[], RobotState] | None = None
+    partner: str | None = None  # set by the cooperative primitives
+    extras: dict[str, Any] = field(default_factory=dict)  # per-robot state of primitives
     _seq: int = field(default=0, init=False)
 
     @property
@@ -54,7 +56,9 @@ class RobotContext:
         return f"/{self.robot_id}"
 
     def state(self) -> RobotState:
-        return self.state_override() if self.state_override else self.adapter.state()
+        """The adapter's state, with the partner the handshake gave this robot."""
+        state = self.state_override() if self.state_override else self.adapter.state()
+        return state if state.partner == self.partner else state.with_partner(self.partner)
 
     def now(self) -> float:
         return self.adapter.now()
@@ -300,3 +304,12 @@ BUILTIN_ACTIONS: tuple[type[Action], ...] = (
     Wait, SendMessage,
 )
 DEFAULT_ACTIONS = ActionRegistry.with_builtins()
+
+
+def _register_coop() -> None:
+    from mapfocus.coop import register_coop  # coop builds on this module
+
+    register_coop(DEFAULT_ACTIONS)
+
+
+_register_coop()

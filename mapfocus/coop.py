@@ -1,0 +1,289 @@
+"""Cooperative primitives: the LLBs of the paper's NEGOTIATE and BRING-ITEM-TO-HOME.
+
+They drive the explicit handshake of :mod:`mapfocus.protocol` (a
+:class:`~mapfocus.protocol.Caller` and a :class:`~mapfocus.protocol.Volunteer`
+per robot, kept in a :class:`CoopSession`) from what the robot's focused map
+holds: received messages are ``communication`` objects located EVERYWHERE,
+turned back into :class:`~mapfocus.messages.Message` s and handed to the state
+machines once each; what the machines want to send goes out through the
+robot adapter.
+
+=================  =======================================================
+action             what it does
+=================  =======================================================
+``call_for_help``  Call: broadcast a help call about the held item;
+                   RUNNING while calling, SUCCESS once a mate is confirmed
+``wait_for_mate``  WaitForAMate: SUCCESS when the confirmed mate is near
+``answer_call``    AnswerYes / AnswerNo: play the game among the idle mates
+                   in view (:func:`mapfocus.game.solve`) and answer
+``go_to_mate``     GoToMate: wait for the confirm, then go to the leader
+``support``        Support: follow the leader until it releases me
+``enter_home``     EnterHomeArea: go into the home area and drop the item
+``cb_watch_mate``  the guard of a CB role: FAILURE once the mate is lost
+=================  =======================================================
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from py_trees.common import Status
+
+from mapfocus.game import solve
+from mapfocus.gs import Point, distance2d
+from mapfocus.messages import BROADCAST, Message
+from mapfocus.metrics import Param
+from mapfocus.primitives import Action, ActionRegistry, RobotContext
+from mapfocus.protocol import Caller, CallerState, Timing, Volunteer, VolunteerState
+from mapfocus.worldobject import WorldObject
+
+_FIELDS = ("call", "utility", "concerns", "position")
+
+
+@dataclass
+class CoopSession:
+    """One robot's side of the handshake, fed from its focused map."""
+
+    caller: Caller
+    volunteer: Volunteer
+    seen: set[str] = field(default_factory=set)
+    work: int = 0  # joint choices evaluated by the game (charged as computation)
+
+    @classmethod
+    def of(cls, ctx: RobotContext, timing: Timing | None = None) -> CoopSession:
+        session = ctx.extras.get("coop")
+        if session is None:
+            t = timing or Timing()
+            session = cls(Caller(ctx.robot_id, t), Volunteer(ctx.robot_id, t))
+            ctx.extras["coop"] = session
+        return session
+
+    def pump(self, ctx: RobotContext) -> None:
+        """Hand new messages to the machines, send what they want to send."""
+        now = ctx.now()
+        for obj in ctx.focused_map.of_type("communication"):
+            if obj.id in self.seen or obj.attributes.get("sender") == ctx.robot_id:
+                continue
+            self.seen.add(obj.id)
+            msg = _message(obj)
+            self.caller.on_message(msg, now)
+            self.volunteer.on_message(msg, now)
+        for msg in (*self.caller.poll(now), *self.volunteer.poll(now)):
+            ctx.adapter.send(msg)
+        ctx.partner = self.caller.partner or self.volunteer.partner
+
+
+def _message(obj: WorldObject) -> Message:
+    a = obj.attributes
+    to = a.get("addressee")
+    fields = {k: a[k] for k in _FIELDS if a.get(k) is not None}
+    return Message(str(a.get("kind")), str(a.get("sender")), None if to == BROADCAST else to,
+                   fields, obj.timestamp)
+
+
+class _Coop(Action):
+    def session(self) -> CoopSession:
+        s = CoopSession.of(self.ctx)
+        s.pump(self.ctx)
+        return s
+
+    def _near_partner(self, distance: float, *, follow: bool, speed: float) -> Status | None:
+        partner = self.ctx.partner
+        mate = None if partner is None else self.ctx.focused_map.get(partner)
+        if mate is None or not isinstance(mate.location, Point):
+            self.ctx.adapter.drive(0.0, 0.0)
+            return None
+        if follow:
+            self._steer(mate.location, speed, distance)
+            return Status.RUNNING
+        return self._steer(mate.location, speed, distance)
+
+
+class CallForHelp(_Coop):
+    """Call: broadcast a help call about the item I hold; SUCCESS when a mate is confirmed."""
+
+    primitive = "call_for_help"
+
+    def update(self) -> Status:
+        s = self.session()
+        now = self.ctx.now()
+        self.ctx.adapter.drive(0.0, 0.0)
+        if s.caller.state is CallerState.IDLE:
+            pose = self.ctx.state().pose
+            self.ctx.adapter.send(s.caller.call(now, concerns=self.ctx.state().held_item,
+                                                position=(pose.x, pose.y)))
+        if s.caller.state is CallerState.CONFIRMED:
+            self.ctx.partner = s.caller.partner
+            return Status.SUCCESS
+        return Status.RUNNING
+
+
+class WaitForMate(_Coop):
+    """WaitForAMate: stand still until the confirmed mate is within ``distance``."""
+
+    primitive = "wait_for_mate"
+    params = {"distance": Param("float", 0.8, min=0.0, doc="m")}
+
+    def configure(self, *, distance: float = 0.8) -> None:
+        self.distance = distance
+
+    def update(self) -> Status:
+        s = self.session()
+        self.ctx.adapter.drive(0.0, 0.0)
+        if s.caller.state is not CallerState.CONFIRMED:
+            return Status.FAILURE
+        mate = self.ctx.focused_map.get(s.caller.partner or "")
+        if mate is not None and isinstance(mate.location, Point) and distance2d(
+                mate.location, self.ctx.state().pose) <= self.distance:
+            return Status.SUCCESS
+        return Status.RUNNING
+
+
+class AnswerCall(_Coop):
+    """AnswerYes / AnswerNo: choose among the calls in view by the game with the
+    idle mates I see (utility: minus the distance to the caller), and answer."""
+
+    primitive = "answer_call"
+    params = {"yes": Param("bool", True, doc="false: always answer no")}
+
+    def configure(self, *, yes: bool = True) -> None:
+        self.yes = yes
+
+    def update(self) -> Status:
+        s = self.session()
+        now = self.ctx.now()
+        if s.volunteer.state in (VolunteerState.WAITING, VolunteerState.COMMITTED):
+            return Status.SUCCESS
+        calls = {m.sender: m for m in s.volunteer.open_calls(now)}
+        if not calls:
+            return Status.FAILURE
+        choice, utility = self._play(s, calls)
+        target = calls.get(choice or "") if self.yes else next(iter(calls.values()))
+        if target is None or not s.volunteer.consider(target, now):
+            return Status.FAILURE
+        self.ctx.adapter.send(s.volunteer.answer(now, yes=self.yes and choice is not None,
+                                                 utility=utility))
+        return Status.SUCCESS if self.yes and choice is not None else Status.FAILURE
+
+    def _play(self, s: CoopSession, calls: dict[str, Message]) -> tuple[str | None, float]:
+        me = self.ctx.state()
+        where: dict[str, Point] = {self.ctx.robot_id: me.pose}
+        for robot in self.ctx.focused_map.of_type("robot"):
+            if isinstance(robot.location, Point) and robot.id not in calls:
+                where[robot.id] = robot.location
+
+        def utility(player: str, caller: str) -> float:
+            pos = calls[caller].fields.get("position")
+            p = Point(*pos) if isinstance(pos, tuple | list) else None
+            d = distance2d(where[player], p) if p is not None else 10.0
+            return 100.0 - d  # above the threshold: any call beats none
+
+        result = solve(where, calls, utility)
+        s.work += result.work
+        choice = result.choice(self.ctx.robot_id)
+        return choice, (utility(self.ctx.robot_id, choice) if choice else -math.inf)
+
+
+class GoToMate(_Coop):
+    """GoToMate: wait for the leader's confirm, then go within ``distance`` of it."""
+
+    primitive = "go_to_mate"
+    params = {"distance": Param("float", 0.6, min=0.0, doc="m"),
+              "speed": Param("float", 0.4, min=0.0, doc="m/s")}
+
+    def configure(self, *, distance: float = 0.6, speed: float = 0.4) -> None:
+        self.distance, self.speed = distance, speed
+
+    def update(self) -> Status:
+        s = self.session()
+        state = s.volunteer.state
+        if state is VolunteerState.WAITING:
+            self.ctx.adapter.drive(0.0, 0.0)
+            return Status.RUNNING
+        if state is not VolunteerState.COMMITTED:
+            return Status.FAILURE
+        status = self._near_partner(self.distance, follow=False, speed=self.speed)
+        return Status.RUNNING if status is None else status
+
+
+class Support(_Coop):
+    """Support: follow the leader, keeping ``distance``, until it releases me."""
+
+    primitive = "support"
+    params = {"distance": Param("float", 0.5, min=0.0, doc="m"),
+              "speed": Param("float", 0.4, min=0.0, doc="m/s")}
+
+    def configure(self, *, distance: float = 0.5, speed: float = 0.4) -> None:
+        self.distance, self.speed = distance, speed
+
+    def update(self) -> Status:
+        s = self.session()
+        if s.volunteer.state is not VolunteerState.COMMITTED:
+            self.ctx.adapter.drive(0.0, 0.0)
+            return Status.SUCCESS  # released: the partnership is over
+        self._near_partner(self.distance, follow=True, speed=self.speed)
+        return Status.RUNNING
+
+
+class EnterHome(_Coop):
+    """EnterHomeArea: go to the centre of the home area, drop the item, release the mate."""
+
+    primitive = "enter_home"
+    params = {"speed": Param("float", 0.3, min=0.0, doc="m/s"),
+              "tolerance": Param("float", 0.2, min=0.0, doc="m")}
+
+    def configure(self, *, speed: float = 0.3, tolerance: float = 0.2) -> None:
+        self.speed, self.tolerance = speed, tolerance
+
+    def update(self) -> Status:
+        s = self.session()
+        homes = [h for h in self.ctx.focused_map.of_type("home") if isinstance(h.location, Point)]
+        if not homes:
+            return Status.FAILURE
+        target = homes[0].location
+        assert isinstance(target, Point)
+        if self._steer(target, self.speed, self.tolerance) is Status.RUNNING:
+            return Status.RUNNING
+        self.ctx.adapter.release()
+        for msg in s.caller.finish(self.ctx.now()):
+            self.ctx.adapter.send(msg)
+        self.ctx.partner = None
+        return Status.SUCCESS
+
+
+class WatchMate(_Coop):
+    """The guard of a CB role: RUNNING while the partnership stands (or is being
+    formed), FAILURE once the leader's mate is lost; sets the handshake's timing."""
+
+    primitive = "cb_watch_mate"
+    params = {"mate_lost": Param("float", 5.0, min=0.0), "cb": Param("str", ""),
+              "role": Param("str", ""), "leader": Param("bool", False),
+              "answer_window": Param("float", 1.0, min=0.0),
+              "call_timeout": Param("float", 10.0, min=0.0),
+              "confirm_timeout": Param("float", 5.0, min=0.0)}
+
+    def configure(self, **params: Any) -> None:
+        self.leader = bool(params.get("leader"))
+        mate_lost = float(params.get("mate_lost", 5.0))
+        self.timing = Timing(answer_window=float(params.get("answer_window", 1.0)),
+                             call_timeout=float(params.get("call_timeout", 10.0)),
+                             confirm_timeout=float(params.get("confirm_timeout", 5.0)),
+                             mate_lost=mate_lost, heartbeat=mate_lost / 4)
+
+    def update(self) -> Status:
+        s = CoopSession.of(self.ctx, self.timing)
+        s.pump(self.ctx)
+        if self.leader and s.caller.state is CallerState.BACKOFF:
+            return Status.FAILURE
+        return Status.RUNNING
+
+
+COOP_ACTIONS: tuple[type[Action], ...] = (CallForHelp, WaitForMate, AnswerCall, GoToMate,
+                                          Support, EnterHome, WatchMate)
+
+
+def register_coop(registry: ActionRegistry) -> None:
+    for action in COOP_ACTIONS:
+        registry.register(action)
