@@ -73,6 +73,13 @@ _REQUIRED: Any = object()
 
 
 @dataclass(frozen=True)
+class Placeholder:
+    """Stands for an argument of kind ``kind`` while a definition is checked alone."""
+
+    kind: str
+
+
+@dataclass(frozen=True)
 class ParamDecl:
     """A declared behaviour parameter."""
 
@@ -91,6 +98,7 @@ class RoleDef:
     name: str
     runs: Node | None
     mark: Mark
+    complete: ScalarNode | None = None
 
 
 @dataclass
@@ -111,6 +119,7 @@ class BehaviourDef:
     recruit: dict[str, Any] = field(default_factory=dict)    # cb
     abort: dict[str, float] = field(default_factory=dict)     # cb
     complete: ScalarNode | None = None   # cb
+    misspelt: bool = False  # had unknown keys: what they meant may be missing
 
     def uses(self) -> list[str]:
         """Names of the behaviours this one refers to (for graphs and cycles)."""
@@ -198,8 +207,8 @@ def _parse_def(name: str, layer: Layer, body: Node, path: str, mark: Mark, where
     if not isinstance(body, MapNode):
         sink.error(body.mark, "type", f"{layer.upper()} '{name}' is a mapping", key_path=where)
         return None
-    _unknown_keys(body, _DEF_KEYS[layer], where, sink)
-    d = BehaviourDef(name, layer, path, mark)
+    misspelt = _unknown_keys(body, _DEF_KEYS[layer], where, sink)
+    d = BehaviourDef(name, layer, path, mark, misspelt=misspelt)
     doc = body.get("doc")
     if isinstance(doc, ScalarNode) and isinstance(doc.value, str):
         d.doc = doc.value
@@ -210,7 +219,7 @@ def _parse_def(name: str, layer: Layer, body: Node, path: str, mark: Mark, where
         _parse_llb(d, body, where, sink)
     elif layer == "hlb":
         d.tree = body.get("tree")
-        if d.tree is None:
+        if d.tree is None and not misspelt:  # else the misspelt key was the tree
             sink.error(body.mark, "missing-key", f"HLB '{name}' needs a 'tree'",
                        key_path=f"{where}.tree")
     else:
@@ -220,8 +229,10 @@ def _parse_def(name: str, layer: Layer, body: Node, path: str, mark: Mark, where
 
 def _parse_llb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) -> None:
     action = body.get("action")
-    if not (isinstance(action, ScalarNode) and isinstance(action.value, str)):
-        sink.error((action or body).mark, "missing-key" if action is None else "type",
+    if action is None and d.misspelt:
+        pass  # the misspelt key was probably 'action': reported already
+    elif not (isinstance(action, ScalarNode) and isinstance(action.value, str)):
+        sink.error(_at(action, body), "missing-key" if action is None else "type",
                    f"LLB '{d.name}' needs 'action: <primitive name>'",
                    key_path=f"{where}.action")
     else:
@@ -237,7 +248,7 @@ def _parse_llb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) ->
 def _parse_cb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) -> None:
     roles = body.get("roles")
     if not isinstance(roles, MapNode) or len(roles) < 2:
-        sink.error((roles or body).mark, "cb-roles",
+        sink.error(_at(roles, body), "cb-roles",
                    f"CB '{d.name}' needs 'roles' with two or more roles (e.g. leader, "
                    "supporter): a cooperative behaviour is run by several robots",
                    key_path=f"{where}.roles")
@@ -246,16 +257,23 @@ def _parse_cb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) -> 
             role_key = roles.key_node(role)
             rmark = role_key.mark if role_key else roles.mark
             runs = spec_node.get("runs") if isinstance(spec_node, MapNode) else None
+            done = spec_node.get("complete") if isinstance(spec_node, MapNode) else None
             if isinstance(spec_node, MapNode):
-                _unknown_keys(spec_node, ("runs", "doc"), f"{where}.roles.{role}", sink)
+                _unknown_keys(spec_node, ("runs", "doc", "complete"), f"{where}.roles.{role}",
+                              sink)
             if runs is None:
                 sink.error(rmark, "cb-role-without-behaviour",
                            f"role '{role}' of CB '{d.name}' runs no behaviour",
                            hint="add 'runs: <behaviour name>'", key_path=f"{where}.roles.{role}")
-            d.roles[role] = RoleDef(role, runs, rmark)
+            role_done = done if isinstance(done, ScalarNode) and isinstance(done.value, str) \
+                else None
+            if done is not None and role_done is None:
+                sink.error(done.mark, "type", "'complete' is a condition (a string)",
+                           key_path=f"{where}.roles.{role}.complete")
+            d.roles[role] = RoleDef(role, runs, rmark, role_done)
     recruit = body.get("recruit")
     if not isinstance(recruit, MapNode):
-        sink.error((recruit or body).mark, "missing-key" if recruit is None else "type",
+        sink.error(_at(recruit, body), "missing-key" if recruit is None else "type",
                    f"CB '{d.name}' needs 'recruit:' (how mates are called and commit)",
                    key_path=f"{where}.recruit")
     else:
@@ -270,23 +288,22 @@ def _parse_cb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) -> 
                     d.abort[key] = num
     elif abort is not None:
         sink.error(abort.mark, "type", "'abort' is a mapping", key_path=f"{where}.abort")
-    if "mate_lost" not in d.abort:
-        sink.error((abort or body).mark, "cb-no-abort",
+    if "mate_lost" not in d.abort and not (isinstance(abort, MapNode) and "mate_lost" in abort):
+        sink.error(_at(abort, body), "cb-no-abort",
                    f"CB '{d.name}' must say when a lost mate aborts it ('abort: {{mate_lost: "
-                   "SECONDS}}'): nobody waits forever", key_path=f"{where}.abort.mate_lost")
+                   "SECONDS}'): nobody waits forever", key_path=f"{where}.abort.mate_lost")
     complete = body.get("complete")
     if isinstance(complete, ScalarNode) and isinstance(complete.value, str):
         d.complete = complete
-    else:
-        sink.error((complete or body).mark, "missing-key" if complete is None else "type",
-                   f"CB '{d.name}' needs 'complete: <condition>'",
+    elif complete is not None:
+        sink.error(complete.mark, "type", "'complete' is a condition (a string)",
                    key_path=f"{where}.complete")
 
 
-_RECRUIT_KEYS = {"by": "str", "call": "message", "yes": "message", "no": "message",
+_RECRUIT_KEYS = {"by": "str", "call": "message", "accept": "message", "refuse": "message",
                  "confirm": "message", "dismiss": "message", "call_timeout": "float",
                  "confirm_timeout": "float", "answer_window": "float"}
-_RECRUIT_DEFAULTS = {"call": "help_call", "yes": "answer_yes", "no": "answer_no",
+_RECRUIT_DEFAULTS = {"call": "help_call", "accept": "answer_yes", "refuse": "answer_no",
                      "confirm": "confirm", "dismiss": "dismiss", "call_timeout": 10.0,
                      "confirm_timeout": 5.0, "answer_window": 1.0}
 
@@ -328,7 +345,8 @@ def _parse_params(node: Node, where: str, sink: Diagnostics) -> dict[str, ParamD
             decl.get("kind") if isinstance(decl, MapNode) else None)
         kind = getattr(kind_node, "value", None)
         if kind not in PARAM_KINDS:
-            sink.error((kind_node or decl).mark, "param-kind",
+            out[name] = ParamDecl(name, "any", _REQUIRED, mark)  # declared, if badly
+            sink.error(_at(kind_node, decl), "param-kind",
                        f"parameter '{name}' needs a kind: one of {', '.join(PARAM_KINDS)}",
                        hint=did_you_mean(str(kind), PARAM_KINDS), key_path=f"{where}.{name}")
             continue
@@ -343,13 +361,18 @@ def _parse_params(node: Node, where: str, sink: Diagnostics) -> dict[str, ParamD
 
 
 # -- small helpers ----------------------------------------------------------------------
-def _unknown_keys(node: MapNode, allowed: tuple[str, ...], where: str, sink: Diagnostics) -> None:
+def _unknown_keys(node: MapNode, allowed: tuple[str, ...], where: str,
+                  sink: Diagnostics) -> bool:
+    """Report keys outside ``allowed``; True if there were any."""
+    found = False
     for key, _ in node.items():
         if key not in allowed:
+            found = True
             kn = node.key_node(key)
             sink.error(kn.mark if kn else node.mark, "unknown-key", f"unknown key '{key}'",
                        hint=did_you_mean(key, allowed) or "allowed keys: " + ", ".join(allowed),
                        key_path=f"{where}.{key}")
+    return found
 
 
 def _describe(node: Node) -> str:
@@ -418,60 +441,78 @@ class Expander:
                  actions: ActionRegistry = DEFAULT_ACTIONS) -> None:
         self.b, self.sink, self.actions = behaviours, sink, actions
         self.conditions: list[tuple[str, ScalarNode, _Scope]] = []
+        self._cycles: set[frozenset[str]] = set()
+        self._recruit_checked: set[str] = set()
 
     def expand(self, name: str, args: Mapping[str, Any] | None = None, *,
-               at: Mark | None = None, stack: tuple[str, ...] = ()) -> spec.Node | None:
-        """The spec of behaviour ``name`` called with ``args``."""
+               at: Mark | None = None, stack: tuple[str, ...] = (),
+               placeholders: bool = False) -> spec.Node | None:
+        """The spec of behaviour ``name`` called with ``args``.
+
+        With ``placeholders``, required parameters that ``args`` lacks are bound
+        to :class:`Placeholder` s, so that a definition is checked on its own.
+        """
         d = self.b.defs.get(name)
         if d is None:
             return None
         if name in stack:
-            chain = " -> ".join([*stack[stack.index(name):], name])
-            self.sink.error(at or d.mark, "behaviour-cycle", f"behaviour cycle: {chain}",
-                            key_path=f"{d.layer}.{d.name}")
+            cycle = stack[stack.index(name):]
+            if frozenset(cycle) not in self._cycles:  # one report per cycle
+                self._cycles.add(frozenset(cycle))
+                chain = " -> ".join([*cycle, name])
+                self.sink.error(at or d.mark, "behaviour-cycle", f"behaviour cycle: {chain}",
+                                key_path=f"{d.layer}.{d.name}")
             return None
-        bindings = self._bind(d, args or {}, at or d.mark)
+        bindings = self._bind(d, args or {}, at or d.mark, placeholders=placeholders)
         if bindings is None:
             return None
         scope = _Scope(d, bindings, (*stack, name))
         if d.layer == "llb":
             return self._llb(d, scope)
         if d.layer == "hlb":
-            assert d.tree is not None
+            if d.tree is None:  # reported where it was parsed
+                return None
             inner = self._node(d.tree, scope, f"hlb.{d.name}.tree")
             return None if inner is None else _named(inner, d.name)
         return self._cb_role_tree(d, scope)
 
-    def _bind(self, d: BehaviourDef, args: Mapping[str, Any], at: Mark) -> dict[str, Any] | None:
+    def _bind(self, d: BehaviourDef, args: Mapping[str, Any], at: Mark, *,
+              placeholders: bool = False) -> dict[str, Any] | None:
         out: dict[str, Any] = {}
         ok = True
+        where = f"{d.layer}.{d.name}"
         for key, value in args.items():
             if key not in d.params:
                 self.sink.error(at, "unknown-param", f"behaviour '{d.name}' has no parameter "
-                                f"'{key}'", hint=did_you_mean(key, d.params))
+                                f"'{key}'", hint=did_you_mean(key, d.params),
+                                key_path=f"{where}.params")
                 ok = False
             else:
                 out[key] = value
         for key, decl in d.params.items():
-            if key not in out:
-                if decl.required:
-                    self.sink.error(at, "missing-param",
-                                    f"behaviour '{d.name}' needs parameter '{key}' ({decl.kind})")
-                    ok = False
-                else:
-                    out[key] = decl.default
+            if key in out:
+                continue
+            if not decl.required:
+                out[key] = decl.default
+            elif placeholders:  # checking the definition on its own, before any call
+                out[key] = Placeholder(decl.kind)
+            else:
+                self.sink.error(at, "missing-param",
+                                f"behaviour '{d.name}' needs parameter '{key}' ({decl.kind})",
+                                key_path=f"{where}.params.{key}")
+                ok = False
         return out if ok else None
 
     def _llb(self, d: BehaviourDef, scope: _Scope) -> spec.Node | None:
         if d.action is None:
             return None
         params = self._action_params(d.action, d.action_mark or d.mark, d.with_, scope,
-                                     f"llb.{d.name}")
+                                     f"llb.{d.name}", report_missing=not d.misspelt)
         return None if params is None else spec.Leaf(d.name, "action", d.action, params,
                                                      d.action_mark)
 
     def _action_params(self, action: str, mark: Mark, with_: MapNode | None, scope: _Scope,
-                       where: str) -> dict[str, Any] | None:
+                       where: str, *, report_missing: bool = True) -> dict[str, Any] | None:
         pspec = self.actions.spec(action)
         if pspec is None:
             self.sink.error(mark, "unknown-primitive", f"unknown action primitive '{action}'",
@@ -496,6 +537,9 @@ class Expander:
             out[key] = value
         for key, param in pspec.items():
             if param.required and key not in given:
+                ok = False
+                if not report_missing:
+                    continue
                 self.sink.error(with_.mark if with_ is not None else mark, "missing-param",
                                 f"action '{action}' needs parameter '{key}' ({param.kind})",
                                 key_path=f"{where}.with.{key}")
@@ -513,12 +557,15 @@ class Expander:
                                 f"'{pname}'", hint=did_you_mean(pname, scope.behaviour.params),
                                 key_path=where)
                 return None
-            if decl.kind != param.kind and not (decl.kind == "int" and param.kind == "float"):
+            if decl.kind not in (param.kind, "any") and not (
+                    decl.kind == "int" and param.kind == "float"):
                 self.sink.error(node.mark, "param-type",
                                 f"parameter '{pname}' is {decl.kind}, but {where} expects "
                                 f"{param.kind}", key_path=where)
                 return None
             value = scope.bindings.get(pname)
+            if isinstance(value, Placeholder):
+                return value  # checked on its own: any value of the declared kind
         else:
             value = _param_value(param, node, where, self.sink)
             if value is None:
@@ -637,7 +684,7 @@ class Expander:
         _unknown_keys(body, allowed, where, self.sink)
         children = body.get("children")
         if not isinstance(children, SeqNode) or not children.items:
-            self.sink.error((children or body).mark, "children-count",
+            self.sink.error(_at(children, body), "children-count",
                             f"a {kind} needs a non-empty list of 'children'",
                             key_path=f"{where}.children")
             return None
@@ -656,7 +703,7 @@ class Expander:
         else:
             memory = body.get("memory")
             if not (isinstance(memory, ScalarNode) and isinstance(memory.value, bool)):
-                self.sink.error((memory or body).mark, "memory",
+                self.sink.error(_at(memory, body), "memory",
                                 f"a {kind} must say 'memory: true' or 'memory: false'",
                                 hint="with memory a RUNNING child is resumed; without, "
                                      "every tick starts again from the first child",
@@ -719,6 +766,22 @@ class Expander:
         guarded by the abort conditions; :meth:`role_spec` picks one role."""
         return self.role_spec(d, next(iter(d.roles)), scope) if d.roles else None
 
+    def _check_recruit(self, d: BehaviourDef) -> None:
+        """The handshake's message types must be declared (once per CB)."""
+        if d.name in self._recruit_checked:
+            return
+        self._recruit_checked.add(d.name)
+        declared = self.b.types.message_types
+        for key in ("call", "accept", "refuse", "confirm", "dismiss"):
+            name, mark = d.recruit.get(key), d.recruit.get(f"{key}@mark")
+            # Only names the author wrote: the defaults are the protocol's own kinds.
+            if mark is not None and isinstance(name, str) and name not in declared:
+                self.sink.error(mark, "unknown-message",
+                                f"unknown message type '{name}'",
+                                hint=did_you_mean(name, declared) or
+                                "declare it under 'messages:' in a rule file",
+                                key_path=f"cb.{d.name}.recruit.{key}")
+
     def role_spec(self, d: BehaviourDef, role: str, scope: _Scope | None = None
                   ) -> spec.Node | None:
         """The tree a robot runs in ``role`` of CB ``d``.
@@ -730,6 +793,7 @@ class Expander:
         ``abort.mate_lost`` seconds, which aborts the CB for this robot.
         """
         scope = scope or _Scope(d, {k: p.default for k, p in d.params.items()}, (d.name,))
+        self._check_recruit(d)
         r = d.roles.get(role)
         if r is None or r.runs is None:
             return None
@@ -745,10 +809,12 @@ class Expander:
         run = spec.Composite(f"{d.name}/{role}", "parallel", (watch, body),
                              policy="success_on_one", synchronise=False, mark=r.mark)
         children: tuple[spec.Node, ...] = (run,)
-        if d.complete is not None:
-            self.conditions.append((f"cb.{d.name}.complete", d.complete, scope))
-            done = spec.Leaf("complete?", "condition", str(d.complete.value),
-                             dict(scope.bindings), d.complete.mark)
+        complete = r.complete or d.complete
+        if complete is not None:
+            where = f"cb.{d.name}.roles.{role}.complete" if r.complete else f"cb.{d.name}.complete"
+            self.conditions.append((where, complete, scope))
+            done = spec.Leaf("complete?", "condition", str(complete.value),
+                             dict(scope.bindings), complete.mark)
             children = (done, run)
         tree: spec.Node = spec.Composite(f"{d.name} as {role}", "selector", children,
                                          memory=False, mark=r.mark)
@@ -776,3 +842,8 @@ def _short(text: str, limit: int = 40) -> str:
 
 def behaviour_file_dir(path: str) -> str:
     return os.path.dirname(path)
+
+
+def _at(node: Node | None, fallback: Node) -> Mark:
+    """Where to report: ``node`` when it exists (even an empty mapping), else ``fallback``."""
+    return fallback.mark if node is None else node.mark

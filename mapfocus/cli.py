@@ -41,6 +41,18 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_bench_tick(args: argparse.Namespace) -> int:
+    from mapfocus.bench import tick as bench_tick
+
+    robots = (1, 10) if args.quick else (1, 100, 1000)
+    result = bench_tick.run(robots=robots, repeats=3 if args.quick else 20, seed=args.seed)
+    if args.json:
+        print(json.dumps(result.to_json(), indent=2))
+    else:
+        print(bench_tick.report(result))
+    return EXIT_OK
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from mapfocus.bench import focus as bench_focus
 
@@ -85,6 +97,29 @@ def _cmd_schema(args: argparse.Namespace) -> int:
     from mapfocus.jsonschemas import SCHEMAS
 
     print(json.dumps(SCHEMAS[args.kind], indent=2))
+    return EXIT_OK
+
+
+def _cmd_graph(args: argparse.Namespace) -> int:
+    from mapfocus import draw, graphs
+    from mapfocus.rules import load_rules
+
+    rules = load_rules(args.file)
+    if args.tree is not None:
+        from mapfocus.compiler import robot_spec
+
+        if rules.selector is None:
+            print(f"mapfocus graph: error: {args.file} has no selector to compile",
+                  file=sys.stderr)
+            return EXIT_USAGE
+        graph, kind = graphs.tree_graph(robot_spec(rules, args.tree)), "tree"
+    elif rules.selector is not None and args.what != "behaviours":
+        graph, kind = graphs.fsa_graph(rules.selector), "fsa"
+    else:
+        graph, kind = graphs.behaviour_graph(rules.behaviours), "behaviours"
+    draw.render(graph, args.output, kind=kind, title=args.title)  # type: ignore[arg-type]
+    print(f"wrote {args.output} ({kind}: {graph.number_of_nodes()} nodes, "
+          f"{graph.number_of_edges()} edges)")
     return EXIT_OK
 
 
@@ -162,6 +197,11 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--json", action="store_true")
     b.add_argument("--seed", type=int, default=7)
     b.set_defaults(func=_cmd_bench)
+    b = bsub.add_parser("tick", help="per-robot tick: lean compiled trees vs stock py_trees")
+    b.add_argument("--quick", action="store_true", help="1 and 10 robots, few repeats")
+    b.add_argument("--json", action="store_true")
+    b.add_argument("--seed", type=int, default=7)
+    b.set_defaults(func=_cmd_bench_tick)
 
     p = sub.add_parser("metrics", help="list the registered locality metrics")
     p.add_argument("--json", action="store_true")
@@ -170,6 +210,17 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("schema", help="print the JSON Schema of a file kind")
     p.add_argument("kind", nargs="?", choices=("rules", "behaviours"), default="rules")
     p.set_defaults(func=_cmd_schema)
+
+    p = sub.add_parser("graph", help="draw behaviours, the Selector's FSA, or a compiled tree")
+    p.add_argument("file", metavar="FILE", help="a behaviour or rule file")
+    p.add_argument("-o", "--output", required=True,
+                   help="OUT.svg, .png, .dot, .graphml or .json")
+    p.add_argument("--what", choices=("behaviours", "fsa"), default=None,
+                   help="for a rule file with a selector: draw its behaviours instead of its FSA")
+    p.add_argument("--tree", metavar="ROBOT_TYPE", default=None,
+                   help="draw the compiled py_trees tree of a robot of this type")
+    p.add_argument("--title", default=None)
+    p.set_defaults(func=_cmd_graph)
 
     p = sub.add_parser("primitives", help="list the registered actions and condition functions")
     p.add_argument("--json", action="store_true")

@@ -146,10 +146,10 @@ class AnswerCall(_Coop):
     idle mates I see (utility: minus the distance to the caller), and answer."""
 
     primitive = "answer_call"
-    params = {"yes": Param("bool", True, doc="false: always answer no")}
+    params = {"agree": Param("bool", True, doc="false: always answer no")}
 
-    def configure(self, *, yes: bool = True) -> None:
-        self.yes = yes
+    def configure(self, *, agree: bool = True) -> None:
+        self.yes = agree
 
     def update(self) -> Status:
         s = self.session()

@@ -118,18 +118,19 @@ _HLB = {"type": "object", "required": ["tree"], "additionalProperties": False,
         "properties": {"doc": {"type": "string"}, "params": _PARAMS,
                        "tree": {"$ref": "#/$defs/node"}}}
 _CB = {
-    "type": "object", "required": ["roles", "recruit", "abort", "complete"],
+    "type": "object", "required": ["roles", "recruit", "abort"],
     "additionalProperties": False,
     "properties": {
         "doc": {"type": "string"}, "params": _PARAMS,
         "roles": {"type": "object", "minProperties": 2, "additionalProperties": {
             "type": "object", "required": ["runs"], "additionalProperties": False,
-            "properties": {"runs": {"$ref": "#/$defs/node"}, "doc": {"type": "string"}}}},
+            "properties": {"runs": {"$ref": "#/$defs/node"}, "doc": {"type": "string"},
+                           "complete": {"type": "string"}}}},
         "recruit": {"type": "object", "required": ["by"], "additionalProperties": False,
                     "properties": {
                         "by": {"type": "string"},
-                        **{k: {"type": "string"} for k in ("call", "yes", "no", "confirm",
-                                                           "dismiss")},
+                        **{k: {"type": "string"} for k in ("call", "accept", "refuse",
+                                                           "confirm", "dismiss")},
                         **{k: {"type": "number", "exclusiveMinimum": 0}
                            for k in ("call_timeout", "confirm_timeout", "answer_window")}}},
         "abort": {"type": "object", "required": ["mate_lost"], "additionalProperties": False,

@@ -337,8 +337,8 @@ def check_semantics(rules: RuleSet, sink: Diagnostics) -> None:
         if d.layer == "cb":
             for role in d.roles:
                 expander.role_spec(d, role)
-        elif not any(p.required for p in d.params.values()):
-            expander.expand(d.name)
+        else:  # parameterised ones too, with placeholders for required arguments
+            expander.expand(d.name, placeholders=True)
     compiled: dict[tuple[int, str], Any] = {}
     for where, node, scope in expander.conditions:
         key = (id(node), scope.behaviour.name)
@@ -353,12 +353,11 @@ def check_semantics(rules: RuleSet, sink: Diagnostics) -> None:
             behaviours={n: d.layer for n, d in rules.behaviours.defs.items()},
             roles={n: tuple(d.roles) for n, d in rules.behaviours.defs.items()
                    if d.layer == "cb"},
-            named={n: rules.conditions[n] for n, c in named.items() if c is not None},
+            named=dict(rules.conditions),
             compile=lambda text, node, where: compile_expression(text, node, where,
                                                                  rules.types, sink),
+            failed=frozenset(n for n, c in named.items() if c is None),
         )
-        bad_named = {n for n, c in named.items() if c is None}
-        ctx.named = {**ctx.named, **{n: rules.conditions[n] for n in bad_named}}
         rules.selector = parse_selector(rules.selector_node, ctx, sink)
 
 

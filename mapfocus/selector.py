@@ -22,7 +22,8 @@ Selector's current state, one behaviour is triggered. In a rule file::
           transitions:
             - {when: "not holding", to: searching}
 
-``when`` is a named condition or an expression. A decision
+``when`` is a named condition, ``not`` and a named condition, or an
+expression of :mod:`mapfocus.conditions`. A decision
 (:meth:`Selector.decide`) is computed apart from ticking the chosen
 behaviour, and returns the work it counted (conditions and objects
 evaluated), so that a simulation can charge it the time bounded on-board
@@ -36,6 +37,7 @@ that can never fire because an unconditional rule comes before them.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Protocol
@@ -180,6 +182,7 @@ class SelectorContext:
     roles: Mapping[str, tuple[str, ...]]     # CB name -> its roles
     named: Mapping[str, ScalarNode]          # named conditions
     compile: ConditionCompiler
+    failed: frozenset[str] = frozenset()     # named conditions already reported broken
 
 
 def parse_selector(node: Node, ctx: SelectorContext, sink: Diagnostics) -> SelectorSpec | None:
@@ -192,7 +195,7 @@ def parse_selector(node: Node, ctx: SelectorContext, sink: Diagnostics) -> Selec
     _unknown(node, ("initial", "states"), "selector", sink)
     states_node = node.get("states")
     if not isinstance(states_node, MapNode) or len(states_node) == 0:
-        sink.error((states_node or node).mark, "missing-key",
+        sink.error(_at(states_node, node), "missing-key",
                    "'selector.states' needs at least one state", key_path="selector.states")
         return None
     names = states_node.keys()
@@ -236,7 +239,7 @@ def _state(name: str, body: Node, mark: Mark, names: list[str], ctx: SelectorCon
     state.final = bool(getattr(final, "value", False))
     rules = body.get("rules")
     if not isinstance(rules, SeqNode) or not rules.items:
-        sink.error((rules or body).mark, "missing-key",
+        sink.error(_at(rules, body), "missing-key",
                    f"state '{name}' needs a non-empty 'rules' list (condition -> behaviour)",
                    key_path=f"{where}.rules")
     else:
@@ -275,6 +278,15 @@ def _guard(node: Node | None, where: str, ctx: SelectorContext, guards: dict[str
                        key_path=where)
         return None
     text = node.value.strip()
+    negated = re.fullmatch(r"not\s+([A-Za-z_]\w*)", text)
+    if negated and negated.group(1) in ctx.named:
+        inner = _guard(ScalarNode(node.mark, negated.group(1), node.tag, node.style), where,
+                       ctx, guards, sink)
+        return None if inner is None else Guard(text, _Not(inner.condition), node.mark)
+    if text in ctx.failed:
+        # Reported where it is defined; keep the rule or transition, so the
+        # automaton's shape is still checked without a cascade of errors.
+        return Guard(text, _Broken(text), node.mark)
     if text in ctx.named:
         source, label = ctx.named[text], text
     elif text.isidentifier() and text not in ("true", "false"):
@@ -290,16 +302,40 @@ def _guard(node: Node | None, where: str, ctx: SelectorContext, guards: dict[str
     return None if g is None else Guard(g.label, g.condition, node.mark)
 
 
+class _Broken:
+    """Stands for a named condition that did not compile (never true)."""
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+
+    def test(self, view: Any, counter: Any = None) -> bool:
+        return False
+
+
+class _Not:
+    """``not <named condition>`` in a ``when``."""
+
+    def __init__(self, inner: CompiledCondition) -> None:
+        self.inner = inner
+        self.text = f"not ({inner.text})"
+
+    def test(self, view: Any, counter: Any = None) -> bool:
+        return not self.inner.test(view, counter)
+
+
 def _rule(node: Node, where: str, ctx: SelectorContext, guards: dict[str, Guard | None],
           sink: Diagnostics) -> Rule | None:
     if not isinstance(node, MapNode):
         sink.error(node.mark, "type", "a rule is a mapping {when, run[, role]}", key_path=where)
         return None
+    before = len(sink.items)
     _unknown(node, ("when", "run", "role", "choose"), where, sink)
+    if len(sink.items) > before:
+        return None  # a misspelt key (e.g. 'if' for 'when') must not read as "always"
     run = node.get("run")
     name = getattr(run, "value", None)
     if run is None or not isinstance(name, str):
-        sink.error((run or node).mark, "missing-key", "a rule needs 'run: <behaviour>'",
+        sink.error(_at(run, node), "missing-key", "a rule needs 'run: <behaviour>'",
                    key_path=f"{where}.run")
         return None
     if name not in ctx.behaviours:
@@ -347,9 +383,10 @@ def _transition(node: Node, where: str, names: list[str], ctx: SelectorContext,
     to = node.get("to")
     target = getattr(to, "value", None)
     if to is None or target not in names:
-        sink.error((to or node).mark, "unknown-state" if to else "missing-key",
-                   f"unknown state {target!r}" if to else "a transition needs 'to: <state>'",
-                   hint=did_you_mean(str(target), names) if to else None,
+        sink.error(_at(to, node), "unknown-state" if to is not None else "missing-key",
+                   f"unknown state {target!r}" if to is not None
+                   else "a transition needs 'to: <state>'",
+                   hint=did_you_mean(str(target), names) if to is not None else None,
                    key_path=f"{where}.to")
         return None
     if node.get("when") is None:
@@ -382,3 +419,8 @@ def _unknown(node: MapNode, allowed: tuple[str, ...], where: str, sink: Diagnost
             sink.error(kn.mark if kn else node.mark, "unknown-key", f"unknown key '{key}'",
                        hint=did_you_mean(key, allowed) or "allowed keys: " + ", ".join(allowed),
                        key_path=f"{where}.{key}")
+
+
+def _at(node: Node | None, fallback: Node) -> Mark:
+    """Where to report: ``node`` when it exists (even an empty mapping), else ``fallback``."""
+    return fallback.mark if node is None else node.mark

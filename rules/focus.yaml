@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/rules.json
 # The focus metrics of the paper's case study (section 4.1 of map-focus.txt):
 # physical objects are local by distance, intentions by relevance, and
 # communications (help calls and answers) are located EveryWhere, so every

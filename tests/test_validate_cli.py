@@ -33,6 +33,7 @@ REPO = Path(__file__).resolve().parent.parent
 CORPUS = Path(__file__).parent / "data" / "rules"
 GOLDEN = CORPUS / "expected.txt"
 HEADER = "version: 1\nkind: rules\n"
+SHIPPED_RULES = len(list((REPO / "rules").glob("*.yaml")))
 
 # Hostile inputs generated here rather than stored (binary, or tens of kB).
 GENERATED: dict[str, bytes] = {
@@ -295,7 +296,7 @@ def test_cli_shipped_rules_are_valid(
 ) -> None:
     monkeypatch.chdir(REPO)
     assert main(["validate", "rules"]) == 0
-    assert capsys.readouterr().out == "1 file valid\n"
+    assert capsys.readouterr().out == f"{SHIPPED_RULES} files valid\n"
 
 
 def test_cli_missing_path_exits_2(
@@ -364,7 +365,8 @@ def test_cli_json_format_on_valid_rules(
     monkeypatch.chdir(REPO)
     assert main(["validate", "--format", "json", "rules"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert doc == {"ok": True, "files": ["rules/focus.yaml"], "errors": 0, "dropped": 0,
+    shipped = sorted(f"rules/{p.name}" for p in (REPO / "rules").glob("*.yaml"))
+    assert doc == {"ok": True, "files": shipped, "errors": 0, "dropped": 0,
                    "diagnostics": []}
 
 
@@ -378,8 +380,8 @@ def test_cli_several_paths_at_once(
     assert [LINE_RE.match(line)["path"] for line in lines[:-1]] == [  # type: ignore[index]
         "unknown-metric.yaml", "yaml-tab.yaml"
     ]
-    # A path given twice is checked once; the folder contributes its file.
-    assert lines[-1] == "2 errors in 4 files"
+    # A path given twice is checked once; the folder contributes its files.
+    assert lines[-1] == f"2 errors in {3 + SHIPPED_RULES} files"
 
 
 def test_validate_whole_corpus_folder_reports_every_invalid_file() -> None:
@@ -472,7 +474,8 @@ def _run(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 def test_process_exit_0_on_shipped_rules() -> None:
     proc = _run("validate", "rules", cwd=REPO)
-    assert (proc.returncode, proc.stdout, proc.stderr) == (0, "1 file valid\n", "")
+    assert (proc.returncode, proc.stdout, proc.stderr) == (
+        0, f"{SHIPPED_RULES} files valid\n", "")
 
 
 def test_process_exit_1_on_whole_corpus_and_hostile_files(tmp_path: Path) -> None:

@@ -1,0 +1,129 @@
+# yaml-language-server: $schema=../schemas/behaviours.json
+# The behaviour set of the paper's cooperative foraging (section 4.4):
+# 12 LLBs, the HLBs GET-ITEM and NEGOTIATE, and the CB BRING-ITEM-TO-HOME.
+version: 1
+kind: behaviours
+imports: [../rules/messages.yaml]
+
+llb:
+  Wander:
+    doc: randomly move in the environment
+    action: wander
+    with: {speed: 0.3, turn_every: 3.0}
+  GoToItem:
+    doc: move toward a recognised item
+    params: {speed: {kind: float, default: 0.4}}
+    action: move_to_nearest
+    with: {type: item, speed: $speed, tolerance: 0.15}
+  CatchItem:
+    doc: grasp an item
+    action: catch_item
+  Call:
+    doc: send a message requiring help to bring an item home
+    action: call_for_help
+  WaitForAMate:
+    doc: if the call was positively answered, wait for the incoming mate
+    action: wait_for_mate
+    with: {distance: 0.8}
+  GoToHome:
+    doc: move toward the home area holding an item
+    action: move_to_home
+    with: {speed: 0.3, tolerance: 1.0}
+  WaitForHomeFree:
+    doc: if other robots are in the home area, wait outside
+    action: wait
+    with: {seconds: 0.5}
+  EnterHomeArea:
+    doc: enter the home area and leave the item there
+    action: enter_home
+    with: {speed: 0.3}
+  AnswerYes:
+    doc: positively answer a help request (when the game picks me)
+    action: answer_call
+    with: {agree: true}
+  AnswerNo:
+    doc: negatively answer a help request
+    action: answer_call
+    with: {agree: false}
+  GoToMate:
+    doc: reach the robot I answered, once it confirms
+    action: go_to_mate
+    with: {distance: 0.6}
+  Support:
+    doc: move toward the home area supporting the robot that holds the item
+    action: support
+    with: {distance: 0.6}
+
+hlb:
+  GET-ITEM:
+    doc: move in the environment, find an item and get it
+    tree:
+      selector:
+        memory: false
+        children:
+          - sequence:
+              name: catch it
+              memory: false
+              children:
+                - condition: "any item where distance < 0.2 and held_by == none"
+                - CatchItem
+          - sequence:
+              name: go to it
+              memory: false
+              children:
+                - condition: "any item where held_by == none"
+                - GoToItem: {speed: 0.4}
+          - Wander
+  NEGOTIATE:
+    doc: ask for help and wait, or answer and eventually move to the mate
+    params: {leading: {kind: bool, default: true}}
+    tree:
+      selector:
+        memory: false
+        children:
+          - sequence:
+              name: as caller
+              memory: true
+              children:
+                - condition: "$leading"
+                - Call
+                - WaitForAMate
+          - sequence:
+              name: as volunteer
+              memory: true
+              children:
+                - condition: "not $leading"
+                - AnswerYes
+                - GoToMate
+
+cb:
+  BRING-ITEM-TO-HOME:
+    doc: two robots carry an item home; the leader holds it, the supporter follows
+    roles:
+      leader:
+        complete: "me.holding == none"
+        runs:
+          sequence:
+            memory: true
+            children:
+              - NEGOTIATE: {leading: true}
+              - GoToHome
+              - retry:
+                  attempts: 20
+                  child:
+                    selector:
+                      memory: false
+                      children:
+                        - condition: "not any robot where id != me.partner and (any home where dist(x, y, outer.x, outer.y) < 1.0)"
+                        - inverter: WaitForHomeFree
+              - EnterHomeArea
+      supporter:
+        runs:
+          sequence:
+            memory: true
+            children:
+              - NEGOTIATE: {leading: false}
+              - Support
+    recruit: {by: leader, call: help_call, accept: answer_yes, refuse: answer_no, confirm: confirm,
+              dismiss: dismiss, answer_window: 1.0, call_timeout: 10, confirm_timeout: 5}
+    abort: {mate_lost: 5, timeout: 180}

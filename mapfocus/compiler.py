@@ -1,0 +1,214 @@
+"""Compile a robot's rules into its Selector and one genuine py_trees tree.
+
+For each robot the compiler builds
+
+* the :class:`~mapfocus.selector.Selector` (the FSA), whose decisions are
+  computed apart from ticking and count their work;
+* one py_trees tree whose root is a py_trees ``Selector`` (no memory) over
+  one guarded branch per behaviour the FSA can trigger::
+
+      robot r1 (selector)
+        GET-ITEM         (sequence: decision is GET-ITEM?  -> GET-ITEM tree)
+        BRING...@leader  (sequence: decision is ...@leader? -> the CB's leader tree)
+        idle             (running)
+
+  Switching decision is a priority interrupt of py_trees' own Selector: the
+  branch that was RUNNING is stopped (terminated exactly once) and the new
+  one starts from scratch.
+
+The tree's blackboard keys live under ``/<robot id>/`` so that many robots'
+trees coexist in one process (py_trees keeps one global store).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import py_trees
+from py_trees.common import Access, Status
+
+from mapfocus.behaviours import Expander
+from mapfocus.bt import spec
+from mapfocus.bt.build import build_tree
+from mapfocus.conditions import Condition, WorkCounter, compile_condition
+from mapfocus.diagnostics import Diagnostics
+from mapfocus.errors import ConfigError, MapFocusError
+from mapfocus.primitives import DEFAULT_ACTIONS, ActionRegistry, RobotContext
+from mapfocus.robotstate import RobotState
+from mapfocus.rules import RuleSet
+from mapfocus.selector import Decision, Selector
+from mapfocus.worldobject import WorldObject
+
+DECISION_KEY = "decision"
+
+
+class RobotView:
+    """What conditions read: the robot's focused map, its state, parameters and
+    blackboard variables (a :class:`mapfocus.conditions.ConditionView`)."""
+
+    def __init__(self, ctx: RobotContext, params: Mapping[str, Any] | None = None) -> None:
+        self._ctx = ctx
+        self._params = dict(params or {})
+
+    @property
+    def state(self) -> RobotState:
+        return self._ctx.state()
+
+    def objects(self, type_name: str) -> tuple[WorldObject, ...]:
+        return tuple(self._ctx.focused_map.of_type(type_name))
+
+    def param(self, name: str) -> Any:
+        return self._params.get(name)
+
+    def variable(self, name: str) -> Any:
+        return None
+
+    def with_params(self, params: Mapping[str, Any]) -> RobotView:
+        return RobotView(self._ctx, params)
+
+
+class ConditionLeaf(py_trees.behaviour.Behaviour):
+    """SUCCESS while the condition holds, FAILURE otherwise (never RUNNING)."""
+
+    def __init__(self, name: str, condition: Condition, view: RobotView) -> None:
+        super().__init__(name)
+        self.condition, self.view = condition, view
+
+    def update(self) -> Status:
+        return Status.SUCCESS if self.condition.test(self.view) else Status.FAILURE
+
+
+class DecisionIs(py_trees.behaviour.Behaviour):
+    """SUCCESS when the robot's current decision is ``key`` (read from its blackboard)."""
+
+    def __init__(self, key: str, robot_id: str) -> None:
+        super().__init__(f"decision is {key}?")
+        self.key = key
+        self.bb = py_trees.blackboard.Client(name=f"{robot_id}:{key}", namespace=f"/{robot_id}")
+        self.bb.register_key(DECISION_KEY, access=Access.READ)
+
+    def update(self) -> Status:
+        return Status.SUCCESS if self.bb.get(DECISION_KEY) == self.key else Status.FAILURE
+
+
+class Idle(py_trees.behaviour.Behaviour):
+    """RUNNING, doing nothing: the robot's branch when no rule fires."""
+
+    def update(self) -> Status:
+        return Status.RUNNING
+
+
+@dataclass
+class RobotBrain:
+    """One robot's compiled Selector and behaviour tree."""
+
+    robot_id: str
+    selector: Selector
+    tree: py_trees.trees.BehaviourTree
+    view: RobotView
+    blackboard: py_trees.blackboard.Client
+    last: Decision | None = None
+
+    def decide(self) -> Decision:
+        """Compute a decision from the focused map (does not tick)."""
+        self.last = self.selector.decide(self.view)
+        return self.last
+
+    def commit(self, decision: Decision) -> None:
+        """Make ``decision`` the one the tree runs (a simulation may delay this
+        by the time bounded on-board computing would need)."""
+        self.blackboard.set(DECISION_KEY, decision.key)
+
+    def tick(self) -> None:
+        self.tree.tick()
+
+    def step(self) -> Decision:
+        """Decide, commit and tick at once (no computation delay)."""
+        decision = self.decide()
+        self.commit(decision)
+        self.tick()
+        return decision
+
+
+def compile_robot(rules: RuleSet, ctx: RobotContext, *, lean: bool = True,
+                  actions: ActionRegistry = DEFAULT_ACTIONS) -> RobotBrain:
+    """Build ``ctx.robot_id``'s brain from ``rules`` (which must hold a selector)."""
+    if rules.selector is None:
+        raise MapFocusError(f"{rules.path}: no 'selector:' section to compile")
+    sink = Diagnostics()
+    view = RobotView(ctx)
+    cache: dict[tuple[str, str], Condition] = {}
+
+    def make_leaf(leaf: spec.Leaf) -> py_trees.behaviour.Behaviour:
+        if leaf.key == _DECISION:
+            return DecisionIs(str(leaf.params["key"]), ctx.robot_id)
+        if leaf.key == _IDLE:
+            return Idle(leaf.name)
+        if leaf.kind == "action":
+            return actions.build(leaf.key, leaf.name, ctx, leaf.params)
+        params = {k: v for k, v in leaf.params.items()}
+        kinds = {k: _kind_of(v) for k, v in params.items()}
+        key = (leaf.key, repr(sorted(kinds.items())))
+        if key not in cache:
+            compiled = compile_condition(leaf.key, origin=leaf.mark or _nowhere(), style=None,
+                                         types=rules.types, params=kinds, diagnostics=sink)
+            if compiled is None:
+                raise ConfigError(sink.sorted())
+            cache[key] = compiled
+        return ConditionLeaf(leaf.name, cache[key], view.with_params(params))
+
+    root = build_tree(robot_spec(rules, ctx.robot_id, actions=actions), make_leaf=make_leaf,
+                      clock=ctx.now, lean=lean)
+    bb = ctx.blackboard("selector")
+    bb.register_key(DECISION_KEY, access=Access.WRITE)
+    bb.set(DECISION_KEY, "")
+    tree = py_trees.trees.BehaviourTree(root)
+    selector = Selector(rules.selector, counter_factory=WorkCounter)
+    return RobotBrain(ctx.robot_id, selector, tree, view, bb)
+
+
+_DECISION, _IDLE = "__decision_is__", "__idle__"
+
+
+def robot_spec(rules: RuleSet, robot_id: str = "robot", *,
+               actions: ActionRegistry = DEFAULT_ACTIONS) -> spec.Node:
+    """The whole tree of a robot running ``rules``, as a spec (drawable, buildable)."""
+    sink = Diagnostics()
+    expander = Expander(rules.behaviours, sink, actions=actions)
+    branches: list[spec.Node] = []
+    for key, behaviour, role in _branches(rules):
+        d = rules.behaviours.defs[behaviour]
+        body = expander.role_spec(d, role) if role else expander.expand(behaviour)
+        if body is None:
+            raise ConfigError(sink.sorted())
+        guard = spec.Leaf(f"decision is {key}?", "action", _DECISION, {"key": key})
+        branches.append(spec.Composite(key, "sequence", (guard, body), memory=False))
+    branches.append(spec.Leaf("idle", "action", _IDLE))
+    return spec.Composite(f"robot {robot_id}", "selector", tuple(branches), memory=False)
+
+
+def _branches(rules: RuleSet) -> list[tuple[str, str, str | None]]:
+    """(decision key, behaviour, role) for every rule of the FSA, in file order."""
+    assert rules.selector is not None
+    seen: dict[str, tuple[str, str, str | None]] = {}
+    for state in rules.selector.states.values():
+        for rule in state.rules:
+            key = rule.run if rule.role is None else f"{rule.run}@{rule.role}"
+            seen.setdefault(key, (key, rule.run, rule.role))
+    return list(seen.values())
+
+
+def _kind_of(value: Any) -> str:
+    if isinstance(value, bool):
+        return "bool"
+    if isinstance(value, int | float):
+        return "float"
+    return "str"
+
+
+def _nowhere() -> Any:
+    from mapfocus.diagnostics import Mark
+
+    return Mark("<compiled>")

@@ -1,0 +1,32 @@
+# yaml-language-server: $schema=../schemas/rules.json
+# The Selector of the paper's cooperative foraging (section 4.3): a finite-state
+# automaton; in each state a priority list of condition -> behaviour, winner-take-all.
+version: 1
+kind: rules
+imports: [focus.yaml, messages.yaml, ../behaviours/foraging.yaml]
+
+conditions:
+  holding: "me.holding != none"
+  partnered: "me.partner != none"
+  help_called: "any communication where kind == 'help_call' and age < 3"
+
+selector:
+  initial: searching
+  states:
+    searching:
+      rules:
+        - {when: help_called, run: BRING-ITEM-TO-HOME, role: supporter}
+        - {run: GET-ITEM}
+      transitions:
+        - {when: holding, to: carrying}
+        - {when: partnered, to: supporting}
+    carrying:
+      rules:
+        - {run: BRING-ITEM-TO-HOME, role: leader}
+      transitions:
+        - {when: "not holding", to: searching}
+    supporting:
+      rules:
+        - {run: BRING-ITEM-TO-HOME, role: supporter}
+      transitions:
+        - {when: "not partnered", to: searching}

@@ -1,0 +1,5 @@
+# No 'version' key.
+kind: behaviours
+llb:
+  Wander:
+    action: wander

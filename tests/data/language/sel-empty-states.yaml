@@ -1,0 +1,10 @@
+# A selector with no states.
+version: 1
+kind: rules
+imports: [../../../behaviours/foraging.yaml]
+conditions:
+  holding: "me.holding != none"
+  help_called: "any communication where kind == 'help_call' and age < 3"
+selector:
+  initial: searching
+  states: {}

@@ -1,0 +1,19 @@
+# A named condition with a syntax error: 'me.holding !== none'.
+version: 1
+kind: rules
+imports: [../../../behaviours/foraging.yaml]
+conditions:
+  holding: "me.holding !== none"
+selector:
+  initial: searching
+  states:
+    searching:
+      rules:
+        - {run: GET-ITEM}
+      transitions:
+        - {when: holding, to: carrying}
+    carrying:
+      rules:
+        - {run: BRING-ITEM-TO-HOME, role: leader}
+      transitions:
+        - {when: "not holding", to: searching}

@@ -1,0 +1,14 @@
+# GET-ITEM is an HLB: it has no roles.
+version: 1
+kind: rules
+imports: [../../../behaviours/foraging.yaml]
+conditions:
+  holding: "me.holding != none"
+  help_called: "any communication where kind == 'help_call' and age < 3"
+selector:
+  initial: searching
+  states:
+    searching:
+      rules:
+        - {run: GET-ITEM, role: leader}
+      final: true

@@ -1,0 +1,15 @@
+# 'helpcalled' is a typo for the named condition 'help_called'.
+version: 1
+kind: rules
+imports: [../../../behaviours/foraging.yaml]
+conditions:
+  holding: "me.holding != none"
+  help_called: "any communication where kind == 'help_call' and age < 3"
+selector:
+  initial: searching
+  states:
+    searching:
+      rules:
+        - {when: helpcalled, run: BRING-ITEM-TO-HOME, role: supporter}
+        - {run: GET-ITEM}
+      final: true

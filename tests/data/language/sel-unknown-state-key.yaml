@@ -1,0 +1,20 @@
+# A typo in a state key: 'transition' for 'transitions'.
+version: 1
+kind: rules
+imports: [../../../behaviours/foraging.yaml]
+conditions:
+  holding: "me.holding != none"
+  help_called: "any communication where kind == 'help_call' and age < 3"
+selector:
+  initial: searching
+  states:
+    searching:
+      rules:
+        - {run: GET-ITEM}
+      transition:
+        - {when: holding, to: carrying}
+    carrying:
+      rules:
+        - {run: BRING-ITEM-TO-HOME, role: leader}
+      transitions:
+        - {when: "not holding", to: searching}

@@ -1,0 +1,8 @@
+# 'yes' as a key of a 'with:' block is read as the boolean true, not the word.
+version: 1
+kind: behaviours
+llb:
+  Answer:
+    action: answer_call
+    with:
+      yes: true

@@ -1,0 +1,56 @@
+"""Every shipped YAML file validates against the JSON Schema of its kind, and
+the schemas reject what validation rejects for shape."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import jsonschema
+import pytest
+import yaml
+
+from mapfocus.cli import main
+from mapfocus.jsonschemas import SCHEMAS
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = sorted([*ROOT.glob("rules/*.yaml"), *ROOT.glob("behaviours/*.yaml"),
+                  *ROOT.glob("mapfocus/data/*.yaml")])
+
+
+@pytest.mark.parametrize("kind", sorted(SCHEMAS))
+def test_schemas_are_valid_draft_2020_12(kind: str) -> None:
+    jsonschema.Draft202012Validator.check_schema(SCHEMAS[kind])
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: str(p.relative_to(ROOT)))
+def test_shipped_files_match_their_schema(path: Path) -> None:
+    doc = yaml.safe_load(path.read_text())
+    jsonschema.validate(doc, SCHEMAS[doc["kind"]])
+
+
+@pytest.mark.parametrize("doc", [
+    {"version": 1, "kind": "rules", "focsu": {}},
+    {"version": 1, "kind": "behaviours", "hlb": {"X": {"tree": {"sequence": {"children": ["A"]}}}}},
+    {"version": 1, "kind": "behaviours", "llb": {"X": {"with": {}}}},
+    {"version": 1, "kind": "rules", "selector": {"initial": "a", "states": {"a": {}}}},
+])
+def test_schemas_reject_wrong_shapes(doc: dict[str, object]) -> None:
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(doc, SCHEMAS[str(doc["kind"])])
+
+
+def test_schema_command_prints_each_kind(capsys: pytest.CaptureFixture[str]) -> None:
+    import json
+
+    for kind in SCHEMAS:
+        assert main(["schema", kind]) == 0
+        assert json.loads(capsys.readouterr().out)["properties"]["kind"] == {"const": kind}
+
+
+@pytest.mark.parametrize("kind", sorted(SCHEMAS))
+def test_committed_schema_files_are_current(kind: str) -> None:
+    """`schemas/KIND.json` (what the yaml-language-server comments point at) is
+    `mapfocus schema KIND > schemas/KIND.json`."""
+    import json
+
+    assert json.loads((ROOT / "schemas" / f"{kind}.json").read_text()) == SCHEMAS[kind]
