@@ -32,6 +32,7 @@ from py_trees.common import Access, Status
 from mapfocus.behaviours import Expander
 from mapfocus.bt import spec
 from mapfocus.bt.build import build_tree
+from mapfocus.bt.lean import behaviour_tree as lean_tree
 from mapfocus.conditions import Condition, WorkCounter, compile_condition
 from mapfocus.diagnostics import Diagnostics
 from mapfocus.errors import ConfigError, MapFocusError
@@ -164,7 +165,9 @@ def compile_robot(rules: RuleSet, ctx: RobotContext, *, lean: bool = True,
     bb = ctx.blackboard("selector")
     bb.register_key(DECISION_KEY, access=Access.WRITE)
     bb.set(DECISION_KEY, "")
-    tree = py_trees.trees.BehaviourTree(root)
+    # lean.behaviour_tree is a stock BehaviourTree with one pre-tick handler
+    # that lets lean nodes skip py_trees' per-node bookkeeping when nobody watches.
+    tree = lean_tree(root) if lean else py_trees.trees.BehaviourTree(root)
     selector = Selector(rules.selector, counter_factory=WorkCounter)
     return RobotBrain(ctx.robot_id, selector, tree, view, bb)
 

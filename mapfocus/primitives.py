@@ -13,7 +13,7 @@ use registered names, checked before anything is built. ``mapfocus
 primitives`` lists them.
 
 >>> sorted(DEFAULT_ACTIONS.names())[:4]
-['catch_item', 'follow_partner', 'move_to_home', 'move_to_nearest']
+['answer_call', 'call_for_help', 'catch_item', 'cb_watch_mate']
 """
 
 from __future__ import annotations

@@ -212,41 +212,126 @@ def test_debug_log_is_not_empty() -> None:
 # -- mixed trees: lean and stock nodes under each other ------------------------------
 
 
-def mixed(node: Node, scripts: dict[str, list[Status]], journal: Journal,
-          rng: random.Random, clock: SimClock) -> py_trees.behaviour.Behaviour:
-    """The spec with each node, leaves included, lean or stock at random."""
-    is_lean = rng.random() < 0.5
+Classes = dict[str, Callable[..., py_trees.behaviour.Behaviour]]
+
+
+def mixed(node: Node, scripts: dict[str, list[Status]], journal: Journal, pick: Callable[[], bool],
+          clock: SimClock, classes: Callable[[bool], Classes]) -> py_trees.behaviour.Behaviour:
+    """The spec with each node, leaves included, lean if ``pick()`` says so."""
+    is_lean = pick()
     if isinstance(node, Leaf):
         leaf_class = LeanScriptedLeaf if is_lean else ScriptedLeaf
         return leaf_class(node.name, scripts[node.name], journal)
-    classes = LEAN_CLASSES if is_lean else STOCK_CLASSES
+    kinds = classes(is_lean)
     if isinstance(node, Composite):
-        kids = [mixed(c, scripts, journal, rng, clock) for c in node.children]
+        kids = [mixed(c, scripts, journal, pick, clock, classes) for c in node.children]
         if node.kind == "parallel":
             policy = (common.ParallelPolicy.SuccessOnAll(synchronise=node.synchronise)
                       if node.policy == "success_on_all" else common.ParallelPolicy.SuccessOnOne())
-            return classes["parallel"](node.name, policy=policy, children=kids)
-        return classes[node.kind](node.name, memory=node.memory, children=kids)
+            return kinds["parallel"](node.name, policy=policy, children=kids)
+        return kinds[node.kind](node.name, memory=node.memory, children=kids)
     assert isinstance(node, Decorator)
-    child = mixed(node.child, scripts, journal, rng, clock)
+    child = mixed(node.child, scripts, journal, pick, clock, classes)
     extra: dict[str, Any] = {
         "retry": {"num_failures": node.param}, "repeat": {"num_success": node.param},
         "timeout": {"duration": node.param, "clock": clock},
         "one_shot": {"policy": common.OneShotPolicy.ON_SUCCESSFUL_COMPLETION},
     }.get(node.kind, {})
-    return classes[node.kind](node.name, child, **extra)
+    return kinds[node.kind](node.name, child, **extra)
+
+
+def plain_classes(is_lean: bool) -> Classes:
+    return dict(LEAN_CLASSES if is_lean else STOCK_CLASSES)
 
 
 @given(examples(), st.integers(0, 2**32 - 1))
 def test_any_mix_of_lean_and_stock_nodes_ticks_as_stock(ex: Example, seed: int) -> None:
     for mode in MODES:
-        journal, clock = Journal(), SimClock()
-        root = mixed(ex.spec, ex.scripts, journal, random.Random(seed), clock)
+        journal, clock, rng = Journal(), SimClock(), random.Random(seed)
+        root = mixed(ex.spec, ex.scripts, journal, lambda r=rng: r.random() < 0.5, clock,
+                     plain_classes)
         got = render(run(root, len(ex.steps), journal, mode,
                          lambda i, c=clock: c.advance(ex.steps[i])))
         assert got == ex.trace(lean=False, mode=mode), mode
 
 
+def hooked(classes: Classes, journal: Journal) -> Classes:
+    """Subclasses of each class whose initialise()/terminate() are journaled
+    (and still do their class's work: Retry resets, OneShot latches...)."""
+    def subclass(base: Any) -> Any:
+        def initialise(self: Any) -> None:
+            journal.record(self.name, "initialise()")
+            base.initialise(self)
+
+        def terminate(self: Any, new_status: Status) -> None:
+            journal.record(self.name, f"terminate({self.status.name}->{new_status.name})")
+            base.terminate(self, new_status)
+
+        return type(f"Hooked{base.__name__}", (base,),
+                    {"initialise": initialise, "terminate": terminate})
+
+    return {kind: subclass(cls) for kind, cls in classes.items()}
+
+
+@given(examples())
+def test_hooks_of_composites_and_decorators_are_called_as_in_py_trees(ex: Example) -> None:
+    """A composite or decorator with its own hooks is compiled with calls to them."""
+    def trace(is_lean: bool, mode: str) -> str:
+        journal, clock = Journal(), SimClock()
+        classes = hooked(dict(LEAN_CLASSES if is_lean else STOCK_CLASSES), journal)
+        root = mixed(ex.spec, ex.scripts, journal, lambda: is_lean, clock, lambda _: classes)
+        return render(run(root, len(ex.steps), journal, mode,
+                          lambda i: clock.advance(ex.steps[i])))
+
+    for mode in ("tick_once", "attached", "visited"):
+        assert trace(True, mode) == trace(False, mode), mode
+
+
+def test_success_on_selected_parallels_tick_as_stock() -> None:
+    def trace(is_lean: bool) -> str:
+        journal = Journal()
+        leaf = LeanScriptedLeaf if is_lean else ScriptedLeaf
+        kids = [leaf("a", [Status.RUNNING, Status.SUCCESS], journal),
+                leaf("b", [Status.RUNNING] * 3 + [Status.SUCCESS], journal),
+                leaf("c", [Status.RUNNING], journal)]
+        policy = common.ParallelPolicy.SuccessOnSelected([kids[0], kids[1]], synchronise=True)
+        cls = lean.Parallel if is_lean else composites.Parallel
+        root = cls("par", policy=policy, children=kids)
+        return render(run(root, 6, journal, "tick_once"))
+
+    assert trace(True) == trace(False)
+
+
+class Stutter(py_trees.behaviour.Behaviour):
+    """A stock behaviour whose tick() yields itself twice: first RUNNING, then
+    its final status. py_trees' composites react to the first yield already."""
+
+    def __init__(self, name: str, final: Status) -> None:
+        super().__init__(name)
+        self.final = final
+
+    def update(self) -> Status:
+        return self.final
+
+    def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
+        self.status = Status.RUNNING
+        yield self
+        yield from super().tick()
+
+
+def test_foreign_children_are_checked_after_every_yield() -> None:
+    def trace(is_lean: bool, mode: str) -> str:
+        journal = Journal()
+        kinds = LEAN_CLASSES if is_lean else STOCK_CLASSES
+        leaf = LeanScriptedLeaf if is_lean else ScriptedLeaf
+        root = kinds["selector"]("sel", memory=False, children=[
+            kinds["sequence"]("seq", memory=False, children=[
+                Stutter("stutter", Status.SUCCESS), leaf("after", [Status.SUCCESS], journal)]),
+            leaf("fallback", [Status.RUNNING], journal)])
+        return render(run(root, 3, journal, mode))
+
+    for mode in MODES:
+        assert trace(True, mode) == trace(False, mode), mode
 # -- trees edited between ticks --------------------------------------------------------
 
 EDITS = ("remove", "add", "insert", "prepend", "replace", "remove_all", "new_list",

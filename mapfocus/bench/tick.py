@@ -14,8 +14,8 @@ For each robot count, three sets of the same trees are ticked round-robin
 in the same run, each through :meth:`py_trees.trees.BehaviourTree.tick`:
 
 * **lean**: :func:`~mapfocus.bt.build.build_tree` with ``lean=True``, in a
-  tree prepared by :func:`mapfocus.bt.lean.attach` (no visitor: the tick
-  runs without generators and skips BehaviourTree's walk);
+  tree prepared by :func:`mapfocus.bt.lean.attach` (no visitor, so the tick
+  runs as compiled code without generators and skips BehaviourTree's walk);
 * **stock**: ``lean=False``, py_trees' classes;
 * **lean, plain tree**: lean classes in an un-attached BehaviourTree
   (the generator protocol is kept, as for a tree with visitors).

@@ -37,6 +37,11 @@ one_shot               ``decorators.OneShot(policy=OneShotPolicy.ON_SUCCESSFUL_C
                        never ticked again and the decorator returns SUCCESS
 inverter, x_is_y       ``decorators.Inverter``, ``FailureIsSuccess``, ... ``RunningIsSuccess``
 =====================  ==============================================================
+
+A lean tree is fastest inside ``mapfocus.bt.lean.behaviour_tree(root)`` (a
+py_trees BehaviourTree with :func:`mapfocus.bt.lean.attach`) or ticked by
+``root.tick_once()``: then nothing watches the tick's yields and it runs as
+compiled straight-line code (see :mod:`mapfocus.bt.lean`).
 """
 
 from __future__ import annotations
@@ -124,7 +129,11 @@ def _decorator_args(spec: Decorator, clock: Clock) -> dict[str, Any]:
     if spec.kind == "repeat":
         return {"num_success": _count(spec)}
     if spec.kind == "timeout":
-        return {"duration": float(spec.param or 0.0), "clock": clock}
+        seconds = float(spec.param or 0.0)
+        if not seconds > 0:
+            raise ValueError(f"timeout decorator {spec.name!r}: expected seconds > 0, "
+                             f"got {spec.param!r}")
+        return {"duration": seconds, "clock": clock}
     if spec.kind == "one_shot":
         return {"policy": common.OneShotPolicy.ON_SUCCESSFUL_COMPLETION}
     return {}

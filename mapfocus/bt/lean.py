@@ -68,13 +68,15 @@ to a child already INVALID). These calls are observable, so lean nodes make
 them too, only cheaper. Nor is feedback left stale or skipped.
 
 Compiled ticks: the first quiet tick of a lean composite or decorator
-generates one Python function per lean composite/decorator below it, with
-the logic of :meth:`Sequence._tick_direct` and friends unrolled over its
-children and lean leaves inlined (source cached by text: trees of one shape
-share the code). Each function first checks that its node's children are
-still the ones it was compiled for; if a tree was edited (``add_child``,
-``remove_child``, a new ``children`` list...), that node is ticked by the
-generic method instead and the code is rebuilt on the next tick.
+generates Python code for its subtree: one function per lean composite or
+decorator, with the logic of :meth:`Sequence._tick_direct` and friends
+unrolled over its children and lean leaves inlined. The code depends only on
+the subtree's shape, so all robots' trees of one shape share it (compiled
+once); each tree keeps its nodes as the arguments. Each function first checks
+that its node's children are still the ones it was compiled for; if the tree
+was edited (``add_child``, ``replace_child``, a new ``children`` list...),
+that node is ticked by the generic method instead and the code is rebuilt
+for the next tick.
 
 Known differences: ``py_trees.utilities.get_fully_qualified_name`` (shown by
 ``dot_tree(..., with_qualified_names=True)``) names this module; ``tick()``
@@ -186,12 +188,11 @@ class _Lean:
 class _LeanNode(_Lean, behaviour.Behaviour):
     """What all lean classes share: tick dispatch, lazy iterator and messages."""
 
-    __slots__ = ("status", "children", "_fb", "_iterator")
     # Pending tick from an attached BehaviourTree (set by its pre-tick handler).
     _bt: trees.BehaviourTree | None = None
     _skip_iterate: bool = False
-    _iterator: Iterator[behaviour.Behaviour] | None
-    _fb: Feedback
+    _iterator: Iterator[behaviour.Behaviour] | None = None
+    _fb: Feedback = ""
     _plan: _Plan | None = None
     #: The direct tick, or None when a subclass overrides tick().
     _direct: ClassVar[Callable[[Any], None] | None] = None
@@ -255,14 +256,16 @@ class _LeanNode(_Lean, behaviour.Behaviour):
 
     def _tick_for_tree(self, bt: trees.BehaviourTree) -> Iterator[behaviour.Behaviour]:
         """The tick BehaviourTree.tick() asked for: yields only if a visitor looks."""
+        if pt_logging.level < _INFO or self._direct is None:
+            return self._fresh_tick()
+        if not bt.visitors:  # the usual case, on the hot path
+            return self._quiet_tick(self._lean_iterate)
         watched = full = False
         for visitor in bt.visitors:
             if visitor.full:
                 full = True
             else:
                 watched = True
-        if _debug() or self._direct is None:
-            return self._fresh_tick()
         skip_iterate = not full and self._lean_iterate
         if watched:
             return self._watched_tick(skip_iterate)
@@ -397,8 +400,6 @@ class _LeanInternal(_LeanNode):
 
 
 class _LeanComposite(_LeanInternal, composites.Composite):
-    __slots__ = ("current_child", "memory")
-
     def stop(self, new_status: Status = INVALID) -> None:
         """py_trees' Composite.stop: an interrupt (INVALID) stops live children."""
         if pt_logging.level < _INFO:
@@ -677,8 +678,6 @@ class Parallel(_LeanComposite, composites.Parallel):
 
 
 class _LeanDecorator(_LeanInternal, decorators.Decorator):
-    __slots__ = ("decorated",)
-
     _lean_shape = "decorator"
 
     def _tick_gen(self) -> Iterator[behaviour.Behaviour]:
@@ -921,8 +920,8 @@ _GENERATED_GLOBALS = {"RUNNING": RUNNING, "SUCCESS": SUCCESS, "FAILURE": FAILURE
 _REFERENCE = re.compile(r"\b[nl]\d+\b")
 _REACTION = {"_NOT_SUCCESS": "s is not SUCCESS", "_SELECTED": "s is RUNNING or s is SUCCESS",
              "_NOTHING": "False"}
-_FACTORIES: dict[str, Callable[..., None]] = {}
-_MAX_FACTORIES = 512
+_ENTRIES: dict[str, Callable[..., None]] = {}
+_MAX_ENTRIES = 512
 
 
 def _indent(lines: list[str]) -> list[str]:
@@ -951,10 +950,8 @@ class _Compiler:
     """
 
     def __init__(self, root: behaviour.Behaviour) -> None:
-        self.root = root
         self.nodes: list[behaviour.Behaviour] = []
         self.names: dict[int, str] = {}
-        self.lists: list[str] = []
         self.defs: list[str] = []
         self.calls: dict[int, str] = {}
         self.entry = self.function(root)
@@ -1022,7 +1019,6 @@ class _Compiler:
     def children_checked(self, node: behaviour.Behaviour) -> list[str]:
         n, kids = self.name(node), node.children
         lst = f"l{n[1:]}"
-        self.lists.append(lst)
         same = "".join(f" or {lst}[{i}] is not {self.name(k)}" for i, k in enumerate(kids))
         return [f"if {n}.children is not {lst} or len({lst}) != {len(kids)}{same}:",
                 f"    return _fallback({n}, _plan)"]
@@ -1145,13 +1141,13 @@ class _Compiler:
 
     def plan(self) -> _Plan:
         src = self.source()
-        entry = _FACTORIES.get(src)
+        entry = _ENTRIES.get(src)
         if entry is None:
-            if len(_FACTORIES) >= _MAX_FACTORIES:
-                _FACTORIES.clear()
+            if len(_ENTRIES) >= _MAX_ENTRIES:
+                _ENTRIES.clear()
             namespace: dict[str, Any] = dict(_GENERATED_GLOBALS)
             exec(compile(src, "<mapfocus.bt.lean compiled tick>", "exec"), namespace)
-            entry = _FACTORIES[src] = namespace["f0"]
+            entry = _ENTRIES[src] = namespace["f0"]
         plan = _Plan()
         args = [plan, *(self.nodes[int(p[1:])] if p[0] == "n" else self.nodes[int(p[1:])].children
                         for p in self.entry[len("f0(_plan, "):-1].split(", "))]

@@ -13,7 +13,7 @@ tick 0  sel:FAILURE a:FAILURE
   visits   a:FAILURE sel:FAILURE
   tip      a
 tick 1  sel:SUCCESS a:SUCCESS
-  calls    a.terminate(FAILURE->INVALID) a.initialise() a.update()=SUCCESS a.terminate(INVALID->SUCCESS)
+  calls    a.initialise() a.update()=SUCCESS a.terminate(FAILURE->SUCCESS)
   visits   a:SUCCESS sel:SUCCESS
   tip      a
 """
