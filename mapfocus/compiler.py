@@ -54,6 +54,10 @@ class RobotView:
         self._params = dict(params or {})
 
     @property
+    def context(self) -> RobotContext:
+        return self._ctx
+
+    @property
     def state(self) -> RobotState:
         return self._ctx.state()
 
@@ -121,6 +125,8 @@ class RobotBrain:
         """Make ``decision`` the one the tree runs (a simulation may delay this
         by the time bounded on-board computing would need)."""
         self.blackboard.set(DECISION_KEY, decision.key)
+        # The game's choice (``choose:``) is what the answering primitives act on.
+        self.view.context.extras["choice"] = decision.choice
 
     def tick(self) -> None:
         self.tree.tick()

@@ -14,8 +14,9 @@ action             what it does
 ``call_for_help``  Call: broadcast a help call about the held item;
                    RUNNING while calling, SUCCESS once a mate is confirmed
 ``wait_for_mate``  WaitForAMate: SUCCESS when the confirmed mate is near
-``answer_call``    AnswerYes / AnswerNo: play the game among the idle mates
-                   in view (:func:`mapfocus.game.solve`) and answer
+``answer_call``    AnswerYes / AnswerNo: answer the call the Selector's game
+                   chose (``choose:``), or play it here among the mates in
+                   view (:func:`mapfocus.game.solve`) when the rule has none
 ``go_to_mate``     GoToMate: wait for the confirm, then go to the leader
 ``support``        Support: follow the leader until it releases me
 ``enter_home``     EnterHomeArea: go into the home area and drop the item
@@ -159,13 +160,27 @@ class AnswerCall(_Coop):
         calls = {m.sender: m for m in s.volunteer.open_calls(now)}
         if not calls:
             return Status.FAILURE
-        choice, utility = self._play(s, calls)
+        choice, utility = self._chosen(calls) or self._play(s, calls)
         target = calls.get(choice or "") if self.yes else next(iter(calls.values()))
         if target is None or not s.volunteer.consider(target, now):
             return Status.FAILURE
         self.ctx.adapter.send(s.volunteer.answer(now, yes=self.yes and choice is not None,
                                                  utility=utility))
         return Status.SUCCESS if self.yes and choice is not None else Status.FAILURE
+
+    def _chosen(self, calls: dict[str, Message]) -> tuple[str | None, float] | None:
+        """The call the Selector's game chose (``choose:`` on its rule), if any."""
+        picked = self.ctx.extras.get("choice")
+        obj = None if picked is None else self.ctx.focused_map.get(str(picked))
+        if obj is None:
+            return None
+        caller = obj.attributes.get("sender")
+        if caller not in calls:
+            return None
+        pos = calls[str(caller)].fields.get("position")
+        p = Point(*pos) if isinstance(pos, tuple | list) else None
+        d = distance2d(self.ctx.state().pose, p) if p is not None else 10.0
+        return str(caller), 100.0 - d
 
     def _play(self, s: CoopSession, calls: dict[str, Message]) -> tuple[str | None, float]:
         me = self.ctx.state()

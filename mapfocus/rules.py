@@ -357,6 +357,7 @@ def check_semantics(rules: RuleSet, sink: Diagnostics) -> None:
             compile=lambda text, node, where: compile_expression(text, node, where,
                                                                  rules.types, sink),
             failed=frozenset(n for n, c in named.items() if c is None),
+            types=rules.types.object_types,
         )
         rules.selector = parse_selector(rules.selector_node, ctx, sink)
 

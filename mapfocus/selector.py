@@ -69,6 +69,63 @@ class Guard:
 
 
 @dataclass(frozen=True)
+class Choice:
+    """``choose:`` on a rule: the game among me and the mates in my focused map.
+
+    ::
+
+        choose:
+          options: {type: communication, where: "kind == 'help_call' and age < 3"}
+          utility: {closer: position}   # minus the distance to the option's `position`
+          threshold: -20                # (optional) worth less than this: choose none
+
+    Players are me and the robots in my focused map; options are the focused
+    objects of ``type`` that pass ``where``; each option takes one player;
+    ``utility(player, option)`` is minus the distance from the player to the
+    option's point attribute (``location`` for where the object is). The game
+    is solved by :func:`mapfocus.game.solve` (greedy stable assignment, ties by
+    utility, then robot id, then option id: see that module for why). The rule
+    fires only if the solution gives *me* an option; the decision carries it,
+    and the work counted (filter evaluations plus the solver's work).
+    """
+
+    type: str
+    where: CompiledCondition | None
+    attribute: str
+    threshold: float
+    mark: Mark
+
+    def play(self, view: Any) -> tuple[str | None, int]:
+        from mapfocus.conditions import MapView
+        from mapfocus.game import solve
+        from mapfocus.gs import Point, distance2d
+
+        state = view.state
+        work = 0
+        options: dict[str, Point] = {}
+        for obj in view.objects(self.type):
+            work += 1
+            if self.where is not None and not self.where.test(MapView([obj], state)):
+                continue
+            where = obj.location if self.attribute == "location" else \
+                obj.attributes.get(self.attribute)
+            if isinstance(where, tuple | list) and len(where) in (2, 3):
+                where = Point(*where)
+            if isinstance(where, Point):
+                options[obj.id] = where
+        if not options:
+            return None, work
+        players: dict[str, Point] = {state.robot_id: state.pose}
+        for robot in view.objects("robot"):
+            if isinstance(robot.location, Point) and robot.id != state.robot_id:
+                players[robot.id] = robot.location
+        result = solve(players, options,
+                       lambda p, o: -distance2d(players[p], options[o]),
+                       threshold=self.threshold)
+        return result.choice(state.robot_id), work + result.work
+
+
+@dataclass(frozen=True)
 class Rule:
     """``when -> run`` (in ``role`` for a CB); ``when`` None means always."""
 
@@ -76,7 +133,7 @@ class Rule:
     run: str
     role: str | None
     mark: Mark
-    choose: Mapping[str, Any] | None = None
+    choose: Choice | None = None
 
 
 @dataclass(frozen=True)
@@ -128,6 +185,13 @@ class Decision:
     conditions: Mapping[str, bool]
     work_conditions: int
     work_objects: int
+    choice: str | None = None     # the option the game gave me (``choose:``)
+    work_choices: int = 0         # joint choices evaluated by the game
+
+    @property
+    def work(self) -> int:
+        """All the work counted: conditions, objects examined, joint choices."""
+        return self.work_conditions + self.work_objects + self.work_choices
 
     @property
     def key(self) -> str:
@@ -165,12 +229,20 @@ class Selector:
                 self.state = t.to
                 break
         state = self.spec.states[self.state]
+        games = 0
         for i, rule in enumerate(state.rules):
-            if rule.when is None or holds(rule.when):
-                return Decision(self.state, rule.run, rule.role, i, fired, values,
-                                counter.conditions, counter.objects)
+            if rule.when is not None and not holds(rule.when):
+                continue
+            choice = None
+            if rule.choose is not None:
+                choice, work = rule.choose.play(view)
+                games += work
+                if choice is None:
+                    continue  # the game gives this role to a mate, not to me
+            return Decision(self.state, rule.run, rule.role, i, fired, values,
+                            counter.conditions, counter.objects, choice, games)
         return Decision(self.state, None, None, None, fired, values, counter.conditions,
-                        counter.objects)
+                        counter.objects, None, games)
 
 
 # -- parsing and checking -------------------------------------------------------------------
@@ -182,6 +254,7 @@ class SelectorContext:
     roles: Mapping[str, tuple[str, ...]]     # CB name -> its roles
     named: Mapping[str, ScalarNode]          # named conditions
     compile: ConditionCompiler
+    types: Mapping[str, Any] = field(default_factory=dict)  # object types, for ``choose``
     failed: frozenset[str] = frozenset()     # named conditions already reported broken
 
 
@@ -347,9 +420,73 @@ def _rule(node: Node, where: str, ctx: SelectorContext, guards: dict[str, Guard 
     when = None if when_node is None else _guard(when_node, f"{where}.when", ctx, guards, sink)
     if when_node is not None and when is None:
         return None
-    choose = node.get("choose")
-    return Rule(when, name, role, node.mark,
-                None if choose is None else {"node": choose})
+    choose_node = node.get("choose")
+    choose = None if choose_node is None else _choice(choose_node, f"{where}.choose", ctx, sink)
+    if choose_node is not None and choose is None:
+        return None
+    return Rule(when, name, role, node.mark, choose)
+
+
+_UTILITIES = ("closer",)
+
+
+def _choice(node: Node, where: str, ctx: SelectorContext, sink: Diagnostics) -> Choice | None:
+    if not isinstance(node, MapNode):
+        sink.error(node.mark, "type", "'choose' is a mapping {options, utility[, threshold]}",
+                   key_path=where)
+        return None
+    before = len(sink.items)
+    _unknown(node, ("options", "utility", "threshold"), where, sink)
+    options = node.get("options")
+    otype, filt = None, None
+    if not isinstance(options, MapNode) or not isinstance(getattr(options.get("type"), "value",
+                                                                   None), str):
+        sink.error(_at(options, node), "missing-key",
+                   "'choose.options' needs {type: <object type>[, where: <condition>]}",
+                   key_path=f"{where}.options")
+    else:
+        _unknown(options, ("type", "where"), f"{where}.options", sink)
+        type_node = options.get("type")
+        otype = str(type_node.value)  # type: ignore[union-attr]
+        if otype not in ctx.types:
+            sink.error(type_node.mark, "unknown-type",  # type: ignore[union-attr]
+                       f"unknown object type '{otype}'", hint=did_you_mean(otype, ctx.types),
+                       key_path=f"{where}.options.type")
+        filt = _option_filter(options.get("where"), otype, f"{where}.options.where", ctx, sink)
+    attribute = _utility(node.get("utility"), node, where, sink)
+    threshold = getattr(node.get("threshold"), "value", -1e9)
+    if isinstance(threshold, bool) or not isinstance(threshold, int | float):
+        sink.error(_at(node.get("threshold"), node), "type", "'threshold' is a number",
+                   key_path=f"{where}.threshold")
+    if len(sink.items) > before or otype is None or attribute is None:
+        return None
+    return Choice(otype, filt, attribute, float(threshold), node.mark)
+
+
+def _option_filter(node: Node | None, otype: str, where: str, ctx: SelectorContext,
+                   sink: Diagnostics) -> CompiledCondition | None:
+    if node is None:
+        return None
+    if not (isinstance(node, ScalarNode) and isinstance(node.value, str)):
+        sink.error(node.mark, "type", "'where' is a condition (a string)", key_path=where)
+        return None
+    # Compiled as "any TYPE where ...": shift the origin so columns land in the string.
+    prefix = f"any {otype} where "
+    shifted = ScalarNode(Mark(node.mark.path, node.mark.line, node.mark.col - len(prefix)),
+                         prefix + node.value, node.tag, node.style)
+    return ctx.compile(shifted.value, shifted, where)  # type: ignore[arg-type]
+
+
+def _utility(node: Node | None, holder: MapNode, where: str, sink: Diagnostics) -> str | None:
+    if isinstance(node, MapNode) and len(node) == 1:
+        (kind, arg), = node.items()
+        if kind in _UTILITIES and isinstance(getattr(arg, "value", None), str):
+            return str(arg.value)  # type: ignore[union-attr]
+    sink.error(_at(node, holder), "choose-utility",
+               "'utility' is {closer: <point attribute of the option, or location>}",
+               hint="utility = minus the distance from a player to that point",
+               key_path=f"{where}.utility")
+    return None
 
 
 def _role(node: MapNode, name: str, where: str, ctx: SelectorContext,

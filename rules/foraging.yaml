@@ -15,7 +15,14 @@ selector:
   states:
     searching:
       rules:
-        - {when: help_called, run: BRING-ITEM-TO-HOME, role: supporter}
+        # Answer a call only if the game among me and the idle mates I see gives
+        # it to me (section 4.3: the choice considers the others' possible choices).
+        - when: help_called
+          run: BRING-ITEM-TO-HOME
+          role: supporter
+          choose:
+            options: {type: communication, where: "kind == 'help_call' and age < 3"}
+            utility: {closer: position}
         - {run: GET-ITEM}
       transitions:
         - {when: holding, to: carrying}
