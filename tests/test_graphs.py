@@ -431,3 +431,20 @@ def test_empty_graphs_render(tmp_path: Path) -> None:
                     ("fsa", nx.MultiDiGraph(kind="fsa")), ("tree", nx.DiGraph(kind="tree"))):
         draw.render(g, str(tmp_path / f"{kind}.png"), kind=kind)  # type: ignore[arg-type]
         assert (tmp_path / f"{kind}.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("what", ["behaviours", "fsa", "tree"])
+def test_pictures_of_the_shipped_rules_are_readable(what: str) -> None:
+    """The issue's bar: labels do not overlap on the shipped rules."""
+    from mapfocus.compiler import robot_spec
+    from mapfocus.rules import load_rules
+
+    shipped = load_rules(Path(__file__).resolve().parents[1] / "rules" / "foraging.yaml")
+    assert shipped.selector is not None
+    if what == "behaviours":
+        g: Any = graphs.behaviour_graph(shipped.behaviours)
+    elif what == "fsa":
+        g = graphs.fsa_graph(shipped.selector)
+    else:
+        g = graphs.tree_graph(robot_spec(shipped, "robot"))
+    _assert_readable(draw.figure(g, kind=what))  # type: ignore[arg-type]
