@@ -139,7 +139,7 @@ def _collect_refs(node: Node, out: list[str]) -> None:
     elif isinstance(node, MapNode):
         for key, value in node.items():
             if key in ("condition", "action", "with", "memory", "policy", "synchronise",
-                       "attempts", "times", "seconds"):
+                       "attempts", "times", "seconds", "name"):
                 continue
             if key in COMPOSITE_ALIASES or key in spec.DECORATORS or key in ("children", "child"):
                 _collect_refs(value, out)

@@ -32,6 +32,7 @@ from py_trees.common import Access, Status
 from mapfocus.behaviours import Expander
 from mapfocus.bt import spec
 from mapfocus.bt.build import build_tree
+from mapfocus.bt.lean import LeanBehaviour
 from mapfocus.bt.lean import behaviour_tree as lean_tree
 from mapfocus.conditions import Condition, WorkCounter, compile_condition
 from mapfocus.diagnostics import Diagnostics
@@ -43,6 +44,8 @@ from mapfocus.selector import Decision, Selector
 from mapfocus.worldobject import WorldObject
 
 DECISION_KEY = "decision"
+# Module constants: an enum member lookup costs more than the rest of a leaf's tick.
+_SUCCESS, _FAILURE, _RUNNING = Status.SUCCESS, Status.FAILURE, Status.RUNNING
 
 
 class RobotView:
@@ -74,7 +77,7 @@ class RobotView:
         return RobotView(self._ctx, params)
 
 
-class ConditionLeaf(py_trees.behaviour.Behaviour):
+class ConditionLeaf(LeanBehaviour):
     """SUCCESS while the condition holds, FAILURE otherwise (never RUNNING)."""
 
     def __init__(self, name: str, condition: Condition, view: RobotView) -> None:
@@ -82,27 +85,39 @@ class ConditionLeaf(py_trees.behaviour.Behaviour):
         self.condition, self.view = condition, view
 
     def update(self) -> Status:
-        return Status.SUCCESS if self.condition.test(self.view) else Status.FAILURE
+        return _SUCCESS if self.condition.test(self.view) else _FAILURE
 
 
-class DecisionIs(py_trees.behaviour.Behaviour):
-    """SUCCESS when the robot's current decision is ``key`` (read from its blackboard)."""
+class DecisionCell:
+    """The robot's committed decision, shared by its guards.
 
-    def __init__(self, key: str, robot_id: str) -> None:
+    The decision is also written to the robot's blackboard (``/<id>/decision``)
+    for inspection; the guards read this cell because a py_trees blackboard
+    read costs more than the rest of a guard's tick.
+    """
+
+    __slots__ = ("key",)
+
+    def __init__(self) -> None:
+        self.key = ""
+
+
+class DecisionIs(LeanBehaviour):
+    """SUCCESS when the robot's current decision is ``key``."""
+
+    def __init__(self, key: str, cell: DecisionCell) -> None:
         super().__init__(f"decision is {key}?")
-        self.key = key
-        self.bb = py_trees.blackboard.Client(name=f"{robot_id}:{key}", namespace=f"/{robot_id}")
-        self.bb.register_key(DECISION_KEY, access=Access.READ)
+        self.key, self.cell = key, cell
 
     def update(self) -> Status:
-        return Status.SUCCESS if self.bb.get(DECISION_KEY) == self.key else Status.FAILURE
+        return _SUCCESS if self.cell.key == self.key else _FAILURE
 
 
-class Idle(py_trees.behaviour.Behaviour):
+class Idle(LeanBehaviour):
     """RUNNING, doing nothing: the robot's branch when no rule fires."""
 
     def update(self) -> Status:
-        return Status.RUNNING
+        return _RUNNING
 
 
 @dataclass
@@ -114,6 +129,7 @@ class RobotBrain:
     tree: py_trees.trees.BehaviourTree
     view: RobotView
     blackboard: py_trees.blackboard.Client
+    cell: DecisionCell
     last: Decision | None = None
 
     def decide(self) -> Decision:
@@ -124,9 +140,14 @@ class RobotBrain:
     def commit(self, decision: Decision) -> None:
         """Make ``decision`` the one the tree runs (a simulation may delay this
         by the time bounded on-board computing would need)."""
-        self.blackboard.set(DECISION_KEY, decision.key)
+        self.commit_key(decision.key)
         # The game's choice (``choose:``) is what the answering primitives act on.
         self.view.context.extras["choice"] = decision.choice
+
+    def commit_key(self, key: str) -> None:
+        """Switch the tree to the branch ``key`` (``BEHAVIOUR`` or ``CB@role``)."""
+        self.blackboard.set(DECISION_KEY, key)
+        self.cell.key = key
 
     def tick(self) -> None:
         self.tree.tick()
@@ -146,11 +167,12 @@ def compile_robot(rules: RuleSet, ctx: RobotContext, *, lean: bool = True,
         raise MapFocusError(f"{rules.path}: no 'selector:' section to compile")
     sink = Diagnostics()
     view = RobotView(ctx)
+    cell = DecisionCell()
     cache: dict[tuple[str, str], Condition] = {}
 
     def make_leaf(leaf: spec.Leaf) -> py_trees.behaviour.Behaviour:
         if leaf.key == _DECISION:
-            return DecisionIs(str(leaf.params["key"]), ctx.robot_id)
+            return DecisionIs(str(leaf.params["key"]), cell)
         if leaf.key == _IDLE:
             return Idle(leaf.name)
         if leaf.kind == "action":
@@ -175,7 +197,7 @@ def compile_robot(rules: RuleSet, ctx: RobotContext, *, lean: bool = True,
     # that lets lean nodes skip py_trees' per-node bookkeeping when nobody watches.
     tree = lean_tree(root) if lean else py_trees.trees.BehaviourTree(root)
     selector = Selector(rules.selector, counter_factory=WorkCounter)
-    return RobotBrain(ctx.robot_id, selector, tree, view, bb)
+    return RobotBrain(ctx.robot_id, selector, tree, view, bb, cell)
 
 
 _DECISION, _IDLE = "__decision_is__", "__idle__"

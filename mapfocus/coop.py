@@ -51,6 +51,7 @@ class CoopSession:
     volunteer: Volunteer
     seen: set[str] = field(default_factory=set)
     work: int = 0  # joint choices evaluated by the game (charged as computation)
+    pumped_at: float = -math.inf
 
     @classmethod
     def of(cls, ctx: RobotContext, timing: Timing | None = None) -> CoopSession:
@@ -62,8 +63,12 @@ class CoopSession:
         return session
 
     def pump(self, ctx: RobotContext) -> None:
-        """Hand new messages to the machines, send what they want to send."""
+        """Hand new messages to the machines, send what they want to send
+        (once per clock reading: several primitives of one tick share it)."""
         now = ctx.now()
+        if now == self.pumped_at:
+            return
+        self.pumped_at = now
         for obj in ctx.focused_map.of_type("communication"):
             if obj.id in self.seen or obj.attributes.get("sender") == ctx.robot_id:
                 continue
@@ -262,6 +267,7 @@ class EnterHome(_Coop):
         if self._steer(target, self.speed, self.tolerance) is Status.RUNNING:
             return Status.RUNNING
         self.ctx.adapter.release()
+        self.ctx.forget_state()
         for msg in s.caller.finish(self.ctx.now()):
             self.ctx.adapter.send(msg)
         self.ctx.partner = None

@@ -28,6 +28,7 @@ import py_trees
 from py_trees.common import Status
 
 from mapfocus.adapter import RobotAdapter
+from mapfocus.bt.lean import LeanBehaviour
 from mapfocus.errors import RegistryError
 from mapfocus.focusedmap import FocusedMap
 from mapfocus.gs import Everywhere, Point, distance2d
@@ -47,9 +48,22 @@ class RobotContext:
     focused_map: FocusedMap
     rng: np.random.Generator
     state_override: Callable[[], RobotState] | None = None
-    partner: str | None = None  # set by the cooperative primitives
     extras: dict[str, Any] = field(default_factory=dict)  # per-robot state of primitives
     _seq: int = field(default=0, init=False)
+    _partner: str | None = field(default=None, init=False)
+    # One robot state per clock reading: many leaves ask for it in one tick.
+    _cached: tuple[float, RobotState] | None = field(default=None, init=False, repr=False)
+
+    @property
+    def partner(self) -> str | None:
+        """The mate the handshake gave this robot (set by the cooperative primitives)."""
+        return self._partner
+
+    @partner.setter
+    def partner(self, value: str | None) -> None:
+        if value != self._partner:
+            self._partner = value
+            self._cached = None
 
     @property
     def namespace(self) -> str:
@@ -57,8 +71,19 @@ class RobotContext:
 
     def state(self) -> RobotState:
         """The adapter's state, with the partner the handshake gave this robot."""
+        now = self.adapter.now()
+        cached = self._cached
+        if cached is not None and cached[0] == now and self.state_override is None:
+            return cached[1]
         state = self.state_override() if self.state_override else self.adapter.state()
-        return state if state.partner == self.partner else state.with_partner(self.partner)
+        if state.partner != self._partner:
+            state = state.with_partner(self._partner)
+        self._cached = (now, state)
+        return state
+
+    def forget_state(self) -> None:
+        """Drop the cached state (after a command that changes it at once, e.g. grip)."""
+        self._cached = None
 
     def now(self) -> float:
         return self.adapter.now()
@@ -73,8 +98,13 @@ class RobotContext:
                                           namespace=self.namespace)
 
 
-class Action(py_trees.behaviour.Behaviour):
-    """Base of action primitives: ``ctx`` is bound in :meth:`setup`."""
+class Action(LeanBehaviour):
+    """Base of action primitives: ``ctx`` is bound in :meth:`setup`.
+
+    A :class:`~mapfocus.bt.lean.LeanBehaviour`: a genuine py_trees behaviour
+    with py_trees' tick semantics that skips its per-tick bookkeeping (the
+    per-robot tick is a hot path; see :mod:`mapfocus.bt.lean`).
+    """
 
     primitive: ClassVar[str] = ""
     params: ClassVar[Mapping[str, Param]] = {}
@@ -194,7 +224,9 @@ class CatchItem(Action):
 
     def update(self) -> Status:
         self.ctx.adapter.drive(0.0, 0.0)
-        return Status.SUCCESS if self.ctx.adapter.grip() else Status.FAILURE
+        caught = self.ctx.adapter.grip()
+        self.ctx.forget_state()
+        return Status.SUCCESS if caught else Status.FAILURE
 
 
 class ReleaseItem(Action):
@@ -204,6 +236,7 @@ class ReleaseItem(Action):
 
     def update(self) -> Status:
         self.ctx.adapter.release()
+        self.ctx.forget_state()
         return Status.SUCCESS
 
 

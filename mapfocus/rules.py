@@ -54,6 +54,7 @@ from mapfocus.objecttypes import (
     ObjectType,
     TypeRegistry,
 )
+from mapfocus.primitives import DEFAULT_ACTIONS, ActionRegistry
 from mapfocus.schema import (
     INVALID,
     Custom,
@@ -170,8 +171,9 @@ def check_header(root: Node, path: str, sink: Diagnostics) -> str | None:
 
 
 class _Loader:
-    def __init__(self, registry: MetricRegistry, sink: Diagnostics) -> None:
-        self.registry, self.sink = registry, sink
+    def __init__(self, registry: MetricRegistry, sink: Diagnostics,
+                 actions: ActionRegistry = DEFAULT_ACTIONS) -> None:
+        self.registry, self.sink, self.actions = registry, sink, actions
         self.done: dict[str, RuleSet | None] = {}
         self.stack: list[str] = []
 
@@ -229,7 +231,7 @@ class _Loader:
         if root.get("selector") is not None:
             rules.selector_node = root.get("selector")
         if top:
-            check_semantics(rules, self.sink)
+            check_semantics(rules, self.sink, actions=self.actions)
         if len(self.sink.items) > before:
             return None
         return rules
@@ -328,11 +330,27 @@ def _merge_into(rules: RuleSet, imported: RuleSet, base: FocusConfig | None,
     return imported.focus if base is None else _merge_focus(base, imported.focus)
 
 
-def check_semantics(rules: RuleSet, sink: Diagnostics) -> None:
+def check_semantics(rules: RuleSet, sink: Diagnostics, *,
+                    actions: ActionRegistry = DEFAULT_ACTIONS) -> None:
     """The checks that need the whole document: expand every behaviour (unknown
     references, parameters, cycles, arities), compile every condition against
     the declared types, and check the Selector's automaton."""
-    expander = Expander(rules.behaviours, sink)
+    first = len(sink.items)
+    _check_semantics(rules, sink, actions)
+    # An LLB is expanded alone and inside every tree that uses it: report once.
+    seen: set[tuple[Mark, str, str]] = set()
+    kept = []
+    for d in sink.items[first:]:
+        key = (d.mark, d.code, d.message)
+        if key not in seen:
+            seen.add(key)
+            kept.append(d)
+    del sink.items[first:]
+    sink.items.extend(kept)
+
+
+def _check_semantics(rules: RuleSet, sink: Diagnostics, actions: ActionRegistry) -> None:
+    expander = Expander(rules.behaviours, sink, actions=actions)
     for d in rules.behaviours.defs.values():
         if d.layer == "cb":
             for role in d.roles:
@@ -385,26 +403,33 @@ def _merge_focus(base: FocusConfig, other: FocusConfig) -> FocusConfig:
 
 def check_rules(path: str | os.PathLike[str], sink: Diagnostics, *,
                 text: str | bytes | None = None,
-                registry: MetricRegistry = DEFAULT_REGISTRY) -> RuleSet | None:
-    """Load and check a rule file; None (with diagnostics in ``sink``) if invalid."""
-    return _Loader(registry, sink).load(os.fspath(path), text)
+                registry: MetricRegistry = DEFAULT_REGISTRY,
+                actions: ActionRegistry = DEFAULT_ACTIONS) -> RuleSet | None:
+    """Load and check a rule or behaviour file; None (diagnostics in ``sink``) if invalid.
+
+    ``registry`` holds the locality metrics and ``actions`` the action
+    primitives that the files may name.
+    """
+    return _Loader(registry, sink, actions).load(os.fspath(path), text)
 
 
 def load_rules(path: str | os.PathLike[str], *,
-               registry: MetricRegistry = DEFAULT_REGISTRY) -> RuleSet:
+               registry: MetricRegistry = DEFAULT_REGISTRY,
+               actions: ActionRegistry = DEFAULT_ACTIONS) -> RuleSet:
     """Load a rule file, raising :class:`~mapfocus.errors.ConfigError` if invalid."""
     sink = Diagnostics()
-    rules = check_rules(path, sink, registry=registry)
+    rules = check_rules(path, sink, registry=registry, actions=actions)
     if rules is None or sink.has_errors:
         raise ConfigError(sink.sorted() or [_generic(os.fspath(path))])
     return rules
 
 
 def load_rules_text(text: str, name: str = "<rules>", *,
-                    registry: MetricRegistry = DEFAULT_REGISTRY) -> RuleSet:
+                    registry: MetricRegistry = DEFAULT_REGISTRY,
+                    actions: ActionRegistry = DEFAULT_ACTIONS) -> RuleSet:
     """Like :func:`load_rules`, from a string (imports resolve from the cwd)."""
     sink = Diagnostics()
-    rules = check_rules(name, sink, text=text, registry=registry)
+    rules = check_rules(name, sink, text=text, registry=registry, actions=actions)
     if rules is None or sink.has_errors:
         raise ConfigError(sink.sorted() or [_generic(name)])
     return rules

@@ -87,7 +87,7 @@ def test_decision_switch_preempts_the_running_branch_once(rules: RuleSet) -> Non
     assert getitem.status == py_trees.common.Status.RUNNING  # wandering
     decision = brain.last
     assert decision is not None and decision.key == "GET-ITEM"
-    brain.blackboard.set(DECISION_KEY, "BRING-ITEM-TO-HOME@supporter")
+    brain.commit_key("BRING-ITEM-TO-HOME@supporter")
     brain.tick()
     brain.tick()
     assert stops == ["Status.INVALID"]
