@@ -111,7 +111,7 @@ def test_cb_edges_are_labelled_with_their_role(behaviour_g: nx.DiGraph) -> None:
 
 
 def test_references_that_are_not_behaviours_make_no_edges() -> None:
-    # A composite's 'name' is a key uses() reports; it is no behaviour.
+    # A composite's 'name' is a label, not a reference.
     rules = load_rules_text("""
 version: 1
 kind: behaviours
@@ -122,7 +122,7 @@ hlb:
     tree: {sequence: {name: halting, memory: true, children: [Stop]}}
 """)
     g = graphs.behaviour_graph(rules.behaviours)
-    assert "name" in rules.behaviours.defs["HALT"].uses()
+    assert rules.behaviours.defs["HALT"].uses() == ["Stop"]
     assert list(g.edges) == [("HALT", "Stop")] and set(g) == {"HALT", "Stop"}
 
 
