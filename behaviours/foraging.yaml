@@ -107,7 +107,12 @@ cb:
             memory: true
             children:
               - NEGOTIATE: {leading: true}
-              - GoToHome
+              - selector:
+                  name: find home
+                  memory: false
+                  children:
+                    - GoToHome
+                    - Wander          # the home area is not known yet: look for it
               - retry:
                   attempts: 20
                   child:

@@ -225,7 +225,13 @@ class GoToMate(_Coop):
         if state is not VolunteerState.COMMITTED:
             return Status.FAILURE
         status = self._near_partner(self.distance, follow=False, speed=self.speed)
-        return Status.RUNNING if status is None else status
+        if status is not None:
+            return status
+        # The leader is out of sight: it waits where it called from, so go there.
+        pos = s.volunteer.position
+        if isinstance(pos, tuple | list) and len(pos) >= 2:
+            self._steer(Point(float(pos[0]), float(pos[1])), self.speed, self.distance)
+        return Status.RUNNING
 
 
 class Support(_Coop):
