@@ -393,6 +393,11 @@ def _number(node: Node, where: str, sink: Diagnostics, *, positive: bool = False
     return float(v)
 
 
+_KIND_WORDS = {"type": "an object type name (a string)",
+               "message": "a message type name (a string)", "float": "a number",
+               "int": "a whole number", "bool": "true or false", "str": "a string"}
+
+
 def _param_value(param: Param, node: Node, where: str, sink: Diagnostics) -> Any:
     """A literal value for a parameter of ``param.kind`` (None after an error)."""
     if not isinstance(node, ScalarNode):
@@ -410,7 +415,8 @@ def _param_value(param: Param, node: Node, where: str, sink: Diagnostics) -> Any
         "bool": isinstance(v, bool),
     }.get(param.kind, isinstance(v, str))
     if not ok:
-        sink.error(node.mark, "param-type", f"expected {param.kind}, got {_describe(node)}",
+        sink.error(node.mark, "param-type",
+                   f"expected {_KIND_WORDS.get(param.kind, param.kind)}, got {_describe(node)}",
                    key_path=where)
         return None
     if param.kind == "float":
@@ -560,8 +566,8 @@ class Expander:
             if decl.kind not in (param.kind, "any") and not (
                     decl.kind == "int" and param.kind == "float"):
                 self.sink.error(node.mark, "param-type",
-                                f"parameter '{pname}' is {decl.kind}, but {where} expects "
-                                f"{param.kind}", key_path=where)
+                                f"'${pname}' is a {decl.kind} parameter; this value must be "
+                                f"{_KIND_WORDS.get(param.kind, param.kind)}", key_path=where)
                 return None
             value = scope.bindings.get(pname)
             if isinstance(value, Placeholder):

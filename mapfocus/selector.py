@@ -506,7 +506,8 @@ def _role(node: MapNode, name: str, where: str, ctx: SelectorContext,
         return None
     if role not in roles:
         sink.error(role_node.mark, "unknown-role", f"CB '{name}' has no role {role!r}",
-                   hint=did_you_mean(str(role), roles), key_path=f"{where}.role")
+                   hint=did_you_mean(str(role), roles) or "its roles: " + ", ".join(roles),
+                   key_path=f"{where}.role")
         return None
     return str(role)
 
