@@ -385,8 +385,23 @@ def compile_expression(text: str, node: ScalarNode, where: str, types: TypeRegis
     """Compile a condition written at ``node`` (None after recording diagnostics)."""
     from mapfocus.conditions import compile_condition
 
+    indent = _block_indent(node) if node.style in ("|", ">") else None
     return compile_condition(text, origin=node.mark, style=node.style, types=types,
-                             params=dict(params or {}), diagnostics=sink, key_path=where)
+                             params=dict(params or {}), diagnostics=sink, key_path=where,
+                             block_indent=indent)
+
+
+def _block_indent(node: ScalarNode) -> int | None:
+    """The indentation of a block scalar's first content line, read from its file
+    (the node knows only where its indicator is), so that errors get exact columns."""
+    try:
+        with open(node.mark.path, encoding="utf-8") as f:
+            for number, line in enumerate(f, start=1):
+                if number > node.mark.line and line.strip():
+                    return len(line) - len(line.lstrip(" "))
+    except OSError:
+        return None
+    return None
 
 
 def _merge_types(into: TypeRegistry, other: TypeRegistry) -> None:

@@ -62,8 +62,6 @@ class Main(NamedTuple):
 
 
 # -- library bugs the corpus shows (see the module docstring) --------------------------
-BLOCK_COLUMN = ("rules.py:370 compile_expression does not pass block_indent, so a block "
-                "scalar condition is located at column 3 of its line whatever its indent")
 ESCAPE_COLUMN = ("conditions.py:1912 _mark_at counts one source character per text "
                  "character: columns after an escape (\\\") in a double-quoted scalar are off")
 CASCADES: dict[str, str] = {
@@ -73,7 +71,6 @@ CASCADES: dict[str, str] = {
 CRASHES: dict[str, str] = {}
 UNREPORTED: dict[str, str] = {}
 MAIN_BUGS: dict[str, str] = {
-    "cond-block-scalar.yaml": BLOCK_COLUMN,
     "cond-escaped-quotes.yaml": ESCAPE_COLUMN,
 }
 #: Cases holding several mistakes on purpose.
