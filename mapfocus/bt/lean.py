@@ -71,12 +71,15 @@ Compiled ticks: the first quiet tick of a lean composite or decorator
 generates Python code for its subtree: one function per lean composite or
 decorator, with the logic of :meth:`Sequence._tick_direct` and friends
 unrolled over its children and lean leaves inlined. The code depends only on
-the subtree's shape, so all robots' trees of one shape share it (compiled
-once); each tree keeps its nodes as the arguments. Each function first checks
-that its node's children are still the ones it was compiled for; if the tree
-was edited (``add_child``, ``replace_child``, a new ``children`` list...),
-that node is ticked by the generic method instead and the code is rebuilt
-for the next tick.
+the subtree's shape (a signature of its classes and child counts, taken by a
+cheap walk), so all robots' trees of one shape share it: generated and
+compiled once per shape (see :func:`compile_counts`), then bound to each
+tree's nodes by closures, without generating anything. Each function first
+checks that its node's children are still the ones it was bound to (the
+children list against a copy taken then: items compared by identity); if the
+tree was edited (``add_child``, ``replace_child``, a new ``children``
+list...), that node is ticked by the generic method instead and the code is
+bound again, for the new shape, for the next tick.
 
 Known differences: ``py_trees.utilities.get_fully_qualified_name`` (shown by
 ``dot_tree(..., with_qualified_names=True)``) names this module; ``tick()``
@@ -89,7 +92,6 @@ raises, the next ``tick()`` of its root still counts as the tree's.
 from __future__ import annotations
 
 import abc
-import functools
 import re
 from collections.abc import Callable, Iterator
 from typing import Any, ClassVar, TypeAlias, cast
@@ -914,13 +916,15 @@ _GENERATED_GLOBALS = {"RUNNING": RUNNING, "SUCCESS": SUCCESS, "FAILURE": FAILURE
                       "INVALID": INVALID, "Status": Status, "_tick_quietly": _tick_quietly,
                       "_NOT_SUCCESS": _NOT_SUCCESS, "_SELECTED": _SELECTED,
                       "_NOTHING": _NOTHING}
-# The nodes and children lists a generated function names are its arguments:
-# the functions are shared by all trees of one shape (one code object, hot in
-# the caches when thousands of trees tick), each tree keeps only its arguments.
-_REFERENCE = re.compile(r"\b[nl]\d+\b")
+# The generated source is a factory, ``_bind(plan, nodes)``: its nested
+# functions name the nodes and children lists as free variables, so the code
+# objects are shared by all trees of one shape (compiled once, hot in the
+# caches when thousands of trees tick) and each tree keeps only its closures;
+# a tick touches the nodes it reads, not the whole tree.
+_REFERENCE = re.compile(r"\b[nlc]\d+\b")
 _REACTION = {"_NOT_SUCCESS": "s is not SUCCESS", "_SELECTED": "s is RUNNING or s is SUCCESS",
              "_NOTHING": "False"}
-_ENTRIES: dict[str, Callable[..., None]] = {}
+_ENTRIES: dict[str, Callable[..., Callable[[], None]]] = {}
 _MAX_ENTRIES = 512
 
 
@@ -937,16 +941,20 @@ class _Compiler:
 
     >>> import py_trees
     >>> tree = Inverter("not", py_trees.behaviours.Success("ok"))
-    >>> print(_Compiler(tree).source())  # doctest: +ELLIPSIS
-    def _fallback(node, _plan):
+    >>> print(_Compiler(tree).source(), end="")  # doctest: +ELLIPSIS
+    def _bind(_plan, _w):
+        n0 = _w[0]
+        n1 = _w[1]
+        def _fallback(node):
     ...
-    def f0(_plan, n0, n1):
-        if n0.decorated is not n1:
-            return _fallback(n0, _plan)
-        hit = _tick_quietly(n1, _NOTHING)
-        s = n1.status
-        s = n0.update()
+        def f0():
+            if n0.decorated is not n1:
+                return _fallback(n0)
+            hit = _tick_quietly(n1, _NOTHING)
+            s = n1.status
+            s = n0.update()
     ...
+        return f0
     """
 
     def __init__(self, root: behaviour.Behaviour) -> None:
@@ -1017,11 +1025,13 @@ class _Compiler:
         return [f"{self.name(node)}.initialise()"] if self.flag(node, "_calls_init") else []
 
     def children_checked(self, node: behaviour.Behaviour) -> list[str]:
-        n, kids = self.name(node), node.children
-        lst = f"l{n[1:]}"
-        same = "".join(f" or {lst}[{i}] is not {self.name(k)}" for i, k in enumerate(kids))
-        return [f"if {n}.children is not {lst} or len({lst}) != {len(kids)}{same}:",
-                f"    return _fallback({n}, _plan)"]
+        # ``l != c`` (c: a copy of the list taken when bound) compares the
+        # items by identity first, without touching the children themselves.
+        n = self.name(node)
+        for kid in node.children:
+            self.name(kid)
+        return [f"if {n}.children is not l{n[1:]} or l{n[1:]} != c{n[1:]}:",
+                f"    return _fallback({n})"]
 
     # -- one function per composite/decorator -------------------------------------------
 
@@ -1030,11 +1040,9 @@ class _Compiler:
         key = id(node)
         if key not in self.calls:
             fname = f"f{self.name(node)[1:]}"
+            self.calls[key] = f"{fname}()"
             body = getattr(self, f"_{self.shape(node)}")(node)
-            params = ", ".join(["_plan", *sorted(set(_REFERENCE.findall("\n".join(body))),
-                                                 key=lambda p: (p[0], int(p[1:])))])
-            self.defs.append("\n".join([f"def {fname}({params}):", *_indent(body)]))
-            self.calls[key] = f"{fname}({params})"
+            self.defs.append("\n".join([f"def {fname}():", *_indent(body)]))
         return self.calls[key]
 
     def _sequence(self, node: behaviour.Behaviour) -> list[str]:
@@ -1119,7 +1127,7 @@ class _Compiler:
     def _checked_decorated(self, node: behaviour.Behaviour) -> list[str]:
         n = self.name(node)
         return [f"if {n}.decorated is not {self.name(_decorated(node))}:",
-                f"    return _fallback({n}, _plan)"]
+                f"    return _fallback({n})"]
 
     def _decorator(self, node: behaviour.Behaviour) -> list[str]:
         return [*self._checked_decorated(node), *self._decorated(node)]
@@ -1134,34 +1142,153 @@ class _Compiler:
 
     # -- the whole ----------------------------------------------------------------------
 
-    def source(self) -> str:
-        fallback = ["def _fallback(node, _plan):", "    _plan.valid = False",
+    def source(self, walk: dict[int, int] | None = None) -> str:
+        """A factory binding one tree's nodes (``_w``, in :func:`_walk` order,
+        or the compiler's own) to the functions; it returns the entry ``f0``."""
+        names = set(_REFERENCE.findall("\n".join(self.defs)))
+        order = sorted(names, key=lambda p: (int(p[1:]), "nlc".index(p[0])))
+        bind: list[str] = []
+        for ref in order:
+            i = int(ref[1:])
+            if ref[0] == "n":
+                at = i if walk is None else walk[id(self.nodes[i])]
+                bind.append(f"n{i} = _w[{at}]")
+            elif ref[0] == "l":
+                bind.append(f"l{i} = _w[{i if walk is None else walk[id(self.nodes[i])]}]"
+                            ".children")
+            else:
+                bind.append(f"c{i} = list(l{i})")
+        fallback = ["def _fallback(node):", "    _plan.valid = False",
                     "    node.__class__._tick_direct(node)"]
-        return "\n".join(["\n".join(fallback), *self.defs]) + "\n"
+        body = [*bind, *fallback, *self.defs, "return f0"]
+        return "\n".join(["def _bind(_plan, _w):", *_indent("\n".join(body).split("\n"))]) + "\n"
 
-    def plan(self) -> _Plan:
-        src = self.source()
-        entry = _ENTRIES.get(src)
-        if entry is None:
+
+#: A subtree's shape (classes, child counts, shared nodes, in _walk order).
+Signature: TypeAlias = tuple[Any, ...]
+#: The factories of compiled ticks, by shape: ``factory(plan, walk)`` -> tick.
+_SHAPES: dict[Signature, Callable[[_Plan, list[behaviour.Behaviour]], Callable[[], None]]] = {}
+#: How many subtrees had their code generated (the rest reused a shape's).
+_COUNTS = {"generated": 0, "bound": 0}
+
+
+def compile_counts() -> dict[str, int]:
+    """How many compiled ticks were generated (one per shape) and bound (one per tree).
+
+    >>> import py_trees
+    >>> before = compile_counts()
+    >>> for _ in range(3):
+    ...     Inverter("i", py_trees.behaviours.Success("s")).tick_once()
+    >>> after = compile_counts()
+    >>> after["bound"] - before["bound"], after["generated"] - before["generated"] <= 1
+    (3, True)
+    """
+    return dict(_COUNTS)
+
+
+#: What _walk does with a node of each class: 0 stop (ticked as a whole),
+#: 1 recurse into ``decorated``, 2 into ``children`` (0 when there are none).
+_WALK_KINDS: dict[type, int] = {}
+
+
+def _walk_kind(cls: type) -> int:
+    kind = _WALK_KINDS.get(cls)
+    if kind is None:
+        shape = getattr(cls, "_lean_shape", None) if issubclass(cls, _Lean) else None
+        kind = _WALK_KINDS[cls] = (1 if shape in ("decorator", "oneshot") else
+                                   2 if shape in ("sequence", "selector", "parallel") else 0)
+    return kind
+
+
+def _walk(root: behaviour.Behaviour) -> tuple[Signature, list[behaviour.Behaviour]]:
+    """The subtree's shape signature and its nodes, in the compiler's reach
+    (pre-order).
+
+    Everything the generated code depends on is in the signature: each
+    node's class (for lean nodes: what it unrolls to and which hooks it
+    calls), each composite's child count, and where a node recurs.
+    """
+    nodes: list[behaviour.Behaviour] = []
+    sig: list[Any] = []
+    stack = [root]
+    kinds, pop, push, extend = _WALK_KINDS, stack.pop, stack.append, stack.extend
+    add, mark = nodes.append, sig.append
+    while stack:
+        node = pop()
+        add(node)
+        cls = node.__class__
+        kind = kinds.get(cls)
+        if kind is None:
+            kind = _walk_kind(cls)
+        if kind == 2:
+            kids = node.children
+            mark((cls, len(kids)))
+            extend(reversed(kids))
+        else:
+            mark(cls)
+            if kind == 1:
+                push(cast(decorators.Decorator, node).decorated)
+    if len(set(map(id, nodes))) != len(nodes):
+        return _walk_shared(root)
+    return tuple(sig), nodes
+
+
+def _walk_shared(root: behaviour.Behaviour) -> tuple[Signature, list[behaviour.Behaviour]]:
+    """_walk for a subtree reaching some node twice: it is marked (by its
+    index) where it recurs, and walked once."""
+    nodes: list[behaviour.Behaviour] = []
+    seen: dict[int, int] = {}
+    sig: list[Any] = []
+    stack = [root]
+    while stack:
+        node = stack.pop()
+        at = seen.get(id(node))
+        if at is not None:
+            sig.append(at)
+            continue
+        seen[id(node)] = len(nodes)
+        nodes.append(node)
+        cls = node.__class__
+        kind = _walk_kind(cls)
+        if kind == 2:
+            kids = node.children
+            sig.append((cls, len(kids)))
+            stack.extend(reversed(kids))
+        else:
+            sig.append(cls)
+            if kind == 1:
+                stack.append(cast(decorators.Decorator, node).decorated)
+    return tuple(sig), nodes
+
+
+def _compile(node: _LeanNode) -> _Plan:
+    """The quiet tick of ``node``'s subtree: compiled, or its generic method.
+
+    The code is generated once per shape; each tree binds its own nodes.
+    """
+    plan = _Plan()
+    if _Compiler.shape(node) in (None, "leaf"):
+        plan.tick = node._tick_direct
+        return plan
+    sig, nodes = _walk(node)
+    factory = _SHAPES.get(sig)
+    if factory is None:
+        compiler = _Compiler(node)
+        _COUNTS["generated"] += 1
+        src = compiler.source({id(n): i for i, n in enumerate(nodes)})
+        factory = _ENTRIES.get(src)
+        if factory is None:
             if len(_ENTRIES) >= _MAX_ENTRIES:
                 _ENTRIES.clear()
             namespace: dict[str, Any] = dict(_GENERATED_GLOBALS)
             exec(compile(src, "<mapfocus.bt.lean compiled tick>", "exec"), namespace)
-            entry = _ENTRIES[src] = namespace["f0"]
-        plan = _Plan()
-        args = [plan, *(self.nodes[int(p[1:])] if p[0] == "n" else self.nodes[int(p[1:])].children
-                        for p in self.entry[len("f0(_plan, "):-1].split(", "))]
-        plan.tick = functools.partial(entry, *args)
-        return plan
-
-
-def _compile(node: _LeanNode) -> _Plan:
-    """The quiet tick of ``node``'s subtree: compiled, or its generic method."""
-    if _Compiler.shape(node) in (None, "leaf"):
-        plan = _Plan()
-        plan.tick = node._tick_direct
-        return plan
-    return _Compiler(node).plan()
+            factory = _ENTRIES[src] = namespace["_bind"]
+        if len(_SHAPES) >= _MAX_ENTRIES:
+            _SHAPES.clear()
+        _SHAPES[sig] = factory
+    _COUNTS["bound"] += 1
+    plan.tick = factory(plan, nodes)
+    return plan
 
 
 # -- BehaviourTree --------------------------------------------------------------
