@@ -27,11 +27,13 @@ action             what it does
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
 from py_trees.common import Status
 
+from mapfocus.errors import HistoryTruncatedError
 from mapfocus.game import solve
 from mapfocus.gs import Point, distance2d
 from mapfocus.messages import BROADCAST, Message
@@ -52,6 +54,7 @@ class CoopSession:
     seen: set[str] = field(default_factory=set)
     work: int = 0  # joint choices evaluated by the game (charged as computation)
     pumped_at: float = -math.inf
+    fm_version: int = 0
 
     @classmethod
     def of(cls, ctx: RobotContext, timing: Timing | None = None) -> CoopSession:
@@ -69,7 +72,7 @@ class CoopSession:
         if now == self.pumped_at:
             return
         self.pumped_at = now
-        for obj in ctx.focused_map.of_type("communication"):
+        for obj in self._new_messages(ctx):
             if obj.id in self.seen or obj.attributes.get("sender") == ctx.robot_id:
                 continue
             self.seen.add(obj.id)
@@ -79,6 +82,19 @@ class CoopSession:
         for msg in (*self.caller.poll(now), *self.volunteer.poll(now)):
             ctx.adapter.send(msg)
         ctx.partner = self.caller.partner or self.volunteer.partner
+
+    def _new_messages(self, ctx: RobotContext) -> Iterable[WorldObject]:
+        """Communications that entered (or changed in) the focused map since the
+        last pump: the map's change log, so the cost follows the traffic."""
+        fm = ctx.focused_map
+        try:
+            changes = fm.changes_since(self.fm_version)
+        except HistoryTruncatedError:
+            self.fm_version = fm.version
+            return list(fm.of_type("communication"))
+        if changes:
+            self.fm_version = changes[-1].version
+        return [c.obj for c in changes if c.kind != "delete" and c.obj.type == "communication"]
 
 
 def _message(obj: WorldObject) -> Message:
