@@ -1910,4 +1910,33 @@ def _mark_at(origin: Mark, style: str | None, text: str, offset: int,
     if newlines:
         return Mark(origin.path, origin.line + newlines, col_in_line + 1)
     quote = 1 if style in ("'", '"') else 0
+    if quote:
+        offset = _raw_offset(origin, style, offset)
     return Mark(origin.path, origin.line, origin.col + quote + offset)
+
+
+_ESCAPE_LEN = {"x": 4, "u": 6, "U": 10}
+
+
+def _raw_offset(origin: Mark, style: str | None, offset: int) -> int:
+    """Where character ``offset`` of a quoted scalar's *value* stands in its
+    source: escapes (``\\"`` ...) and doubled single quotes take more than one
+    source character. Read from the file only when a diagnostic is made."""
+    try:
+        with open(origin.path, encoding="utf-8") as f:
+            lines = f.read().splitlines()
+    except (OSError, UnicodeDecodeError):
+        return offset
+    if not 1 <= origin.line <= len(lines):
+        return offset
+    raw, i = lines[origin.line - 1][origin.col:], 0  # origin.col (1-based): the opening quote
+    for _ in range(offset):
+        if i >= len(raw):
+            return offset
+        if style == '"' and raw[i] == "\\":
+            i += _ESCAPE_LEN.get(raw[i + 1] if i + 1 < len(raw) else "", 2)
+        elif style == "'" and raw.startswith("''", i):
+            i += 2
+        else:
+            i += 1
+    return i

@@ -62,17 +62,13 @@ class Main(NamedTuple):
 
 
 # -- library bugs the corpus shows (see the module docstring) --------------------------
-ESCAPE_COLUMN = ("conditions.py:1912 _mark_at counts one source character per text "
-                 "character: columns after an escape (\\\") in a double-quoted scalar are off")
 CASCADES: dict[str, str] = {
     "import-cycle-rules.yaml": ("after the import cycle, the behaviours of the imported file "
                                 "are dropped: 'Wander' is reported unknown"),
 }
 CRASHES: dict[str, str] = {}
 UNREPORTED: dict[str, str] = {}
-MAIN_BUGS: dict[str, str] = {
-    "cond-escaped-quotes.yaml": ESCAPE_COLUMN,
-}
+MAIN_BUGS: dict[str, str] = {}
 #: Cases holding several mistakes on purpose.
 SEVERAL = ("several-errors-behaviours.yaml", "several-errors-selector.yaml", "with-yes-no.yaml")
 
