@@ -174,6 +174,9 @@ class _Loader:
     def __init__(self, registry: MetricRegistry, sink: Diagnostics,
                  actions: ActionRegistry = DEFAULT_ACTIONS) -> None:
         self.registry, self.sink, self.actions = registry, sink, actions
+        # An import failed: references to what it would have declared are not
+        # reported again as unknown (the import error says what is wrong).
+        self.incomplete = False
         self.done: dict[str, RuleSet | None] = {}
         self.stack: list[str] = []
 
@@ -231,7 +234,8 @@ class _Loader:
         if root.get("selector") is not None:
             rules.selector_node = root.get("selector")
         if top:
-            check_semantics(rules, self.sink, actions=self.actions)
+            check_semantics(rules, self.sink, actions=self.actions,
+                            incomplete=self.incomplete)
         if len(self.sink.items) > before:
             return None
         return rules
@@ -301,14 +305,18 @@ class _Loader:
                 chain = " -> ".join([*self.stack[self.stack.index(target):], target])
                 self.sink.error(item.mark, "import-cycle", f"import cycle: {chain}",
                                 key_path=where)
+                self.incomplete = True
                 continue
             if not os.path.isfile(target):
                 self.sink.error(item.mark, "import-missing", f"imported file not found: {name}",
                                 key_path=where)
+                self.incomplete = True
                 continue
             imported = self.load(target)
             if imported is not None:
                 yield imported
+            else:
+                self.incomplete = True
 
 
 def _merge_into(rules: RuleSet, imported: RuleSet, base: FocusConfig | None,
@@ -331,7 +339,7 @@ def _merge_into(rules: RuleSet, imported: RuleSet, base: FocusConfig | None,
 
 
 def check_semantics(rules: RuleSet, sink: Diagnostics, *,
-                    actions: ActionRegistry = DEFAULT_ACTIONS) -> None:
+                    actions: ActionRegistry = DEFAULT_ACTIONS, incomplete: bool = False) -> None:
     """The checks that need the whole document: expand every behaviour (unknown
     references, parameters, cycles, arities), compile every condition against
     the declared types, and check the Selector's automaton."""
@@ -342,6 +350,8 @@ def check_semantics(rules: RuleSet, sink: Diagnostics, *,
     kept = []
     for d in sink.items[first:]:
         key = (d.mark, d.code, d.message)
+        if incomplete and d.code == "unknown-behaviour":
+            continue  # a cascade of the failed import, reported already
         if key not in seen:
             seen.add(key)
             kept.append(d)

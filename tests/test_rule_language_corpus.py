@@ -62,10 +62,7 @@ class Main(NamedTuple):
 
 
 # -- library bugs the corpus shows (see the module docstring) --------------------------
-CASCADES: dict[str, str] = {
-    "import-cycle-rules.yaml": ("after the import cycle, the behaviours of the imported file "
-                                "are dropped: 'Wander' is reported unknown"),
-}
+CASCADES: dict[str, str] = {}
 CRASHES: dict[str, str] = {}
 UNREPORTED: dict[str, str] = {}
 MAIN_BUGS: dict[str, str] = {}
