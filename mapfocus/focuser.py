@@ -96,17 +96,22 @@ class _Focused:
     """What the focused map holds from one type table: row -> object, and the
     same rows as a mask for the vectorised full pass."""
 
-    __slots__ = ("mask", "objs")
+    __slots__ = ("mask", "objs", "ver")
 
     def __init__(self) -> None:
         self.mask = np.zeros(64, dtype=np.bool_)
+        self.ver = np.zeros(64, dtype=np.int64)  # version of the object held, per row
         self.objs: dict[int, WorldObject] = {}
 
     def fit(self, n: int) -> BoolArray:
         if len(self.mask) < n:
-            grown = np.zeros(max(n, 2 * len(self.mask)), dtype=np.bool_)
+            size = max(n, 2 * len(self.mask))
+            grown = np.zeros(size, dtype=np.bool_)
             grown[: len(self.mask)] = self.mask
             self.mask = grown
+            ver = np.zeros(size, dtype=np.int64)
+            ver[: len(self.ver)] = self.ver
+            self.ver = ver
         return self.mask[:n]
 
 
@@ -203,7 +208,9 @@ class MapFocuser(FocusContext):
             now_in = mask[flips]
             entered = flips[now_in].tolist()
             left = flips[~now_in].tolist()
-            stayed: Iterable[int] = sorted(focused.objs.keys() - set(left))
+            # Of the rows that stay, only those written since we took them can change.
+            both = np.flatnonzero(mask & old_mask)
+            stayed: Iterable[int] = both[table.versions()[both] != focused.ver[both]].tolist()
             old_mask[:] = mask
             evaluated = table.n
         else:
@@ -225,12 +232,13 @@ class MapFocuser(FocusContext):
     @staticmethod
     def _diff(table: TypeTable, focused: _Focused, left: Iterable[int], stayed: Iterable[int],
               entered: Iterable[int], events: _Events) -> None:
-        objs = focused.objs
+        objs, ver, versions = focused.objs, focused.ver, table.versions()
         for r in left:
             events.deletes.append(objs.pop(r).id)
         for r in stayed:
             cur = table.object(r)
             prev = objs[r]
+            ver[r] = versions[r]
             if cur is prev or cur is None:
                 continue
             if cur.id == prev.id:
@@ -244,6 +252,7 @@ class MapFocuser(FocusContext):
             if obj is not None:
                 events.inserts.append(obj)
                 objs[r] = obj
+                ver[r] = versions[r]
 
 
 def algorithm1(

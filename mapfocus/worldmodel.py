@@ -264,6 +264,7 @@ class TypeTable:
         self._z = np.full(capacity, np.nan)
         self._ts = np.full(capacity, np.nan)
         self._alive = np.zeros(capacity, dtype=np.bool_)
+        self._ver = np.zeros(capacity, dtype=np.int64)  # model version of each row's write
         self._objs: list[WorldObject | None] = []
         self._free: list[int] = []
         self._cell_of: list[Cell | None] = []
@@ -280,6 +281,11 @@ class TypeTable:
     def object(self, row: int) -> WorldObject | None:
         """The object in ``row``, or None for an empty row."""
         return self._objs[row]
+
+    def versions(self) -> npt.NDArray[np.int64]:
+        """Read-only: the model version at which each row ``[0, n)`` was last written
+        (a reader compares it with what it saw, without touching the objects)."""
+        return _frozen(self._ver[: self.n])
 
     def alive(self) -> BoolArray:
         """Read-only mask of the rows ``[0, n)`` that hold an object."""
@@ -326,9 +332,12 @@ class TypeTable:
         alive = np.zeros(cap, dtype=np.bool_)
         alive[: len(self._alive)] = self._alive
         self._alive = alive
+        ver = np.zeros(cap, dtype=np.int64)
+        ver[: len(self._ver)] = self._ver
+        self._ver = ver
 
-    def _put(self, obj: WorldObject, row: int | None) -> int:
-        """Write ``obj`` into ``row`` (None: a new row); returns the row."""
+    def _put(self, obj: WorldObject, row: int | None, version: int = 0) -> int:
+        """Write ``obj`` into ``row`` (None: a new row) at model ``version``."""
         if row is None:
             if self._free:
                 row = self._free.pop()
@@ -350,6 +359,7 @@ class TypeTable:
             cell = None
         self._x[row], self._y[row], self._z[row], self._ts[row] = x, y, z, obj.timestamp
         self._objs[row] = obj
+        self._ver[row] = version
         self._refile(row, cell)
         return row
 
@@ -410,17 +420,17 @@ class WorldModel(VersionedStore):
     def _insert(self, obj: WorldObject) -> None:
         super()._insert(obj)
         table = self._table(obj.type)
-        self._rows[obj.id] = (table, table._put(obj, None))
+        self._rows[obj.id] = (table, table._put(obj, None, self._version))
 
     def _update(self, obj: WorldObject) -> None:
         super()._update(obj)
         table, row = self._rows[obj.id]
         if table.type == obj.type:
-            table._put(obj, row)
+            table._put(obj, row, self._version)
             return
         table._remove(row)  # an id that changes type moves to the other table
         new = self._table(obj.type)
-        self._rows[obj.id] = (new, new._put(obj, None))
+        self._rows[obj.id] = (new, new._put(obj, None, self._version))
 
     def _delete(self, object_id: str) -> None:
         super()._delete(object_id)
