@@ -52,7 +52,6 @@ composition are errors.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -844,10 +843,6 @@ def _named(node: spec.Node, name: str) -> spec.Node:
 def _short(text: str, limit: int = 40) -> str:
     text = " ".join(text.split())
     return text if len(text) <= limit else text[: limit - 1] + "…"
-
-
-def behaviour_file_dir(path: str) -> str:
-    return os.path.dirname(path)
 
 
 def _at(node: Node | None, fallback: Node) -> Mark:

@@ -147,10 +147,8 @@ def _cmd_primitives(args: argparse.Namespace) -> int:
 
 
 def _condition_functions() -> list[dict[str, Any]]:
-    try:
-        from mapfocus.conditions import DEFAULT_FUNCTIONS
-    except ImportError:  # pragma: no cover - the language ships with the package
-        return []
+    from mapfocus.conditions import DEFAULT_FUNCTIONS
+
     rows = []
     for name in DEFAULT_FUNCTIONS.names():
         fn = DEFAULT_FUNCTIONS.get(name)

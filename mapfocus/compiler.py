@@ -35,7 +35,7 @@ from mapfocus.bt.build import build_tree
 from mapfocus.bt.lean import LeanBehaviour
 from mapfocus.bt.lean import behaviour_tree as lean_tree
 from mapfocus.conditions import Condition, WorkCounter, compile_condition
-from mapfocus.diagnostics import Diagnostics
+from mapfocus.diagnostics import Diagnostics, Mark
 from mapfocus.errors import ConfigError, MapFocusError
 from mapfocus.primitives import DEFAULT_ACTIONS, ActionRegistry, RobotContext
 from mapfocus.robotstate import RobotState
@@ -177,12 +177,13 @@ def compile_robot(rules: RuleSet, ctx: RobotContext, *, lean: bool = True,
             return Idle(leaf.name)
         if leaf.kind == "action":
             return actions.build(leaf.key, leaf.name, ctx, leaf.params)
-        params = {k: v for k, v in leaf.params.items()}
+        params = dict(leaf.params)
         kinds = {k: _kind_of(v) for k, v in params.items()}
         key = (leaf.key, repr(sorted(kinds.items())))
         if key not in cache:
-            compiled = compile_condition(leaf.key, origin=leaf.mark or _nowhere(), style=None,
-                                         types=rules.types, params=kinds, diagnostics=sink)
+            compiled = compile_condition(leaf.key, origin=leaf.mark or Mark("<compiled>"),
+                                         style=None, types=rules.types, params=kinds,
+                                         diagnostics=sink)
             if compiled is None:
                 raise ConfigError(sink.sorted())
             cache[key] = compiled
@@ -237,9 +238,3 @@ def _kind_of(value: Any) -> str:
     if isinstance(value, int | float):
         return "float"
     return "str"
-
-
-def _nowhere() -> Any:
-    from mapfocus.diagnostics import Mark
-
-    return Mark("<compiled>")

@@ -198,10 +198,7 @@ class AnswerCall(_Coop):
         caller = obj.attributes.get("sender")
         if caller not in calls:
             return None
-        pos = calls[str(caller)].fields.get("position")
-        p = Point(*pos) if isinstance(pos, tuple | list) else None
-        d = distance2d(self.ctx.state().pose, p) if p is not None else 10.0
-        return str(caller), 100.0 - d
+        return str(caller), _call_utility(self.ctx.state().pose, calls[str(caller)])
 
     def _play(self, s: CoopSession, calls: dict[str, Message]) -> tuple[str | None, float]:
         me = self.ctx.state()
@@ -211,15 +208,20 @@ class AnswerCall(_Coop):
                 where[robot.id] = robot.location
 
         def utility(player: str, caller: str) -> float:
-            pos = calls[caller].fields.get("position")
-            p = Point(*pos) if isinstance(pos, tuple | list) else None
-            d = distance2d(where[player], p) if p is not None else 10.0
-            return 100.0 - d  # above the threshold: any call beats none
+            return _call_utility(where[player], calls[caller])
 
         result = solve(where, calls, utility)
         s.work += result.work
         choice = result.choice(self.ctx.robot_id)
         return choice, (utility(self.ctx.robot_id, choice) if choice else -math.inf)
+
+
+def _call_utility(at: Point, call: Message) -> float:
+    """How well a robot at ``at`` fits ``call``: closer is better, and any call
+    beats none (the game's threshold is 0); a call without position counts 10 m."""
+    pos = call.fields.get("position")
+    p = Point(*pos) if isinstance(pos, tuple | list) else None
+    return 100.0 - (distance2d(at, p) if p is not None else 10.0)
 
 
 class GoToMate(_Coop):

@@ -19,24 +19,14 @@ from typing import Any
 
 from mapfocus.bt.spec import DECORATOR_PARAMS, DECORATORS
 from mapfocus.focusspec import FOCUS_JSON_SCHEMA
-from mapfocus.objecttypes import ATTR_KINDS, PLACEMENTS
+from mapfocus.rules import MESSAGE_SCHEMA, TYPE_SCHEMA
+from mapfocus.schema import MapOf
 
 _DIALECT = "https://json-schema.org/draft/2020-12/schema"
-_NAME_MAP = {"type": "object", "additionalProperties": {"$ref": "#/$defs/attribute"}}
+# Types and messages are checked by the rule loader's own schemas: export those.
 _COMMON_DEFS: dict[str, Any] = {
-    "attribute": {"oneOf": [
-        {"enum": list(ATTR_KINDS)},
-        {"type": "object", "properties": {"kind": {"enum": list(ATTR_KINDS)},
-                                          "doc": {"type": "string"}},
-         "required": ["kind"], "additionalProperties": False},
-    ]},
-    "types": {"type": "object", "description": "object types", "additionalProperties": {
-        "type": "object", "additionalProperties": False, "properties": {
-            "placement": {"enum": list(PLACEMENTS)}, "doc": {"type": "string"},
-            "attributes": _NAME_MAP}}},
-    "messages": {"type": "object", "description": "message types", "additionalProperties": {
-        "type": "object", "additionalProperties": False, "properties": {
-            "doc": {"type": "string"}, "fields": _NAME_MAP}}},
+    "types": {**MapOf(TYPE_SCHEMA).to_json_schema(), "description": "object types"},
+    "messages": {**MapOf(MESSAGE_SCHEMA).to_json_schema(), "description": "message types"},
     "imports": {"type": "array", "items": {"type": "string"},
                 "description": "files to import, relative to this one"},
 }

@@ -53,7 +53,7 @@ import numpy as np
 import numpy.typing as npt
 
 from mapfocus.errors import RegistryError
-from mapfocus.gs import Everywhere, Point, angle_diff, bearing, within
+from mapfocus.gs import angle_diff, bearing, within
 from mapfocus.robotstate import RobotState
 from mapfocus.worldmodel import Batch
 from mapfocus.worldobject import WorldObject
@@ -548,9 +548,3 @@ def register_metric(
     See :meth:`MetricRegistry.function`.
     """
     return DEFAULT_REGISTRY.function(name, params=params, bound=bound)
-
-
-def location_of(obj: WorldObject) -> Point | None:
-    """The point of ``obj`` or None when it is EVERYWHERE."""
-    loc = obj.location
-    return None if isinstance(loc, Everywhere) else loc

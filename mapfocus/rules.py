@@ -41,10 +41,11 @@ from importlib.resources import files
 from typing import Any
 
 from mapfocus.behaviours import BehaviourSet, Expander, parse_behaviour_sections
+from mapfocus.conditions import compile_condition
 from mapfocus.diagnostics import Diagnostics, Mark, did_you_mean
 from mapfocus.errors import ConfigError
 from mapfocus.focus import FocusConfig
-from mapfocus.focusspec import FOCUS_JSON_SCHEMA, parse_focus
+from mapfocus.focusspec import parse_focus
 from mapfocus.metrics import DEFAULT_REGISTRY, MetricRegistry
 from mapfocus.objecttypes import (
     ATTR_KINDS,
@@ -57,9 +58,7 @@ from mapfocus.objecttypes import (
 from mapfocus.primitives import DEFAULT_ACTIONS, ActionRegistry
 from mapfocus.schema import (
     INVALID,
-    Custom,
     Field,
-    Int,
     List,
     Map,
     MapOf,
@@ -92,19 +91,10 @@ _TYPE = Map(
 )
 _MESSAGE = Map({"doc": Field(Str(), default=""), "fields": Field(MapOf(_ATTR), default={})},
                name="message type")
-_HEADER = Map(
-    {
-        "version": Field(Int(min=1), required=True, doc="format version of the file"),
-        "kind": Field(Str(enum=["rules", "behaviours"]), required=True, doc="file kind"),
-        "imports": Field(List(Str()), default=[], doc="rule files to import, relative"),
-        "types": Field(MapOf(_TYPE), default={}, doc="object types"),
-        "messages": Field(MapOf(_MESSAGE), default={}, doc="message types"),
-        "focus": Field(Custom(lambda n, d, p: INVALID, name="focus section",
-                              json=FOCUS_JSON_SCHEMA), doc="locality metrics per object type"),
-    },
-    name="rule file",
-    doc="A mapfocus rule file: object and message types, focus metrics.",
-)
+#: The shapes of a ``types:`` entry and a ``messages:`` entry (also exported
+#: as JSON Schema by :mod:`mapfocus.jsonschemas`).
+TYPE_SCHEMA, MESSAGE_SCHEMA = _TYPE, _MESSAGE
+
 _COMMON_KEYS = ("version", "kind", "imports", "types", "messages")
 #: The top-level keys each file kind may hold.
 TOP_KEYS: dict[str, tuple[str, ...]] = {
@@ -393,8 +383,6 @@ def _check_semantics(rules: RuleSet, sink: Diagnostics, actions: ActionRegistry)
 def compile_expression(text: str, node: ScalarNode, where: str, types: TypeRegistry,
                        sink: Diagnostics, *, params: Mapping[str, str] | None = None) -> Any:
     """Compile a condition written at ``node`` (None after recording diagnostics)."""
-    from mapfocus.conditions import compile_condition
-
     indent = _block_indent(node) if node.style in ("|", ">") else None
     return compile_condition(text, origin=node.mark, style=node.style, types=types,
                              params=dict(params or {}), diagnostics=sink, key_path=where,
@@ -479,9 +467,4 @@ def builtin_types() -> TypeRegistry:
     if rules is None:  # a broken installation, not a user error
         raise ConfigError(sink.sorted())
     return rules.types
-
-
-def rules_schema() -> Map:
-    """The top-level schema of rule files (for ``mapfocus schema``)."""
-    return _HEADER
 

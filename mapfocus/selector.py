@@ -320,7 +320,7 @@ def _state(name: str, body: Node, mark: Mark, names: list[str], ctx: SelectorCon
             rule = _rule(r, f"{where}.rules[{i}]", ctx, guards, sink)
             if rule is not None:
                 state.rules.append(rule)
-        _check_shadowing(state, rules, where, sink)
+        _check_shadowing(state, where, sink)
     transitions = body.get("transitions")
     if isinstance(transitions, SeqNode):
         for i, t in enumerate(transitions.items):
@@ -333,7 +333,7 @@ def _state(name: str, body: Node, mark: Mark, names: list[str], ctx: SelectorCon
     return state
 
 
-def _check_shadowing(state: State, rules: SeqNode, where: str, sink: Diagnostics) -> None:
+def _check_shadowing(state: State, where: str, sink: Diagnostics) -> None:
     for i, rule in enumerate(state.rules[:-1]):
         if rule.when is None:
             later = state.rules[i + 1]

@@ -19,8 +19,7 @@ from typing import Any
 
 from mapfocus.diagnostics import DEFAULT_CAP, Diagnostic, Diagnostics, Mark
 from mapfocus.metrics import DEFAULT_REGISTRY, MetricRegistry
-from mapfocus.rules import check_header, check_rules
-from mapfocus.yamlsource import load_yaml
+from mapfocus.rules import check_rules
 
 YAML_SUFFIXES = (".yaml", ".yml")
 
@@ -68,14 +67,12 @@ def yaml_files(path: str) -> list[str]:
 
 def check_file(path: str, sink: Diagnostics, *,
                registry: MetricRegistry = DEFAULT_REGISTRY) -> None:
-    """Check one file as the kind it declares, recording problems in ``sink``."""
-    scratch = Diagnostics()
-    root = load_yaml(path, diagnostics=scratch)
-    kind = None if root is None else check_header(root, path, scratch)
-    if kind in ("rules", "behaviours"):
-        check_rules(path, sink, registry=registry)
-    else:
-        sink.extend(scratch.items)
+    """Check one file as the kind it declares, recording problems in ``sink``.
+
+    Both kinds so far load through :func:`~mapfocus.rules.check_rules`, which
+    checks the header (version, kind) itself: one parse per file.
+    """
+    check_rules(path, sink, registry=registry)
 
 
 def validate_paths(paths: Sequence[str | os.PathLike[str]], *, cap: int = DEFAULT_CAP,
