@@ -37,6 +37,7 @@ from mapfocus.bt.lean import behaviour_tree as lean_tree
 from mapfocus.conditions import Condition, WorkCounter, compile_condition
 from mapfocus.diagnostics import Diagnostics, Mark
 from mapfocus.errors import ConfigError, MapFocusError
+from mapfocus.focusedmap import FocusedMap
 from mapfocus.primitives import DEFAULT_ACTIONS, ActionRegistry, RobotContext
 from mapfocus.robotstate import RobotState
 from mapfocus.rules import RuleSet
@@ -78,14 +79,41 @@ class RobotView:
 
 
 class ConditionLeaf(LeanBehaviour):
-    """SUCCESS while the condition holds, FAILURE otherwise (never RUNNING)."""
+    """SUCCESS while the condition holds, FAILURE otherwise (never RUNNING).
+
+    A condition that reads nothing of the robot's state and calls built-in
+    functions only (:attr:`Condition.pure`, not :attr:`Condition.reads_state`:
+    ``$leading``, ``any item where held_by == none``) is a function of what
+    its :class:`RobotView` gives it: fixed parameters, no variables, and the
+    focused map's objects of the types it quantifies over. Its result is
+    therefore kept with the versions of those types
+    (:meth:`~mapfocus.focusedmap.FocusedMap.type_version`) and only computed
+    again when one of them changed: the same statuses for less work.
+    Conditions reading the state are computed every tick (the state changes
+    with every clock reading, so a kept result would hardly ever be reused).
+    """
 
     def __init__(self, name: str, condition: Condition, view: RobotView) -> None:
         super().__init__(name)
         self.condition, self.view = condition, view
+        #: The types whose versions the kept result depends on; None: keep nothing.
+        self._types: tuple[str, ...] | None = (
+            tuple(sorted(condition.types_used))
+            if condition.pure and not condition.reads_state else None)
+        self._kept: tuple[FocusedMap, tuple[int, ...], Status] | None = None
 
     def update(self) -> Status:
-        return _SUCCESS if self.condition.test(self.view) else _FAILURE
+        types = self._types
+        if types is None:
+            return _SUCCESS if self.condition.test(self.view) else _FAILURE
+        fm = self.view.context.focused_map
+        versions = tuple([fm.type_version(t) for t in types])
+        kept = self._kept
+        if kept is not None and kept[0] is fm and kept[1] == versions:
+            return kept[2]
+        status = _SUCCESS if self.condition.test(self.view) else _FAILURE
+        self._kept = (fm, versions, status)
+        return status
 
 
 class DecisionCell:

@@ -1349,15 +1349,23 @@ def _div(a: float, b: float) -> float:
 
 
 class _Ctx:
-    """What one evaluation reads, with my position normalised once, not per object."""
+    """What one evaluation reads, with my position normalised once, not per object.
+
+    ``with_state=False`` (a condition that reads nothing of my state, see
+    :attr:`_Compiler.reads_state`) skips reading the view's state: then
+    ``state``, ``mx``, ``my`` and ``time`` stay unset, so that a closure
+    reading them would fail loudly rather than read a made-up value.
+    """
 
     __slots__ = ("counter", "mx", "my", "state", "time", "view")
 
-    def __init__(self, view: ConditionView, counter: WorkCounter | None) -> None:
-        state = view.state
-        self.view, self.state, self.counter = view, state, counter
-        pose = state.pose
-        self.mx, self.my, self.time = _num_nn(pose.x), _num_nn(pose.y), _num_nn(state.time)
+    def __init__(self, view: ConditionView, counter: WorkCounter | None,
+                 with_state: bool = True) -> None:
+        self.view, self.counter = view, counter
+        if with_state:
+            state = self.state = view.state
+            pose = state.pose
+            self.mx, self.my, self.time = _num_nn(pose.x), _num_nn(pose.y), _num_nn(state.time)
 
 
 # -- readers of the candidate object (``o``) ------------------------------------------------------
@@ -1385,6 +1393,8 @@ def _coordinate(index: int) -> Fn:
     return read
 
 
+#: Object fields whose value depends on my state (pose, clock), not the object alone.
+_STATE_RELATIVE_FIELDS = frozenset({"distance", "age"})
 _OBJECT_FIELD_READERS: Mapping[str, Fn] = {
     "id": lambda c, o, u: _str_nn(o.id),
     "type": lambda c, o, u: _str_nn(o.type),
@@ -1450,7 +1460,18 @@ def _constant(t: Typed) -> tuple[bool, Any]:
 
 # ==== compiler: typed tree -> closures ===========================================================
 class _Compiler:
-    """Turns a typed tree into closures ``fn(ctx, object, outer_object)``."""
+    """Turns a typed tree into closures ``fn(ctx, object, outer_object)``.
+
+    While compiling it notes what the closures read beyond the view's objects,
+    parameters and variables: ``reads_state`` once a closure reads the robot's
+    state (a ``me.`` field, or ``distance``/``age``, which are relative to my
+    pose and clock), ``pure`` while every function called is a built-in (a
+    registered function may read anything, so nothing can be assumed of it).
+    """
+
+    def __init__(self) -> None:
+        self.reads_state = False
+        self.pure = True
 
     def compile(self, t: Typed) -> Fn:
         ok, value = _constant(t)
@@ -1495,6 +1516,7 @@ class _Compiler:
     # -- references ------------------------------------------------------------------------------
     def reference(self, ref: Ref) -> Fn:
         if ref.source == "me":
+            self.reads_state = True
             return _ME_READERS[ref.name]
         norm = _NORMALIZERS[_kind_type(ref.kind)]
         name = ref.name
@@ -1509,6 +1531,8 @@ class _Compiler:
 
     def object_reader(self, ref: Ref, norm: Callable[[Any], Any]) -> Fn:
         if ref.kind == "field":
+            if ref.name in _STATE_RELATIVE_FIELDS:
+                self.reads_state = True
             return _OBJECT_FIELD_READERS[ref.name]
         name = ref.name
         if norm is _raw:
@@ -1606,6 +1630,8 @@ class _Compiler:
     def call(self, t: Typed) -> Fn:
         fn = t.ref
         assert isinstance(fn, Function)
+        if DEFAULT_FUNCTIONS.get(fn.name) is not fn:
+            self.pure = False
         args = tuple(self.argument(fn, i, a) for i, a in enumerate(t.children))
         impl, norm = fn.fn, _NORMALIZERS[_kind_type(fn.returns)]
 
@@ -1636,6 +1662,7 @@ class _Compiler:
         tname = node.type_name
         body = self.truth(t.children[0]) if t.children else None
         if node.kind == "min_distance":
+            self.reads_state = True  # distances from my pose
             return _min_distance(tname, body)
         if body is None:
             return _no_where(node.kind, tname)
@@ -1779,7 +1806,11 @@ class Condition:
 
     ``result_type`` is its static type, ``types_used`` the object types it
     quantifies over, ``params_used`` and ``variables_used`` what it reads.
-    ``tree`` is the typed syntax tree it was compiled from.
+    ``tree`` is the typed syntax tree it was compiled from. ``reads_state``:
+    whether it reads the robot's state (``me.`` fields, ``distance``,
+    ``age``); ``pure``: whether it calls built-in functions only. A pure
+    condition's value is a function of the view's state (if it reads it),
+    objects of ``types_used``, parameters and variables: nothing else.
 
     >>> from mapfocus.gs import Point
     >>> types = TypeRegistry({"item": ObjectType("item")})
@@ -1798,12 +1829,14 @@ class Condition:
     variables_used: frozenset[str] = frozenset()
     tree: Typed | None = field(default=None, repr=False, compare=False)
     _fn: Fn = field(default=lambda c, o, u: None, repr=False, compare=False)
+    reads_state: bool = True
+    pure: bool = False
 
     def evaluate(self, view: ConditionView, counter: WorkCounter | None = None) -> Any:
         """The value of the expression (a bool, number, str, ... or None)."""
         if counter is not None:
             counter.conditions += 1
-        return self._fn(_Ctx(view, counter), None, None)
+        return self._fn(_Ctx(view, counter, self.reads_state), None, None)
 
     def test(self, view: ConditionView, counter: WorkCounter | None = None) -> bool:
         """The expression as a strict bool: none (or a non-bool) is False."""
@@ -1856,9 +1889,11 @@ def compile_condition(
         diagnostics.error(mark, p.code, p.message, hint=p.hint, key_path=key_path)
     if problems or typed is None or checker is None:
         return None
+    compiler = _Compiler()
+    fn = compiler.compile(typed)
     return Condition(text, typed.type, frozenset(checker.types_used),
                      frozenset(checker.params_used), frozenset(checker.variables_used), typed,
-                     _Compiler().compile(typed))
+                     fn, reads_state=compiler.reads_state, pure=compiler.pure)
 
 
 def _analyse(text: str, types: TypeRegistry, functions: FunctionRegistry,

@@ -87,6 +87,11 @@ class CoopSession:
         """Communications that entered (or changed in) the focused map since the
         last pump: the map's change log, so the cost follows the traffic."""
         fm = ctx.focused_map
+        if fm.type_version("communication") <= self.fm_version:
+            # No communication changed since the last pump: skip reading the
+            # log (robots moving in view fill it, every step).
+            self.fm_version = fm.version
+            return ()
         try:
             changes = fm.changes_since(self.fm_version)
         except HistoryTruncatedError:

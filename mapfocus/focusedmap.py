@@ -36,6 +36,10 @@ class FocusedMap:
         self._listeners: list[Listener] = []
         # Conditions quantify over one type at a time: keep each type's objects.
         self._by_type: dict[str, dict[str, WorldObject]] = {}
+        # The version of each type's last change: a reader of one type (a
+        # condition over items) can tell that its input did not change while
+        # other types' objects (robots moving in view) did.
+        self._type_versions: dict[str, int] = {}
 
     # -- reading ---------------------------------------------------------------
     @property
@@ -66,6 +70,20 @@ class FocusedMap:
         bucket = self._by_type.get(type_name)
         return () if bucket is None else tuple(bucket.values())
 
+    def type_version(self, type_name: str) -> int:
+        """The map's version at the last write touching an object of ``type_name``
+        (0 if none ever did): :meth:`of_type` can only differ across versions
+        where this differs.
+
+        >>> from mapfocus.gs import Point
+        >>> fm = FocusedMap()
+        >>> fm._insert(WorldObject("i1", "item", Point(0, 0)))
+        >>> fm._insert(WorldObject("r2", "robot", Point(1, 0)))
+        >>> fm.type_version("item"), fm.type_version("robot"), fm.type_version("home")
+        (1, 2, 0)
+        """
+        return self._type_versions.get(type_name, 0)
+
     def changes_since(self, version: int) -> Sequence[FocusEvent]:
         return self._store.changes_since(version)
 
@@ -87,6 +105,7 @@ class FocusedMap:
         with self._store.lock:
             self._store._insert(obj)
             self._by_type.setdefault(obj.type, {})[obj.id] = obj
+            self._type_versions[obj.type] = self._store.version
             self._emit()
 
     def _update(self, obj: WorldObject) -> None:
@@ -95,7 +114,9 @@ class FocusedMap:
             self._store._update(obj)
             if old is not None and old.type != obj.type:
                 del self._by_type[old.type][obj.id]
+                self._type_versions[old.type] = self._store.version
             self._by_type.setdefault(obj.type, {})[obj.id] = obj
+            self._type_versions[obj.type] = self._store.version
             self._emit()
 
     def _delete(self, object_id: str) -> None:
@@ -104,4 +125,5 @@ class FocusedMap:
             self._store._delete(object_id)
             if old is not None:
                 del self._by_type[old.type][object_id]
+                self._type_versions[old.type] = self._store.version
             self._emit()
