@@ -48,11 +48,11 @@ llb:
   GoToMate:
     doc: reach the robot I answered, once it confirms
     action: go_to_mate
-    with: {distance: 0.6}
+    with: {distance: 0.5}
   Support:
     doc: move toward the home area supporting the robot that holds the item
     action: support
-    with: {distance: 0.6}
+    with: {distance: 0.4, speed: 0.45}
 
 hlb:
   GET-ITEM:
@@ -96,6 +96,16 @@ hlb:
                 - AnswerYes
                 - GoToMate
 
+  STAY-WITH-MATE:
+    doc: the leader waits while its mate is not close enough to support the item
+    tree:
+      sequence:
+        name: mate too far
+        memory: false
+        children:
+          - condition: "not any robot where id == me.partner and distance < 0.9"
+          - success_is_running: WaitForAMate   # wait until the condition above fails
+
 cb:
   BRING-ITEM-TO-HOME:
     doc: two robots carry an item home; the leader holds it, the supporter follows
@@ -111,6 +121,7 @@ cb:
                   name: find home
                   memory: false
                   children:
+                    - STAY-WITH-MATE   # two carry an item: never leave the mate behind
                     - GoToHome
                     - Wander          # the home area is not known yet: look for it
               - retry:
@@ -121,7 +132,12 @@ cb:
                       children:
                         - condition: "not any robot where id != me.partner and (any home where dist(x, y, outer.x, outer.y) < 1.0)"
                         - inverter: WaitForHomeFree
-              - EnterHomeArea
+              - selector:
+                  name: enter home
+                  memory: false
+                  children:
+                    - STAY-WITH-MATE
+                    - EnterHomeArea
       supporter:
         runs:
           sequence:

@@ -115,9 +115,14 @@ class Choice:
                 options[obj.id] = where
         if not options:
             return None, work
+        # Players: me and the idle mates I see; a mate that holds an item, or
+        # that sent one of the options (a caller), cannot take one.
+        senders = {view_obj.attributes.get("sender") for view_obj in view.objects(self.type)
+                   if view_obj.id in options}
         players: dict[str, Point] = {state.robot_id: state.pose}
         for robot in view.objects("robot"):
-            if isinstance(robot.location, Point) and robot.id != state.robot_id:
+            if isinstance(robot.location, Point) and robot.id != state.robot_id \
+                    and robot.id not in senders and robot.attributes.get("holding") is None:
                 players[robot.id] = robot.location
         result = solve(players, options,
                        lambda p, o: -distance2d(players[p], options[o]),

@@ -19,7 +19,8 @@ backend; the pymunk simulator and real robots plug in the same way).
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import dataclasses
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -61,35 +62,60 @@ class Team:
         return {rid: m.brain for rid, m in self.members.items()}
 
     @classmethod
-    def build(cls, rules: RuleSet, world: Any, *, seed: int, focus: FocusConfig | None = None,
-              lean: bool = True, robots: Iterable[str] | None = None) -> Team:
-        """Compile ``rules`` for every robot of ``world`` (in id order)."""
+    def build(cls, rules: RuleSet | Mapping[str, RuleSet], world: Any, *, seed: int,
+              focus: FocusConfig | None = None, focus_switch: tuple[bool, float | None] | None
+              = None, lean: bool = True, robots: Iterable[str] | None = None) -> Team:
+        """Compile ``rules`` (one set for all, or a set per robot id) for every
+        robot of ``world`` (in id order).
+
+        ``focus`` replaces every rule set's focus; ``focus_switch``
+        ``(enabled, strength)`` keeps each rule set's metrics and sets only the
+        on/off switch and (unless None) the strength.
+        """
         members: dict[str, Member] = {}
         ids = sorted(robots) if robots is not None else sorted(r.robot_id for r in world.robots)
         for k, rid in enumerate(ids):
             robot = world.robot(rid)
-            modeler = WorldModeler(types=rules.types)
-            focused = FocusedMap()
-            ctx = RobotContext(rid, robot, focused, np.random.default_rng([seed, k]))
-            # ctx.state includes the partner the handshake set: partner metrics see it.
-            focuser = MapFocuser(modeler.view, focus or rules.focus, ctx.state, period=0.05,
-                                 name=f"focuser-{rid}", focused_map=focused)
-            runtime = SimulatedRuntime(modeler, robot.sensors(), [focuser], record=False)
-            members[rid] = Member(modeler, focuser, runtime, ctx, compile_robot(rules, ctx,
-                                                                                lean=lean))
+            own = rules if isinstance(rules, RuleSet) else rules[rid]
+            members[rid] = _member(own, rid, robot, k, seed=seed,
+                                   focus=focus or _switched(own.focus, focus_switch), lean=lean)
         return cls(world, members)
 
-    def step(self) -> None:
-        """Sense and focus up to now, decide and tick every robot, move the world."""
+    def step(self) -> list[tuple[str, Decision]]:
+        """Sense and focus up to now, decide and tick every robot, move the world;
+        each robot's decision, in id order."""
         t = self.world.now
         for m in self.members.values():
             m.runtime.run_until(t + 1e-9)
+        decided: list[tuple[str, Decision]] = []
         for rid, m in self.members.items():
             decision = m.brain.step()
+            decided.append((rid, decision))
             if self.record:
                 self.decisions.append((t, rid, decision))
         self.world.step()
+        return decided
 
     def run(self, steps: int) -> None:
         for _ in range(steps):
             self.step()
+
+
+def _switched(focus: FocusConfig, switch: tuple[bool, float | None] | None) -> FocusConfig:
+    if switch is None:
+        return focus
+    enabled, strength = switch
+    return dataclasses.replace(focus, enabled=enabled,
+                               strength=focus.strength if strength is None else strength)
+
+
+def _member(rules: RuleSet, rid: str, robot: Any, k: int, *, seed: int, focus: FocusConfig,
+            lean: bool) -> Member:
+    modeler = WorldModeler(types=rules.types)
+    focused = FocusedMap()
+    ctx = RobotContext(rid, robot, focused, np.random.default_rng([seed, k]))
+    # ctx.state includes the partner the handshake set: partner metrics see it.
+    focuser = MapFocuser(modeler.view, focus, ctx.state, period=0.05,
+                         name=f"focuser-{rid}", focused_map=focused)
+    runtime = SimulatedRuntime(modeler, robot.sensors(), [focuser], record=False)
+    return Member(modeler, focuser, runtime, ctx, compile_robot(rules, ctx, lean=lean))

@@ -1,0 +1,107 @@
+"""The communication device: broadcast and unicast with range, latency, loss
+and bandwidth, as the simulator models it.
+
+Each robot's device keeps a queue of messages handed to it; every step it
+transmits as many as its bandwidth allows (a token bucket of ``bandwidth``
+messages per second, one message of burst per robot), in the order given. A
+transmitted message goes to every other robot (broadcast) or to its
+addressee (unicast); each delivery is checked against the range at
+transmission time, lost with probability ``loss``, and otherwise delivered
+``latency`` seconds later (at least one step), in transmission order. All
+draws come from one seeded generator, in robot-id and receiver-id order.
+
+>>> radio = Radio(RadioSpec(latency=0.1), dt=0.05, rng=np.random.default_rng(0))
+>>> radio.submit(Message("hello", "r0", None, sent_at=0.0, seq=1))
+>>> out = radio.transmit(1, {"r0": (0.0, 0.0), "r1": (5.0, 0.0)})
+>>> out[0]
+'send r0#1 hello to *'
+>>> radio.due(2), [(r, m.key) for r, m in radio.due(3)]     # 0.1 s = 2 steps later
+([], [('r1', 'r0#1')])
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Callable
+
+import numpy as np
+
+from mapfocus.messages import Message
+from mapfocus.scenario import RadioSpec
+
+
+class Radio:
+    """All robots' communication devices and the air between them."""
+
+    def __init__(self, spec: RadioSpec, *, dt: float, rng: np.random.Generator) -> None:
+        self.spec, self.dt, self.rng = spec, dt, rng
+        self.latency_ticks = max(1, math.ceil(spec.latency / dt - 1e-9))
+        self._queues: dict[str, deque[Message]] = {}
+        self._tokens: dict[str, float] = {}
+        self._in_flight: dict[int, list[tuple[str, Message]]] = {}
+        self.sent = 0          # messages transmitted
+        self.deliveries = 0    # (message, receiver) deliveries made
+        self.lost = 0          # deliveries lost (range or loss)
+
+    def submit(self, message: Message) -> None:
+        """Queue ``message`` on its sender's device (non-blocking)."""
+        self._queues.setdefault(message.sender, deque()).append(message)
+
+    def queued(self, robot_id: str) -> int:
+        return len(self._queues.get(robot_id, ()))
+
+    def transmit(self, tick: int, positions: dict[str, tuple[float, float]], *,
+                 on_send: Callable[[Message], None] | None = None) -> list[str]:
+        """Send what each device's bandwidth allows at ``tick`` (``on_send`` sees
+        each message as it goes on the air); the events."""
+        events: list[str] = []
+        for sender in sorted(self._queues):
+            queue = self._queues[sender]
+            while queue and self._spend(sender):
+                msg = queue.popleft()
+                if on_send is not None:
+                    on_send(msg)
+                events += self._send(msg, tick, positions)
+        return events
+
+    def due(self, tick: int) -> list[tuple[str, Message]]:
+        """The deliveries arriving at ``tick``: (receiver, message), in order."""
+        out = self._in_flight.pop(tick, [])
+        self.deliveries += len(out)
+        return out
+
+    def _spend(self, sender: str) -> bool:
+        if self.spec.bandwidth is None:
+            return True
+        tokens = min(1.0, self._tokens.get(sender, 1.0) + self.spec.bandwidth * self.dt)
+        if tokens < 1.0 - 1e-9:
+            self._tokens[sender] = tokens
+            return False
+        self._tokens[sender] = tokens - 1.0
+        return True
+
+    def _send(self, msg: Message, tick: int,
+              positions: dict[str, tuple[float, float]]) -> list[str]:
+        to = "*" if msg.broadcast else str(msg.addressee)
+        events = [f"send {msg.key} {msg.kind} to {to}"]
+        self.sent += 1
+        if msg.broadcast:
+            receivers = [r for r in sorted(positions) if r != msg.sender]
+        elif msg.addressee in positions and msg.addressee != msg.sender:
+            receivers = [str(msg.addressee)]
+        else:
+            self.lost += 1
+            return events + [f"lose {msg.key} -> {to} (no such robot)"]
+        sx, sy = positions[msg.sender]
+        for r in receivers:
+            rx, ry = positions[r]
+            if self.spec.range is not None and math.hypot(rx - sx, ry - sy) > self.spec.range:
+                self.lost += 1
+                events.append(f"lose {msg.key} -> {r} (range)")
+            elif self.spec.loss > 0 and self.rng.random() < self.spec.loss:
+                self.lost += 1
+                events.append(f"lose {msg.key} -> {r} (loss)")
+            else:
+                self._in_flight.setdefault(tick + self.latency_ticks, []).append((r, msg))
+        return events

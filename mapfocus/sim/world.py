@@ -1,0 +1,458 @@
+"""The simulated arena of a scenario: ground truth, task rules and the robots' adapters.
+
+:class:`SimWorld` builds a :class:`~mapfocus.scenario.Scenario` on
+:class:`~mapfocus.sim.physics.Physics` (pymunk, fixed step ``dt``): walls,
+the home area in a corner, the items and robots laid out from the seed, the
+radio (:class:`~mapfocus.sim.radio.Radio`). Each robot is a
+:class:`SimRobot`, a :class:`~mapfocus.adapter.RobotAdapter`, so the same
+team pipeline that runs on the scripted backend runs here
+(:class:`~mapfocus.team.Team`).
+
+The task rules are the simulation's, not the robots' goodwill
+(:mod:`mapfocus.sim.support`): a robot may grasp an item alone, but while
+it holds an item no mate with a standing declaration of support is within
+the support radius of, its drive is refused (it cannot move the item), and
+releasing it in the home area is refused (the gripper stays closed). Each
+refused attempt is counted once (a refused move lasts until the robot stops
+asking, or support comes). A supported item released in the home area is
+delivered: counted and removed; the mission is complete when no item is
+left.
+
+Determinism: one seeded generator per purpose (layout, radio, and per robot
+GPS and range noise, keyed by the robot's rank in id order); every loop runs
+in id order; the trace's digest is over exact float reprs.
+
+>>> from mapfocus.scenario import RobotType, Scenario, TeamSpec, ItemsSpec
+>>> sc = Scenario("demo", robot_types={"bot": RobotType("bot")},
+...               team=TeamSpec(size=2), items=ItemsSpec(count=3), seed=7)
+>>> world = SimWorld(sc)
+>>> [r.robot_id for r in world.robots], sorted(world.item_states())
+(['r0', 'r1'], ['i0', 'i1', 'i2'])
+>>> world.robot("r0").drive(0.3, 0.0)
+>>> for _ in range(10):
+...     world.step()
+>>> round(world.now, 2), world.complete
+(0.5, False)
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from mapfocus.gs import Point
+from mapfocus.messages import Message
+from mapfocus.modeler import SensorProcessor
+from mapfocus.robotstate import RobotState
+from mapfocus.scenario import RobotEntry, RobotType, Scenario
+from mapfocus.sim.physics import Physics
+from mapfocus.sim.radio import Radio
+from mapfocus.sim.sensors import Camera, RadioSensor, RangeScanners
+from mapfocus.sim.support import SupportLedger
+
+#: Generator streams of a scenario's seed.
+_LAYOUT, _RADIO, _GPS, _RANGE = 0, 1, 2, 3
+#: Tries per body when scattering items and robots at random.
+_TRIES = 10_000
+
+
+class LayoutError(ValueError):
+    """The scenario's items or robots do not fit in the arena."""
+
+
+@dataclass(frozen=True)
+class Delivery:
+    """An item brought into the home area, with support."""
+
+    item: str
+    robot: str
+    time: float
+
+
+class SimWorld:
+    """Ground truth of one scenario run; steps physics, task rules and radio."""
+
+    name = "sim-world"
+
+    def __init__(self, scenario: Scenario) -> None:
+        sc = self.scenario = scenario
+        self.dt = self.period = sc.dt
+        w, h = sc.arena.width, sc.arena.height
+        self.home_box = _home_box(sc)
+        self.physics = Physics(width=w, height=h, dt=sc.dt,
+                               wall_thickness=sc.arena.wall_thickness)
+        self.radio = Radio(sc.radio, dt=sc.dt, rng=np.random.default_rng([sc.seed, _RADIO]))
+        self.ledger = SupportLedger()
+        self.delivered: list[Delivery] = []
+        self.violations = 0
+        self._tick = 0
+        self._events: list[str] = []
+        self._scan: tuple[int, dict[str, tuple[list[float], list[float]]]] = (-1, {})
+        layout = np.random.default_rng([sc.seed, _LAYOUT])
+        entries = sc.robots()
+        items = _scatter_items(sc, layout)
+        starts = _place_robots(sc, entries, items, layout)
+        self._holder: dict[str, str] = {}  # held item -> holder
+        for item, p in items.items():
+            self.physics.add_item(item, p, radius=sc.items.radius, mass=sc.items.mass)
+        self._robots: dict[str, SimRobot] = {}
+        for rank, entry in enumerate(entries):
+            kind = sc.robot_types[entry.type]
+            pos, heading = starts[entry.id]
+            self.physics.add_robot(entry.id, pos, radius=kind.radius, mass=kind.mass)
+            self._robots[entry.id] = SimRobot(self, entry, kind, heading, rank)
+
+    # -- queries -------------------------------------------------------------------
+    @property
+    def now(self) -> float:
+        """Simulated time: ``tick * dt`` (multiplied, so it never drifts)."""
+        return self._tick * self.dt
+
+    @property
+    def tick(self) -> int:
+        return self._tick
+
+    @property
+    def robots(self) -> tuple[SimRobot, ...]:
+        """Every robot's adapter, by id."""
+        return tuple(self._robots.values())
+
+    def robot(self, robot_id: str) -> SimRobot:
+        return self._robots[robot_id]
+
+    @property
+    def complete(self) -> bool:
+        """True when every item has been brought home."""
+        return not self.physics.item_ids()
+
+    def true_position(self, robot_id: str) -> tuple[float, float]:
+        return self.physics.robot_position(robot_id)
+
+    def item_states(self) -> dict[str, tuple[float, float, str | None]]:
+        """Every item still in the arena: ``(x, y, holder)``, by id."""
+        return {i: (*self.physics.item_position(i), self._holder.get(i))
+                for i in self.physics.item_ids()}
+
+    def robot_states(self) -> dict[str, tuple[float, float, float, str | None]]:
+        """Every robot: ``(x, y, heading, held item)``, by id."""
+        return {rid: (*self.physics.robot_position(rid), r.heading, r.held)
+                for rid, r in self._robots.items()}
+
+    def in_home(self, x: float, y: float) -> bool:
+        x0, y0, x1, y1 = self.home_box
+        return x0 <= x <= x1 and y0 <= y <= y1
+
+    def supporters(self, holder: str) -> list[str]:
+        """Mates with a standing declaration of support for ``holder``'s item
+        and within the support radius of it, by id."""
+        item = self._robots[holder].held
+        if item is None:
+            return []
+        ix, iy = self.physics.item_position(item)
+        radius = self.scenario.task.support_radius
+        return [s for s in self.ledger.declared(item, holder)
+                if math.dist(self.physics.robot_position(s), (ix, iy)) <= radius]
+
+    def range_scan(self, robot_id: str) -> tuple[list[float], list[float]]:
+        """This step's ray distances and angles for ``robot_id`` (all robots'
+        rays are cast together, once per step)."""
+        tick, scans = self._scan
+        if tick != self._tick:
+            scans = _cast_rays(self)
+            self._scan = (self._tick, scans)
+        distances, angles = scans[robot_id]
+        noise = self._robots[robot_id].kind.range.noise
+        if noise > 0:
+            rng = self._robots[robot_id].range_rng
+            distances = [d if math.isinf(d) else max(0.0, d + float(rng.normal(0.0, noise)))
+                         for d in distances]
+        return distances, angles
+
+    # -- stepping ------------------------------------------------------------------
+    def step(self, t: float | None = None) -> None:
+        """Advance one ``dt``: drives (refused for unsupported carriers),
+        physics, carried items, radio, GPS fixes."""
+        if t is not None and abs(t - self.now) > self.dt / 2:
+            raise ValueError(f"the world is at {self.now} s, stepped at {t} s")
+        self._tick += 1
+        for robot in self._robots.values():
+            self._drive(robot)
+        self.physics.step()
+        for robot in self._robots.values():
+            if robot.held is not None:
+                self.physics.place(robot.held, robot.front())
+        positions = {rid: self.physics.robot_position(rid) for rid in self._robots}
+        self._events += self.radio.transmit(self._tick, positions, on_send=self.ledger.sent)
+        for receiver, msg in self.radio.due(self._tick):
+            self._robots[receiver].inbox.append(msg)
+            self.ledger.delivered(receiver, msg)
+            self._events.append(f"deliver {msg.key} -> {receiver}")
+        for robot in self._robots.values():
+            robot.update_fix(self._tick)
+
+    def take_events(self) -> list[str]:
+        """The events since the last call, in the order they happened."""
+        events, self._events = self._events, []
+        return events
+
+    def _drive(self, robot: SimRobot) -> None:
+        vx, vy = robot.command
+        speed = math.hypot(vx, vy)
+        if speed > robot.kind.max_speed:  # the speed limit keeps the direction
+            vx, vy = vx * robot.kind.max_speed / speed, vy * robot.kind.max_speed / speed
+        moving = speed > 0.0
+        if moving and robot.held is not None and not self.supporters(robot.robot_id):
+            if not robot.refused:
+                self.violations += 1
+                self._events.append(f"refuse move {robot.robot_id} {robot.held} (unsupported)")
+            robot.refused, vx, vy, moving = True, 0.0, 0.0, False
+        else:
+            robot.refused = False
+        if moving:
+            robot.heading = math.atan2(vy, vx)
+        self.physics.set_velocity(robot.robot_id, vx, vy)
+
+    # -- what robots do (called by SimRobot) ---------------------------------------
+    def _grip(self, robot: SimRobot) -> bool:
+        if robot.held is not None:
+            return True
+        x, y = self.physics.robot_position(robot.robot_id)
+        reach = robot.kind.radius + robot.kind.gripper.reach
+        near = sorted((math.dist((x, y), self.physics.item_position(i)), i)
+                      for i in self.physics.item_ids() if i not in self._holder)
+        near = [c for c in near if c[0] <= reach]
+        if not near:
+            return False
+        item = near[0][1]  # nearest, then smallest id
+        robot.held, self._holder[item] = item, robot.robot_id
+        self.physics.hold(item)
+        self.physics.place(item, robot.front())
+        self._events.append(f"grip {robot.robot_id} {item}")
+        return True
+
+    def _release(self, robot: SimRobot) -> None:
+        item = robot.held
+        if item is None:
+            return
+        ix, iy = self.physics.item_position(item)
+        if self.in_home(ix, iy):
+            if not self.supporters(robot.robot_id):
+                self.violations += 1
+                self._events.append(f"refuse delivery {robot.robot_id} {item} (unsupported)")
+                return
+            self.physics.remove_item(item)
+            self.ledger.drop_item(item)
+            self.delivered.append(Delivery(item, robot.robot_id, self.now))
+            self._events.append(f"release {robot.robot_id} {item}")
+            self._events.append(f"home {item} by {robot.robot_id}")
+        else:
+            r = self.scenario.items.radius
+            w, h = self.scenario.arena.width, self.scenario.arena.height
+            self.physics.drop(item, (min(max(ix, r), w - r), min(max(iy, r), h - r)))
+            self._events.append(f"release {robot.robot_id} {item}")
+        robot.held = None
+        del self._holder[item]
+
+    # -- the trace -----------------------------------------------------------------
+    def snapshot(self) -> dict[str, Any]:
+        """Ground truth now, as plain data (what a trace step records)."""
+        robots = [[rid, x, y, h, held] for rid, (x, y, h, held) in self.robot_states().items()]
+        items = [[i, x, y, holder] for i, (x, y, holder) in self.item_states().items()]
+        return {"tick": self._tick, "t": self.now, "robots": robots, "items": items,
+                "delivered": len(self.delivered)}
+
+
+class SimRobot:
+    """One robot of a :class:`SimWorld`: its :class:`~mapfocus.adapter.RobotAdapter`."""
+
+    def __init__(self, world: SimWorld, entry: RobotEntry, kind: RobotType, heading: float,
+                 rank: int) -> None:
+        self.robot_id, self.kind, self.world = entry.id, kind, world
+        self.heading = heading
+        self.command = (0.0, 0.0)
+        self.held: str | None = None
+        self.refused = False
+        self.inbox: list[Message] = []
+        self._received = 0
+        self._seq = 0
+        seed = world.scenario.seed
+        self.gps_rng = np.random.default_rng([seed, _GPS, rank])
+        self.range_rng = np.random.default_rng([seed, _RANGE, rank])
+        self._gps_ticks = max(1, round(kind.gps.period / world.dt))
+        self.fix = Point(0.0, 0.0)
+        self.update_fix(0)
+        radio_period = world.dt
+        self._sensors: tuple[SensorProcessor, ...] = (
+            Camera(self), RangeScanners(self), RadioSensor(self, radio_period))
+
+    def update_fix(self, tick: int) -> None:
+        """The GPS-like device: a new fix every ``gps.period`` (with its noise)."""
+        if tick % self._gps_ticks:
+            return
+        x, y = self.world.true_position(self.robot_id)
+        noise = self.kind.gps.noise
+        if noise > 0:
+            dx, dy = self.gps_rng.normal(0.0, noise, 2)
+            x, y = x + float(dx), y + float(dy)
+        self.fix = Point(x, y)
+
+    def front(self) -> tuple[float, float]:
+        """Where a held item rides: just in front of the robot."""
+        x, y = self.world.true_position(self.robot_id)
+        d = self.kind.radius + self.world.scenario.items.radius
+        return (x + d * math.cos(self.heading), y + d * math.sin(self.heading))
+
+    # -- RobotAdapter ------------------------------------------------------------
+    def sensors(self) -> Sequence[SensorProcessor]:
+        """Camera, range scanners and radio receiver, in that order."""
+        return self._sensors
+
+    def state(self) -> RobotState:
+        """Pose from the GPS-like device, held item from the gripper sensor."""
+        return RobotState(self.robot_id, self.fix, heading=self.heading,
+                          time=self.world.now, held_item=self.held)
+
+    def now(self) -> float:
+        return self.world.now
+
+    def drive(self, vx: float, vy: float) -> None:
+        if not (math.isfinite(vx) and math.isfinite(vy)):
+            raise ValueError(f"velocity must be finite, not ({vx!r}, {vy!r})")
+        self.command = (float(vx), float(vy))
+
+    def grip(self) -> bool:
+        return self.world._grip(self)
+
+    def release(self) -> None:
+        self.world._release(self)
+
+    def send(self, message: Message) -> None:
+        if message.sender != self.robot_id:
+            raise ValueError(f"{self.robot_id} cannot send as {message.sender!r}")
+        self._seq += 1
+        fields = message.fields
+        if self.world.scenario.radio.beacon and "position" not in fields:
+            fields = {**fields, "position": (self.fix.x, self.fix.y)}
+        if message.seq == 0 or fields is not message.fields:  # the device numbers messages
+            message = Message(message.kind, message.sender, message.addressee, fields,
+                              message.sent_at, message.seq or self._seq)
+        self.world.radio.submit(message)
+
+    def receive(self) -> list[Message]:
+        """Messages delivered since the last call, in delivery order."""
+        new = self.inbox[self._received:]
+        self._received = len(self.inbox)
+        return new
+
+
+# -- layout ------------------------------------------------------------------------------
+def _home_box(sc: Scenario) -> tuple[float, float, float, float]:
+    w, h, s = sc.arena.width, sc.arena.height, sc.arena.home_size
+    x0 = 0.0 if sc.arena.home_corner in ("sw", "nw") else w - s
+    y0 = 0.0 if sc.arena.home_corner in ("sw", "se") else h - s
+    return (x0, y0, x0 + s, y0 + s)
+
+
+def _outside(box: tuple[float, float, float, float], x: float, y: float, pad: float) -> bool:
+    x0, y0, x1, y1 = box
+    return not (x0 - pad <= x <= x1 + pad and y0 - pad <= y <= y1 + pad)
+
+
+def _scatter_items(sc: Scenario, rng: np.random.Generator) -> dict[str, tuple[float, float]]:
+    """Items at their given positions, or scattered outside home, apart."""
+    spec = sc.items
+    if spec.positions is not None:
+        return {f"i{k}": (float(x), float(y)) for k, (x, y) in enumerate(spec.positions)}
+    home, lo = _home_box(sc), max(spec.margin, spec.radius)
+    hi_x, hi_y = sc.arena.width - lo, sc.arena.height - lo
+    placed: dict[str, tuple[float, float]] = {}
+    for k in range(spec.count):
+        for _ in range(_TRIES):
+            x, y = float(rng.uniform(lo, hi_x)), float(rng.uniform(lo, hi_y))
+            if _outside(home, x, y, spec.radius) and all(
+                    math.dist((x, y), p) >= 3 * spec.radius for p in placed.values()):
+                placed[f"i{k}"] = (x, y)
+                break
+        else:
+            raise LayoutError(f"{sc.path}: cannot scatter {spec.count} items in the arena")
+    return placed
+
+
+def _place_robots(sc: Scenario, entries: Sequence[RobotEntry],
+                  items: dict[str, tuple[float, float]],
+                  rng: np.random.Generator) -> dict[str, tuple[tuple[float, float], float]]:
+    """Each robot's start and heading: given, or drawn (in id order) apart
+    from walls, items and each other."""
+    bodies: list[tuple[float, float, float]] = [(x, y, sc.items.radius) for x, y in items.values()]
+    out: dict[str, tuple[tuple[float, float], float]] = {}
+    for entry in entries:
+        r = sc.robot_types[entry.type].radius
+        heading = float(rng.uniform(-math.pi, math.pi)) if entry.heading is None \
+            else float(entry.heading)
+        if entry.position is not None:
+            pos = (float(entry.position[0]), float(entry.position[1]))
+        else:
+            pos = _free_spot(sc, r, bodies, rng)
+        bodies.append((*pos, r))
+        out[entry.id] = (pos, heading)
+    return out
+
+
+def _free_spot(sc: Scenario, r: float, bodies: list[tuple[float, float, float]],
+               rng: np.random.Generator) -> tuple[float, float]:
+    lo = r + 0.05
+    for _ in range(_TRIES):
+        x = float(rng.uniform(lo, sc.arena.width - lo))
+        y = float(rng.uniform(lo, sc.arena.height - lo))
+        if all(math.dist((x, y), (bx, by)) >= r + br + 0.05 for bx, by, br in bodies):
+            return (x, y)
+    raise LayoutError(f"{sc.path}: cannot place {len(sc.robots())} robots in the arena")
+
+
+# -- range scanners, all robots at once -------------------------------------------------
+def _cast_rays(world: SimWorld) -> dict[str, tuple[list[float], list[float]]]:
+    """Every robot's rays against every other robot's disc, in numpy."""
+    robots = world.robots
+    centres = np.array([world.true_position(r.robot_id) for r in robots], dtype=float)
+    radii = np.array([r.kind.radius for r in robots], dtype=float)
+    out: dict[str, tuple[list[float], list[float]]] = {}
+    for count in sorted({r.kind.range.count for r in robots}):
+        rows = [k for k, r in enumerate(robots) if r.kind.range.count == count]
+        idx = np.array(rows)
+        heading = np.array([robots[k].heading for k in rows])
+        angles = heading[:, None] + 2 * math.pi * np.arange(count)[None, :] / count  # (n, K)
+        d = np.stack([np.cos(angles), np.sin(angles)], axis=-1)                    # (n, K, 2)
+        origin = centres[idx][:, None, :] + radii[idx][:, None, None] * d          # (n, K, 2)
+        oc = centres[None, None, :, :] - origin[:, :, None, :]                     # (n, K, N, 2)
+        b = np.einsum("nkd,nkjd->nkj", d, oc)
+        disc = b * b - (np.einsum("nkjd,nkjd->nkj", oc, oc) - radii[None, None, :] ** 2)
+        root = np.sqrt(np.where(disc >= 0, disc, np.nan))
+        t = np.where(b - root >= 0, b - root, b + root)                             # (n, K, N)
+        t = np.where((disc >= 0) & (t >= 0), t, np.inf)
+        t[np.arange(len(rows)), :, idx] = np.inf                                  # not myself
+        ranges = np.array([robots[k].kind.range.range for k in rows])
+        best = t.min(axis=2)
+        best = np.where(best <= ranges[:, None], best, np.inf)
+        for row, k in enumerate(rows):
+            out[robots[k].robot_id] = (best[row].tolist(), angles[row].tolist())
+    return out
+
+
+def trace_line(record: dict[str, Any]) -> str:
+    """A trace record as its canonical JSON line (exact float reprs, sorted keys)."""
+    return json.dumps(record, sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def digest(lines: Sequence[str]) -> str:
+    """SHA-256 of trace lines, one per line."""
+    h = hashlib.sha256()
+    for line in lines:
+        h.update(line.encode())
+        h.update(b"\n")
+    return h.hexdigest()
