@@ -86,6 +86,30 @@ class RunResult:
         }
 
 
+def format_summary(result: RunResult) -> str:
+    """The run's summary as readable text."""
+    s = result.summary()
+
+    def secs(v: float | None) -> str:
+        return "-" if v is None else f"{v:.1f} s"
+
+    end = "time limit reached" if s["timed_out"] else "mission complete"
+    lines = [
+        f"{s['scenario']}: {s['robots']} robots, seed {s['seed']}, focus {s['focus']}"
+        + ("" if s["strength"] is None else f" (strength {s['strength']})"),
+        f"  delivered           {s['delivered']} / {s['pucks']} ({end})",
+        f"  first item home     {secs(s['first_delivery_s'])}",
+        f"  mission completed   {secs(s['completion_s'])}",
+        f"  simulated           {s['sim_time_s']:.1f} s in {s['wall_s']:.1f} s wall",
+        f"  messages sent       {s['messages']}",
+        f"  behaviour switches  {s['behaviour_switches']}",
+        f"  refused violations  {s['violations']}",
+        f"  trace sha256        {s['trace_sha256']}",
+    ]
+    lines += [f"  wrote               {f}" for f in result.files]
+    return "\n".join(lines)
+
+
 class _Trace:
     """Streams trace lines to a digest and, optionally, a file."""
 

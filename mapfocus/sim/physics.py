@@ -52,7 +52,8 @@ class Physics:
         self._add_walls(wall_thickness)
 
     def _add_walls(self, thickness: float) -> None:
-        w, h, r = self.width, self.height, thickness / 2
+        # Thick walls outside the arena (at least 0.5 m): nothing tunnels through.
+        w, h, r = self.width, self.height, max(thickness, 0.5) / 2
         static = self.space.static_body
         corners = [(-r, -r), (w + r, -r), (w + r, h + r), (-r, h + r)]
         for a, b in zip(corners, corners[1:] + corners[:1], strict=True):
@@ -118,6 +119,15 @@ class Physics:
                 body.velocity = (vx * keep, vy * keep)
                 body.angular_velocity *= keep
         self.space.step(self.dt)
+        # A drive keeps pushing into a wall it touches, and pymunk's soft contact
+        # gives way a little each step: hold every body inside the walls.
+        for bodies in (self._robots, self._items):
+            for body, shape in bodies.values():
+                r = shape.radius
+                x, y = body.position
+                cx, cy = min(max(x, r), self.width - r), min(max(y, r), self.height - r)
+                if (cx, cy) != (x, y):
+                    body.position = (cx, cy)
 
     # -- queries -----------------------------------------------------------------
     def robot_position(self, robot_id: str) -> tuple[float, float]:

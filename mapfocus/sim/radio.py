@@ -58,6 +58,7 @@ class Radio:
         events: list[str] = []
         for sender in sorted(self._queues):
             queue = self._queues[sender]
+            self._refill(sender)
             while queue and self._spend(sender):
                 msg = queue.popleft()
                 if on_send is not None:
@@ -71,14 +72,18 @@ class Radio:
         self.deliveries += len(out)
         return out
 
+    def _refill(self, sender: str) -> None:
+        """One step's worth of tokens (at most one message of burst)."""
+        if self.spec.bandwidth is not None:
+            self._tokens[sender] = min(1.0, self._tokens.get(sender, 1.0)
+                                       + self.spec.bandwidth * self.dt)
+
     def _spend(self, sender: str) -> bool:
         if self.spec.bandwidth is None:
             return True
-        tokens = min(1.0, self._tokens.get(sender, 1.0) + self.spec.bandwidth * self.dt)
-        if tokens < 1.0 - 1e-9:
-            self._tokens[sender] = tokens
+        if self._tokens[sender] < 1.0 - 1e-9:
             return False
-        self._tokens[sender] = tokens - 1.0
+        self._tokens[sender] -= 1.0
         return True
 
     def _send(self, msg: Message, tick: int,
@@ -92,7 +97,7 @@ class Radio:
             receivers = [str(msg.addressee)]
         else:
             self.lost += 1
-            return events + [f"lose {msg.key} -> {to} (no such robot)"]
+            return [*events, f"lose {msg.key} -> {to} (no such robot)"]
         sx, sy = positions[msg.sender]
         for r in receivers:
             rx, ry = positions[r]

@@ -189,6 +189,7 @@ class RadioSensor:
             self._held.append((m.sent_at, obj.id))
             pos = m.fields.get("position")
             if isinstance(pos, tuple | list) and len(pos) >= 2 and m.sender != self.robot.robot_id:
-                ops.append(Upsert(WorldObject(m.sender, "robot", Point(float(pos[0]), float(pos[1])),
-                                              timestamp=m.sent_at, source=f"robot:{m.sender}")))
+                told = Point(float(pos[0]), float(pos[1]))
+                ops.append(Upsert(WorldObject(m.sender, "robot", told, timestamp=m.sent_at,
+                                              source=f"robot:{m.sender}")))
         return ops

@@ -305,8 +305,12 @@ class SimRobot:
     def front(self) -> tuple[float, float]:
         """Where a held item rides: just in front of the robot."""
         x, y = self.world.true_position(self.robot_id)
-        d = self.kind.radius + self.world.scenario.items.radius
-        return (x + d * math.cos(self.heading), y + d * math.sin(self.heading))
+        sc = self.world.scenario
+        r = sc.items.radius
+        d = self.kind.radius + r
+        fx, fy = x + d * math.cos(self.heading), y + d * math.sin(self.heading)
+        # Against a wall the item is squeezed to the robot's side, never through it.
+        return (min(max(fx, r), sc.arena.width - r), min(max(fy, r), sc.arena.height - r))
 
     # -- RobotAdapter ------------------------------------------------------------
     def sensors(self) -> Sequence[SensorProcessor]:
