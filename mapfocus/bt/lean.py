@@ -915,7 +915,7 @@ def _nothing() -> None:
 _GENERATED_GLOBALS = {"RUNNING": RUNNING, "SUCCESS": SUCCESS, "FAILURE": FAILURE,
                       "INVALID": INVALID, "Status": Status, "_tick_quietly": _tick_quietly,
                       "_NOT_SUCCESS": _NOT_SUCCESS, "_SELECTED": _SELECTED,
-                      "_NOTHING": _NOTHING}
+                      "_NOTHING": _NOTHING, "_pt_logging": pt_logging, "_INFO": _INFO}
 # The generated source is a factory, ``_bind(plan, nodes)``: its nested
 # functions name the nodes and children lists as free variables, so the code
 # objects are shared by all trees of one shape (compiled once, hot in the
@@ -962,6 +962,7 @@ class _Compiler:
         self.names: dict[int, str] = {}
         self.defs: list[str] = []
         self.calls: dict[int, str] = {}
+        self.stop_calls: dict[int, str] = {}
         self.entry = self.function(root)
 
     # -- what a node is, for the generated code ------------------------------------
@@ -990,13 +991,62 @@ class _Compiler:
     # -- fragments -------------------------------------------------------------------
 
     def stop_invalid(self, node: behaviour.Behaviour) -> list[str]:
-        """``if not INVALID: node.stop(INVALID)``, inlined for lean leaves."""
+        """``if not INVALID: node.stop(INVALID)``, unrolled for lean nodes."""
+        return [f"if {self.name(node)}.status is not INVALID:",
+                *_indent(self.stopped_invalid(node))]
+
+    def stopped_invalid(self, node: behaviour.Behaviour) -> list[str]:
+        """``node.stop(INVALID)``: inlined for lean leaves, a generated function
+        for lean composites and decorators, the method for anything else."""
         n = self.name(node)
-        if self.shape(node) != "leaf":
-            return [f"if {n}.status is not INVALID:", f"    {n}.stop(INVALID)"]
-        term = [f"{n}.terminate(INVALID)"] if self.flag(node, "_calls_term") else []
-        return [f"if {n}.status is not INVALID:",
-                *_indent([*term, f"{n}.status = INVALID", f"{n}._iterator = None"])]
+        shape = self.shape(node)
+        if shape == "leaf":
+            term = [f"{n}.terminate(INVALID)"] if self.flag(node, "_calls_term") else []
+            return [*term, f"{n}.status = INVALID", f"{n}._iterator = None"]
+        if shape is None:
+            return [f"{n}.stop(INVALID)"]
+        return [self.stopper(node)]
+
+    def stopper(self, node: behaviour.Behaviour) -> str:
+        """Generate the function stopping ``node`` with INVALID; return the call to it.
+
+        An interrupt stops a whole subtree: ``_LeanComposite.stop``,
+        ``Parallel.stop`` and ``_LeanDecorator.stop`` recursing through its
+        lean nodes, unrolled here in the same order (a decorator forwards the
+        stop to its child even when the child is INVALID). Each function
+        checks, as the tick functions do, that its node's children are still
+        the ones it was generated for, and hands over to the node's own
+        ``stop()`` otherwise, at DEBUG (for py_trees' log lines) and when a
+        ``stop`` was patched onto the node itself (a test counting stops).
+        """
+        key = id(node)
+        if key not in self.stop_calls:
+            n = self.name(node)
+            self.stop_calls[key] = f"g{n[1:]}()"
+            lines = [f'if _pt_logging.level < _INFO or "stop" in {n}.__dict__:',
+                     f"    return {n}.stop(INVALID)"]
+            term = [f"{n}.terminate(INVALID)"] if self.flag(node, "_calls_term") else []
+            if self.shape(node) in ("decorator", "oneshot"):
+                child = _decorated(node)
+                c = self.name(child)
+                lines += [f"if {n}.decorated is not {c}:", f"    return {n}.stop(INVALID)",
+                          *term, *self.stopped_invalid(child)]
+                if self.shape(child) is None:  # a lean child is INVALID by now
+                    lines += [f"if {c}.status is RUNNING:", *_indent(self.stopped_invalid(child))]
+                lines.append(f"{n}.status = INVALID")
+            else:
+                kids = node.children
+                lines += self.children_checked(node, f"{n}.stop(INVALID)")
+                if self.shape(node) == "parallel":
+                    for kid in kids:
+                        lines += [f"if {self.name(kid)}.status is RUNNING:",
+                                  *_indent(self.stopped_invalid(kid))]
+                lines.append(f"{n}.current_child = None")
+                for kid in kids:
+                    lines += self.stop_invalid(kid)
+                lines += [*term, f"{n}.status = INVALID", f"{n}._iterator = None"]
+            self.defs.append("\n".join([f"def g{n[1:]}():", *_indent(lines)]))
+        return self.stop_calls[key]
 
     def tick_child(self, node: behaviour.Behaviour, react: str) -> tuple[list[str], str]:
         """Lines ticking ``node`` (its status then in ``s``), and the condition
@@ -1024,14 +1074,16 @@ class _Compiler:
     def initialised(self, node: behaviour.Behaviour) -> list[str]:
         return [f"{self.name(node)}.initialise()"] if self.flag(node, "_calls_init") else []
 
-    def children_checked(self, node: behaviour.Behaviour) -> list[str]:
+    def children_checked(self, node: behaviour.Behaviour, otherwise: str | None = None
+                         ) -> list[str]:
+        """Return ``otherwise`` (default: the generic tick) if the children changed."""
         # ``l != c`` (c: a copy of the list taken when bound) compares the
         # items by identity first, without touching the children themselves.
         n = self.name(node)
         for kid in node.children:
             self.name(kid)
         return [f"if {n}.children is not l{n[1:]} or l{n[1:]} != c{n[1:]}:",
-                f"    return _fallback({n})"]
+                f"    return {otherwise or f'_fallback({n})'}"]
 
     # -- one function per composite/decorator -------------------------------------------
 
@@ -1117,7 +1169,7 @@ class _Compiler:
             kill = [*([f"{c}.terminate(INVALID)"] if self.flag(child, "_calls_term") else []),
                     f"{c}.status = INVALID", f"{c}._iterator = None"]
         else:
-            kill = [f"{c}.stop(INVALID)"]
+            kill = self.stopped_invalid(child)
         term = [f"{n}.terminate(s)"] if self.flag(node, "_calls_term") else []
         stop = ["if s is INVALID:", f"    {n}.stop(s)", "else:",
                 *_indent([*term, f"if {c}.status is RUNNING:", *_indent(kill)])]
