@@ -206,7 +206,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_metrics)
 
     p = sub.add_parser("schema", help="print the JSON Schema of a file kind")
-    p.add_argument("kind", nargs="?", choices=("rules", "behaviours"), default="rules")
+    p.add_argument("kind", nargs="?", choices=("rules", "behaviours", "scenario"),
+                   default="rules")
     p.set_defaults(func=_cmd_schema)
 
     p = sub.add_parser("graph", help="draw behaviours, the Selector's FSA, or a compiled tree")

@@ -8,7 +8,7 @@ completion and checking as they type. The schemas describe the shape;
 conditions, cycles) with positions.
 
 >>> sorted(SCHEMAS)
-['behaviours', 'rules']
+['behaviours', 'rules', 'scenario']
 >>> SCHEMAS["rules"]["properties"]["kind"]
 {'const': 'rules'}
 """
@@ -20,6 +20,7 @@ from typing import Any
 from mapfocus.bt.spec import DECORATOR_PARAMS, DECORATORS
 from mapfocus.focusspec import FOCUS_JSON_SCHEMA
 from mapfocus.rules import MESSAGE_SCHEMA, TYPE_SCHEMA
+from mapfocus.scenario import SCENARIO_SCHEMA
 from mapfocus.schema import MapOf
 
 _DIALECT = "https://json-schema.org/draft/2020-12/schema"
@@ -148,6 +149,15 @@ _SELECTOR = {
     },
 }
 
+def _scenario() -> dict[str, Any]:
+    """The scenario loader's own schema, with the header as the other kinds have it."""
+    body = SCENARIO_SCHEMA.to_json_schema()
+    props = {**body["properties"], "version": {"const": 1, "description": "format version"},
+             "kind": {"const": "scenario"}}
+    return {"$schema": _DIALECT, **body, "title": "mapfocus scenario file",
+            "required": ["version", "kind", *body["required"]], "properties": props}
+
+
 SCHEMAS: dict[str, dict[str, Any]] = {
     "rules": {
         "$schema": _DIALECT, "title": "mapfocus rule file", "type": "object",
@@ -167,4 +177,5 @@ SCHEMAS: dict[str, dict[str, Any]] = {
                        "cb": {"type": "object", "additionalProperties": _CB}},
         "$defs": {**_COMMON_DEFS, "node": _NODE},
     },
+    "scenario": _scenario(),
 }

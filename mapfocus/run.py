@@ -148,8 +148,11 @@ def run_scenario(scenario: Scenario, *, out_dir: str | Path | None = None,
     is called about once per simulated second."""
     limit = scenario.time_limit if time_limit is None else time_limit
     world = SimWorld(scenario)
+    avoidance = {r.robot_id: (r.kind.radius, r.kind.avoidance) for r in world.robots
+                 if r.kind.avoidance > 0}
     team = Team.build(load_team_rules(scenario), world, seed=scenario.seed,
-                      focus_switch=(scenario.focus.enabled, scenario.focus.strength))
+                      focus_switch=(scenario.focus.enabled, scenario.focus.strength),
+                      avoidance=avoidance)
     watched = snapshot_robot or min(team.members)
     if watched not in team.members:
         raise ValueError(f"no robot {watched!r} in the team (robots: {sorted(team.members)})")

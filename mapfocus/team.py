@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from mapfocus.avoidance import AvoidingAdapter
 from mapfocus.compiler import RobotBrain, compile_robot
 from mapfocus.focus import FocusConfig
 from mapfocus.focusedmap import FocusedMap
@@ -64,13 +65,16 @@ class Team:
     @classmethod
     def build(cls, rules: RuleSet | Mapping[str, RuleSet], world: Any, *, seed: int,
               focus: FocusConfig | None = None, focus_switch: tuple[bool, float | None] | None
-              = None, lean: bool = True, robots: Iterable[str] | None = None) -> Team:
+              = None, lean: bool = True, robots: Iterable[str] | None = None,
+              avoidance: Mapping[str, tuple[float, float]] | None = None) -> Team:
         """Compile ``rules`` (one set for all, or a set per robot id) for every
         robot of ``world`` (in id order).
 
         ``focus`` replaces every rule set's focus; ``focus_switch``
         ``(enabled, strength)`` keeps each rule set's metrics and sets only the
-        on/off switch and (unless None) the strength.
+        on/off switch and (unless None) the strength. ``avoidance`` gives
+        robots ``(radius, gap)`` of the range-scanner obstacle avoidance
+        (:class:`~mapfocus.avoidance.AvoidingAdapter`) under every drive.
         """
         members: dict[str, Member] = {}
         ids = sorted(robots) if robots is not None else sorted(r.robot_id for r in world.robots)
@@ -78,7 +82,8 @@ class Team:
             robot = world.robot(rid)
             own = rules if isinstance(rules, RuleSet) else rules[rid]
             members[rid] = _member(own, rid, robot, k, seed=seed,
-                                   focus=focus or _switched(own.focus, focus_switch), lean=lean)
+                                   focus=focus or _switched(own.focus, focus_switch), lean=lean,
+                                   avoid=(avoidance or {}).get(rid))
         return cls(world, members)
 
     def step(self) -> list[tuple[str, Decision]]:
@@ -110,10 +115,12 @@ def _switched(focus: FocusConfig, switch: tuple[bool, float | None] | None) -> F
 
 
 def _member(rules: RuleSet, rid: str, robot: Any, k: int, *, seed: int, focus: FocusConfig,
-            lean: bool) -> Member:
+            lean: bool, avoid: tuple[float, float] | None = None) -> Member:
     modeler = WorldModeler(types=rules.types)
     focused = FocusedMap()
-    ctx = RobotContext(rid, robot, focused, np.random.default_rng([seed, k]))
+    adapter = robot if avoid is None else AvoidingAdapter(robot, focused, radius=avoid[0],
+                                                          gap=avoid[1])
+    ctx = RobotContext(rid, adapter, focused, np.random.default_rng([seed, k]))
     # ctx.state includes the partner the handshake set: partner metrics see it.
     focuser = MapFocuser(modeler.view, focus, ctx.state, period=0.05,
                          name=f"focuser-{rid}", focused_map=focused)

@@ -2,8 +2,10 @@
 
 Each YAML file under the given paths is loaded with the bounded loader,
 its ``version`` and ``kind`` are checked, and it is checked as a document of
-its kind (so far: ``rules``). The result lists every diagnostic of every
-file, sorted by position, de-duplicated (an imported file is reported once).
+its kind (``rules`` and ``behaviours`` by :func:`~mapfocus.rules.check_rules`,
+``scenario`` by :func:`~mapfocus.scenario.check_scenario`). The result lists
+every diagnostic of every file, sorted by position, de-duplicated (an
+imported file is reported once).
 
 >>> report = validate_paths(["rules"])
 >>> report.ok, report.files[:1]
@@ -12,16 +14,21 @@ file, sorted by position, de-duplicated (an imported file is reported once).
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from mapfocus.diagnostics import DEFAULT_CAP, Diagnostic, Diagnostics, Mark
+from mapfocus.diagnostics import DEFAULT_CAP, Diagnostic, Diagnostics, Mark, did_you_mean
 from mapfocus.metrics import DEFAULT_REGISTRY, MetricRegistry
-from mapfocus.rules import check_rules
+from mapfocus.rules import KINDS, check_rules
+from mapfocus.scenario import check_scenario
+from mapfocus.yamlsource import MapNode, load_yaml
 
 YAML_SUFFIXES = (".yaml", ".yml")
+#: Every file kind validate knows.
+ALL_KINDS = (*KINDS, "scenario")
 
 
 class UsageError(Exception):
@@ -69,10 +76,31 @@ def check_file(path: str, sink: Diagnostics, *,
                registry: MetricRegistry = DEFAULT_REGISTRY) -> None:
     """Check one file as the kind it declares, recording problems in ``sink``.
 
-    Both kinds so far load through :func:`~mapfocus.rules.check_rules`, which
-    checks the header (version, kind) itself: one parse per file.
+    Rule and behaviour files load through :func:`~mapfocus.rules.check_rules`,
+    which checks the header (version, kind) itself: one parse per file. Only
+    a file whose kind the rule loader does not know is read again, to send a
+    scenario to :func:`~mapfocus.scenario.check_scenario` or to suggest the
+    right kind among all of them.
     """
+    before = len(sink.items)
     check_rules(path, sink, registry=registry)
+    for i, d in enumerate(sink.items[before:], start=before):
+        if d.code == "unknown-kind" and d.mark.path == path:
+            kind = _declared_kind(path)
+            if kind == "scenario":
+                del sink.items[before:]
+                check_scenario(path, sink, registry=registry)
+                return
+            if isinstance(kind, str):
+                hint = did_you_mean(kind, ALL_KINDS) or "one of: " + ", ".join(ALL_KINDS)
+                sink.items[i] = dataclasses.replace(d, hint=hint)
+            return
+
+
+def _declared_kind(path: str) -> object:
+    root = load_yaml(path, diagnostics=Diagnostics())
+    kind = root.get("kind") if isinstance(root, MapNode) else None
+    return getattr(kind, "value", None)
 
 
 def validate_paths(paths: Sequence[str | os.PathLike[str]], *, cap: int = DEFAULT_CAP,

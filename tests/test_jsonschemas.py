@@ -14,7 +14,8 @@ from mapfocus.jsonschemas import SCHEMAS
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = sorted([*ROOT.glob("rules/*.yaml"), *ROOT.glob("behaviours/*.yaml"),
-                  *ROOT.glob("mapfocus/data/*.yaml")])
+                  *ROOT.glob("scenarios/*.yaml"), *ROOT.glob("mapfocus/data/*.yaml"),
+                  *ROOT.glob("tests/data/scenarios/valid-*.yaml")])
 
 
 @pytest.mark.parametrize("kind", sorted(SCHEMAS))
@@ -33,6 +34,15 @@ def test_shipped_files_match_their_schema(path: Path) -> None:
     {"version": 1, "kind": "behaviours", "hlb": {"X": {"tree": {"sequence": {"children": ["A"]}}}}},
     {"version": 1, "kind": "behaviours", "llb": {"X": {"with": {}}}},
     {"version": 1, "kind": "rules", "selector": {"initial": "a", "states": {"a": {}}}},
+    {"version": 1, "kind": "scenario", "name": "x", "rules": "r.yaml"},
+    {"version": 1, "kind": "scenario", "name": "x", "rules": "r.yaml", "robot_types": {},
+     "dt": 0.5},
+    {"version": 1, "kind": "scenario", "name": "x", "rules": "r.yaml",
+     "robot_types": {"bot": {"sensors": {"camra": {}}}}},
+    {"version": 1, "kind": "scenario", "name": "x", "rules": "r.yaml", "robot_types": {},
+     "team": {"size": 2, "members": [{"id": "a", "type": "bot"}]}},
+    {"version": 1, "kind": "scenario", "name": "x", "rules": "r.yaml", "robot_types": {},
+     "radio": {"range": 0}},
 ])
 def test_schemas_reject_wrong_shapes(doc: dict[str, object]) -> None:
     with pytest.raises(jsonschema.ValidationError):

@@ -99,6 +99,7 @@ class SimWorld:
         items = _scatter_items(sc, layout)
         starts = _place_robots(sc, entries, items, layout)
         self._holder: dict[str, str] = {}  # held item -> holder
+        self.failed: set[str] = set()  # robots broken down (see fail())
         for item, p in items.items():
             self.physics.add_item(item, p, radius=sc.items.radius, mass=sc.items.mass)
         self._robots: dict[str, SimRobot] = {}
@@ -174,6 +175,13 @@ class SimWorld:
                          for d in distances]
         return distances, angles
 
+    def fail(self, robot_id: str) -> None:
+        """Break ``robot_id`` down for good: it stops, its radio goes silent
+        (sends nothing, receives nothing), its gripper holds what it holds. For
+        testing how the team copes with a mate that disappears."""
+        self.failed.add(robot_id)
+        self._events.append(f"fail {robot_id}")
+
     # -- stepping ------------------------------------------------------------------
     def step(self, t: float | None = None) -> None:
         """Advance one ``dt``: drives (refused for unsupported carriers),
@@ -190,6 +198,9 @@ class SimWorld:
         positions = {rid: self.physics.robot_position(rid) for rid in self._robots}
         self._events += self.radio.transmit(self._tick, positions, on_send=self.ledger.sent)
         for receiver, msg in self.radio.due(self._tick):
+            if receiver in self.failed:
+                self._events.append(f"lose {msg.key} -> {receiver} (failed)")
+                continue
             self._robots[receiver].inbox.append(msg)
             self.ledger.delivered(receiver, msg)
             self._events.append(f"deliver {msg.key} -> {receiver}")
@@ -202,7 +213,7 @@ class SimWorld:
         return events
 
     def _drive(self, robot: SimRobot) -> None:
-        vx, vy = robot.command
+        vx, vy = (0.0, 0.0) if robot.robot_id in self.failed else robot.command
         speed = math.hypot(vx, vy)
         if speed > robot.kind.max_speed:  # the speed limit keeps the direction
             vx, vy = vx * robot.kind.max_speed / speed, vy * robot.kind.max_speed / speed
@@ -339,6 +350,8 @@ class SimRobot:
     def send(self, message: Message) -> None:
         if message.sender != self.robot_id:
             raise ValueError(f"{self.robot_id} cannot send as {message.sender!r}")
+        if self.robot_id in self.world.failed:
+            return
         self._seq += 1
         fields = message.fields
         if self.world.scenario.radio.beacon and "position" not in fields:

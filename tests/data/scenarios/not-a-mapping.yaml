@@ -1,0 +1,3 @@
+# A list where the scenario mapping should be.
+- version: 1
+- kind: scenario

@@ -1,0 +1,99 @@
+"""Whole teams on the simulator: parallel sensing, and a protocol that survives a real radio."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+
+from mapfocus.modeler import WorldModeler
+from mapfocus.run import load_team_rules
+from mapfocus.runtime.simulated import SimulatedRuntime
+from mapfocus.scenario import (
+    CameraSpec,
+    ItemsSpec,
+    RobotEntry,
+    RobotType,
+    Scenario,
+    TeamSpec,
+    load_scenario,
+)
+from mapfocus.sim.world import SimWorld
+from mapfocus.team import Team
+
+SCENARIO = "scenarios/foraging.yaml"
+
+
+def team_of(sc: Scenario) -> tuple[SimWorld, Team]:
+    world = SimWorld(sc)
+    return world, Team.build(load_team_rules(sc), world, seed=sc.seed)
+
+
+def run_until(world: SimWorld, team: Team, done: Callable[[], bool], limit: float) -> bool:
+    while world.now < limit:
+        team.step()
+        if done():
+            return True
+    return False
+
+
+def sent(world: SimWorld, team: Team, seconds: float) -> list[str]:
+    events: list[str] = []
+    end = world.now + seconds
+    while world.now < end:
+        team.step()
+        events += world.take_events()
+    return events
+
+
+def test_a_slow_camera_never_delays_the_range_scanners() -> None:
+    bot = RobotType("bot", camera=CameraSpec(period=0.2, latency=0.35))
+    sc = Scenario("p", robot_types={"bot": bot},
+                  team=TeamSpec(members=(RobotEntry("r0", "bot", (5.0, 5.0)),
+                                         RobotEntry("r1", "bot", (5.5, 5.0)))),
+                  items=ItemsSpec(count=0))
+    world = SimWorld(sc)
+    rt = SimulatedRuntime(WorldModeler(), world.robot("r0").sensors())
+    for _ in range(20):
+        rt.run_until(world.now + world.dt)
+        world.step()
+    applies = [(e.time, e.name) for e in rt.trace if e.kind == "apply"]
+    range_times = [t for t, name in applies if name == "range"]
+    camera_times = [t for t, name in applies if name == "camera"]
+    assert range_times == [round(0.05 * k, 9) for k in range(len(range_times))]
+    assert len(range_times) >= 19
+    # The camera is busy 0.35 s per frame: its 0.2 s acquisitions drop, it
+    # applies every 0.4 s, 0.35 s after each acquisition.
+    assert camera_times[:2] == [0.35, 0.75]
+
+
+def _two_robots(**radio: object) -> Scenario:
+    sc = load_scenario(SCENARIO)
+    return dataclasses.replace(
+        sc, radio=dataclasses.replace(sc.radio, **radio),  # type: ignore[arg-type]
+        items=ItemsSpec(positions=((5.3, 5.0),)),
+        team=TeamSpec(members=(RobotEntry("r0", "forager", (5.0, 5.0), 0.0),
+                               RobotEntry("r1", "forager", (3.0, 5.0), 0.0))))
+
+
+def test_a_caller_nobody_answers_calls_again() -> None:
+    world, team = team_of(_two_robots())
+    world.fail("r1")  # the only mate is gone: nobody will ever answer
+    events = sent(world, team, 60.0)
+    calls = [e for e in events if e.startswith("send r0#") and " help_call " in e]
+    assert len(calls) >= 3
+
+
+def test_a_supporter_whose_leader_disappears_returns_to_searching() -> None:
+    world, team = team_of(_two_robots())
+    brain = team.members["r1"].brain
+    assert run_until(world, team, lambda: brain.decide().key == "BRING-ITEM-TO-HOME@supporter"
+                     and team.members["r1"].ctx.partner == "r0", 60.0)
+    world.fail("r0")
+    t0 = world.now
+    assert run_until(world, team, lambda: brain.decide().key == "GET-ITEM", t0 + 15.0)
+
+
+def test_lossy_radio_still_brings_an_item_home() -> None:
+    world, team = team_of(_two_robots(loss=0.3))
+    assert run_until(world, team, lambda: bool(world.delivered), 400.0)
+    assert world.violations <= 3
