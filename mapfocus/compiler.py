@@ -96,23 +96,31 @@ class ConditionLeaf(LeanBehaviour):
     def __init__(self, name: str, condition: Condition, view: RobotView) -> None:
         super().__init__(name)
         self.condition, self.view = condition, view
+        self._ctx = view.context
         #: The types whose versions the kept result depends on; None: keep nothing.
         self._types: tuple[str, ...] | None = (
             tuple(sorted(condition.types_used))
             if condition.pure and not condition.reads_state else None)
-        self._kept: tuple[FocusedMap, tuple[int, ...], Status] | None = None
+        # The kept result, and the map and type versions it was computed from.
+        self._kept: Status | None = None
+        self._kept_map: FocusedMap | None = None
+        self._kept_versions: int | tuple[int, ...] = 0
 
     def update(self) -> Status:
         types = self._types
         if types is None:
             return _SUCCESS if self.condition.test(self.view) else _FAILURE
-        fm = self.view.context.focused_map
-        versions = tuple([fm.type_version(t) for t in types])
-        kept = self._kept
-        if kept is not None and kept[0] is fm and kept[1] == versions:
-            return kept[2]
+        if not types:  # parameters only: the value never changes
+            if self._kept is None:
+                self._kept = _SUCCESS if self.condition.test(self.view) else _FAILURE
+            return self._kept
+        fm = self._ctx.focused_map
+        versions = (fm.type_version(types[0]) if len(types) == 1 else
+                    tuple([fm.type_version(t) for t in types]))
+        if self._kept is not None and fm is self._kept_map and versions == self._kept_versions:
+            return self._kept
         status = _SUCCESS if self.condition.test(self.view) else _FAILURE
-        self._kept = (fm, versions, status)
+        self._kept, self._kept_map, self._kept_versions = status, fm, versions
         return status
 
 

@@ -43,6 +43,11 @@ from mapfocus.protocol import Caller, CallerState, Timing, Volunteer, VolunteerS
 from mapfocus.worldobject import WorldObject
 
 _FIELDS = ("call", "utility", "concerns", "position")
+# Module constants: an enum member read through its class costs ~20 globals' reads.
+_SUCCESS, _FAILURE, _RUNNING = Status.SUCCESS, Status.FAILURE, Status.RUNNING
+_IDLE, _CONFIRMED, _BACKOFF = CallerState.IDLE, CallerState.CONFIRMED, CallerState.BACKOFF
+_WAITING, _COMMITTED = VolunteerState.WAITING, VolunteerState.COMMITTED
+_BUSY = (_WAITING, _COMMITTED)
 
 
 @dataclass
@@ -124,7 +129,7 @@ class _Coop(Action):
             return None
         if follow:
             self._steer(mate.location, speed, distance)
-            return Status.RUNNING
+            return _RUNNING
         return self._steer(mate.location, speed, distance)
 
 
@@ -137,14 +142,14 @@ class CallForHelp(_Coop):
         s = self.session()
         now = self.ctx.now()
         self.ctx.adapter.drive(0.0, 0.0)
-        if s.caller.state is CallerState.IDLE:
+        if s.caller.state is _IDLE:
             pose = self.ctx.state().pose
             self.ctx.adapter.send(s.caller.call(now, concerns=self.ctx.state().held_item,
                                                 position=(pose.x, pose.y)))
-        if s.caller.state is CallerState.CONFIRMED:
+        if s.caller.state is _CONFIRMED:
             self.ctx.partner = s.caller.partner
-            return Status.SUCCESS
-        return Status.RUNNING
+            return _SUCCESS
+        return _RUNNING
 
 
 class WaitForMate(_Coop):
@@ -159,13 +164,13 @@ class WaitForMate(_Coop):
     def update(self) -> Status:
         s = self.session()
         self.ctx.adapter.drive(0.0, 0.0)
-        if s.caller.state is not CallerState.CONFIRMED:
-            return Status.FAILURE
+        if s.caller.state is not _CONFIRMED:
+            return _FAILURE
         mate = self.ctx.focused_map.get(s.caller.partner or "")
         if mate is not None and isinstance(mate.location, Point) and distance2d(
                 mate.location, self.ctx.state().pose) <= self.distance:
-            return Status.SUCCESS
-        return Status.RUNNING
+            return _SUCCESS
+        return _RUNNING
 
 
 class AnswerCall(_Coop):
@@ -181,18 +186,18 @@ class AnswerCall(_Coop):
     def update(self) -> Status:
         s = self.session()
         now = self.ctx.now()
-        if s.volunteer.state in (VolunteerState.WAITING, VolunteerState.COMMITTED):
-            return Status.SUCCESS
+        if s.volunteer.state in _BUSY:
+            return _SUCCESS
         calls = {m.sender: m for m in s.volunteer.open_calls(now)}
         if not calls:
-            return Status.FAILURE
+            return _FAILURE
         choice, utility = self._chosen(calls) or self._play(s, calls)
         target = calls.get(choice or "") if self.yes else next(iter(calls.values()))
         if target is None or not s.volunteer.consider(target, now):
-            return Status.FAILURE
+            return _FAILURE
         self.ctx.adapter.send(s.volunteer.answer(now, yes=self.yes and choice is not None,
                                                  utility=utility))
-        return Status.SUCCESS if self.yes and choice is not None else Status.FAILURE
+        return _SUCCESS if self.yes and choice is not None else _FAILURE
 
     def _chosen(self, calls: dict[str, Message]) -> tuple[str | None, float] | None:
         """The call the Selector's game chose (``choose:`` on its rule), if any."""
@@ -242,11 +247,11 @@ class GoToMate(_Coop):
     def update(self) -> Status:
         s = self.session()
         state = s.volunteer.state
-        if state is VolunteerState.WAITING:
+        if state is _WAITING:
             self.ctx.adapter.drive(0.0, 0.0)
-            return Status.RUNNING
-        if state is not VolunteerState.COMMITTED:
-            return Status.FAILURE
+            return _RUNNING
+        if state is not _COMMITTED:
+            return _FAILURE
         status = self._near_partner(self.distance, follow=False, speed=self.speed)
         if status is not None:
             return status
@@ -254,7 +259,7 @@ class GoToMate(_Coop):
         pos = s.volunteer.position
         if isinstance(pos, tuple | list) and len(pos) >= 2:
             self._steer(Point(float(pos[0]), float(pos[1])), self.speed, self.distance)
-        return Status.RUNNING
+        return _RUNNING
 
 
 class Support(_Coop):
@@ -269,11 +274,11 @@ class Support(_Coop):
 
     def update(self) -> Status:
         s = self.session()
-        if s.volunteer.state is not VolunteerState.COMMITTED:
+        if s.volunteer.state is not _COMMITTED:
             self.ctx.adapter.drive(0.0, 0.0)
-            return Status.SUCCESS  # released: the partnership is over
+            return _SUCCESS  # released: the partnership is over
         self._near_partner(self.distance, follow=True, speed=self.speed)
-        return Status.RUNNING
+        return _RUNNING
 
 
 class EnterHome(_Coop):
@@ -290,17 +295,17 @@ class EnterHome(_Coop):
         s = self.session()
         homes = [h for h in self.ctx.focused_map.of_type("home") if isinstance(h.location, Point)]
         if not homes:
-            return Status.FAILURE
+            return _FAILURE
         target = homes[0].location
         assert isinstance(target, Point)
-        if self._steer(target, self.speed, self.tolerance) is Status.RUNNING:
-            return Status.RUNNING
+        if self._steer(target, self.speed, self.tolerance) is _RUNNING:
+            return _RUNNING
         self.ctx.adapter.release()
         self.ctx.forget_state()
         for msg in s.caller.finish(self.ctx.now()):
             self.ctx.adapter.send(msg)
         self.ctx.partner = None
-        return Status.SUCCESS
+        return _SUCCESS
 
 
 class WatchMate(_Coop):
@@ -325,9 +330,9 @@ class WatchMate(_Coop):
     def update(self) -> Status:
         s = CoopSession.of(self.ctx, self.timing)
         s.pump(self.ctx)
-        if self.leader and s.caller.state is CallerState.BACKOFF:
-            return Status.FAILURE
-        return Status.RUNNING
+        if self.leader and s.caller.state is _BACKOFF:
+            return _FAILURE
+        return _RUNNING
 
 
 COOP_ACTIONS: tuple[type[Action], ...] = (CallForHelp, WaitForMate, AnswerCall, GoToMate,

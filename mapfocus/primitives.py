@@ -37,6 +37,9 @@ from mapfocus.metrics import Param
 from mapfocus.robotstate import RobotState
 from mapfocus.worldobject import WorldObject
 
+# Module constants: an enum member read through its class costs ~20 globals' reads.
+_SUCCESS, _FAILURE, _RUNNING = Status.SUCCESS, Status.FAILURE, Status.RUNNING
+
 
 @dataclass
 class RobotContext:
@@ -122,10 +125,10 @@ class Action(LeanBehaviour):
         d = distance2d(pose, target)
         if d <= tolerance:
             self.ctx.adapter.drive(0.0, 0.0)
-            return Status.SUCCESS
+            return _SUCCESS
         v = min(speed, d / 0.05) / d  # never overshoot in one 50 ms step
         self.ctx.adapter.drive((target.x - pose.x) * v, (target.y - pose.y) * v)
-        return Status.RUNNING
+        return _RUNNING
 
 
 def _nearest(objs: tuple[WorldObject, ...] | Any, pose: Point) -> WorldObject | None:
@@ -160,7 +163,7 @@ class Wander(Action):
             self._next_turn = now + self.turn_every
         self.ctx.adapter.drive(self.speed * math.cos(self._heading),
                                self.speed * math.sin(self._heading))
-        return Status.RUNNING
+        return _RUNNING
 
 
 class MoveToNearest(Action):
@@ -179,7 +182,7 @@ class MoveToNearest(Action):
         target = _nearest(self.ctx.focused_map.of_type(self.type), self.ctx.state().pose)
         if target is None:
             self.ctx.adapter.drive(0.0, 0.0)
-            return Status.FAILURE
+            return _FAILURE
         assert isinstance(target.location, Point)
         return self._steer(target.location, self.speed, self.tolerance)
 
@@ -212,9 +215,9 @@ class FollowPartner(Action):
         mate = None if partner is None else self.ctx.focused_map.get(partner)
         if mate is None or not isinstance(mate.location, Point):
             self.ctx.adapter.drive(0.0, 0.0)
-            return Status.FAILURE
+            return _FAILURE
         self._steer(mate.location, self.speed, self.distance)
-        return Status.RUNNING
+        return _RUNNING
 
 
 class CatchItem(Action):
@@ -226,7 +229,7 @@ class CatchItem(Action):
         self.ctx.adapter.drive(0.0, 0.0)
         caught = self.ctx.adapter.grip()
         self.ctx.forget_state()
-        return Status.SUCCESS if caught else Status.FAILURE
+        return _SUCCESS if caught else _FAILURE
 
 
 class ReleaseItem(Action):
@@ -237,7 +240,7 @@ class ReleaseItem(Action):
     def update(self) -> Status:
         self.ctx.adapter.release()
         self.ctx.forget_state()
-        return Status.SUCCESS
+        return _SUCCESS
 
 
 class StopMoving(Action):
@@ -247,7 +250,7 @@ class StopMoving(Action):
 
     def update(self) -> Status:
         self.ctx.adapter.drive(0.0, 0.0)
-        return Status.SUCCESS
+        return _SUCCESS
 
 
 class Wait(Action):
@@ -265,7 +268,7 @@ class Wait(Action):
 
     def update(self) -> Status:
         self.ctx.adapter.drive(0.0, 0.0)
-        return Status.SUCCESS if self.ctx.now() >= self._until else Status.RUNNING
+        return _SUCCESS if self.ctx.now() >= self._until else _RUNNING
 
 
 class SendMessage(Action):
@@ -283,11 +286,11 @@ class SendMessage(Action):
         if to == "partner":
             to = self.ctx.state().partner
             if to is None:
-                return Status.FAILURE
+                return _FAILURE
         self.ctx.adapter.send(Message(self.message, self.ctx.robot_id,
                                       None if to == "*" else to, {}, self.ctx.now(),
                                       self.ctx.next_seq()))
-        return Status.SUCCESS
+        return _SUCCESS
 
 
 @dataclass

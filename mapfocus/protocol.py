@@ -149,6 +149,7 @@ the leader to calling).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -211,10 +212,20 @@ def call_number(call_id: object) -> int | None:
     >>> call_number("r1/12"), call_number("team/a/3"), call_number("r1"), call_number(7)
     (12, 3, None, None)
     """
+    if type(call_id) is str:
+        return _number_of(call_id)
     if not isinstance(call_id, str):
         return None
+    return _parsed_number(call_id)
+
+
+def _parsed_number(call_id: str) -> int | None:
     _, sep, n = call_id.rpartition("/")
     return int(n) if sep and n.isdigit() else None
+
+
+# Volunteers check every open call's number on every tick: parse each id once.
+_number_of = functools.lru_cache(maxsize=1 << 12)(_parsed_number)
 
 
 @dataclass(frozen=True)
@@ -276,6 +287,16 @@ class VolunteerState(StrEnum):
     COMMITTED = "committed"
 
 
+# Module constants: on Python 3.11 an enum member read through its class
+# (``CallerState.CALLING``) costs ~0.15 us, a module global a twentieth; the
+# machines read their state several times per tick of every robot.
+_IDLE, _CALLING, _CONFIRMED, _BACKOFF = (CallerState.IDLE, CallerState.CALLING,
+                                         CallerState.CONFIRMED, CallerState.BACKOFF)
+_FREE, _CONSIDERING, _WAITING, _COMMITTED = (VolunteerState.FREE, VolunteerState.CONSIDERING,
+                                             VolunteerState.WAITING, VolunteerState.COMMITTED)
+_BUSY = (_WAITING, _COMMITTED)
+
+
 #: Times are floats (a simulated clock is ``tick * dt``): a deadline that falls
 #: on a tick must fire on that tick, not one tick late by a rounding error.
 _EPS = 1e-9
@@ -316,7 +337,7 @@ class Caller:
         self.timing = timing
         #: Decide as soon as this many robots answered (None: wait the window).
         self.expected_answers = expected_answers
-        self.state = CallerState.IDLE
+        self.state = _IDLE
         #: The current call id (kept after a call ends, for the record).
         self.call_id: str | None = None
         #: The confirmed volunteer (CONFIRMED only).
@@ -336,7 +357,7 @@ class Caller:
     @property
     def partner(self) -> str | None:
         """The mate while CONFIRMED, else None (for ``RobotState.partner``)."""
-        return self.mate if self.state is CallerState.CONFIRMED else None
+        return self.mate if self.state is _CONFIRMED else None
 
     @property
     def answers(self) -> dict[str, float]:
@@ -346,7 +367,7 @@ class Caller:
     def call(self, now: float, *, concerns: str | None = None,
              position: tuple[float, float] | None = None) -> Message:
         """Start a new call (from any state but CONFIRMED); the ``help_call``."""
-        if self.state is CallerState.CONFIRMED:
+        if self.state is _CONFIRMED:
             raise ProtocolError(f"{self.robot_id} has a mate already: finish() first")
         if concerns is not None:
             self.concerns = concerns
@@ -360,19 +381,19 @@ class Caller:
             return
         if self.call_id is None or msg.fields.get("call") != self.call_id:
             return  # stale: an answer to a call that is over
-        if self.state is CallerState.CALLING:
+        if self.state is _CALLING:
             self._collect(msg)
-        elif self.state is CallerState.CONFIRMED:
+        elif self.state is _CONFIRMED:
             self._partnered(msg, now)
 
     def poll(self, now: float) -> list[Message]:
         """Messages due at ``now``: decisions, re-calls, heartbeats, releases."""
         out, self._outbox = self._outbox, []
-        if self.state is CallerState.CALLING:
+        if self.state is _CALLING:
             out += self._poll_calling(now)
-        elif self.state is CallerState.CONFIRMED:
+        elif self.state is _CONFIRMED:
             out += self._poll_confirmed(now)
-        elif self.state is CallerState.BACKOFF and _reached(now - self._since,
+        elif self.state is _BACKOFF and _reached(now - self._since,
                                                             self.timing.recall_delay):
             out.append(self._new_call(now))
         return out
@@ -380,18 +401,18 @@ class Caller:
     def finish(self, now: float) -> list[Message]:
         """End the call (item delivered or dropped): IDLE; tell whoever waits."""
         out, self._outbox = self._outbox, []
-        if self.state is CallerState.CONFIRMED and self.mate is not None:
+        if self.state is _CONFIRMED and self.mate is not None:
             out.append(self._to(self.mate, RELEASE, now))
-        elif self.state is CallerState.CALLING:
+        elif self.state is _CALLING:
             out += [self._to(v, DISMISS, now) for v in sorted(self._yes)]
-        self.state, self.mate = CallerState.IDLE, None
+        self.state, self.mate = _IDLE, None
         return out
 
     # -- transitions ---------------------------------------------------------------
     def _new_call(self, now: float) -> Message:
         self._count += 1
         self.call_id = f"{self.robot_id}/{self._count}"
-        self.state, self.mate, self._since = CallerState.CALLING, None, now
+        self.state, self.mate, self._since = _CALLING, None, now
         self._yes, self._no, self._dismissed = {}, set(), set()
         fields = {"call": self.call_id, "concerns": self.concerns, "position": self.position}
         return Message(HELP_CALL, self.robot_id, None, fields, sent_at=now)
@@ -428,7 +449,7 @@ class Caller:
     def _confirm(self, now: float) -> list[Message]:
         # The only place a confirm is made: CALLING -> CONFIRMED, once per call id.
         mate = min(self._yes, key=lambda v: (-self._yes[v], v))
-        self.state, self.mate, self._since = CallerState.CONFIRMED, mate, now
+        self.state, self.mate, self._since = _CONFIRMED, mate, now
         self._last_heard = self._last_beat = now
         others = sorted(v for v in self._yes if v != mate)
         self._dismissed = set(others)
@@ -447,7 +468,7 @@ class Caller:
         return []
 
     def _back_off(self, now: float) -> None:
-        self.state, self.mate, self._since = CallerState.BACKOFF, None, now
+        self.state, self.mate, self._since = _BACKOFF, None, now
 
     def _to(self, robot: str, kind: str, now: float, **fields: Any) -> Message:
         return Message(kind, self.robot_id, robot, {"call": self.call_id, **fields}, sent_at=now)
@@ -470,7 +491,7 @@ class Volunteer:
     def __init__(self, robot_id: str, timing: Timing = DEFAULT_TIMING) -> None:
         self.robot_id = robot_id
         self.timing = timing
-        self.state = VolunteerState.FREE
+        self.state = _FREE
         #: The call considered, answered or committed to (None when FREE).
         self.call_id: str | None = None
         #: The caller of that call: the leader once COMMITTED.
@@ -487,7 +508,7 @@ class Volunteer:
     @property
     def partner(self) -> str | None:
         """The leader while COMMITTED, else None (for ``RobotState.partner``)."""
-        return self.leader if self.state is VolunteerState.COMMITTED else None
+        return self.leader if self.state is _COMMITTED else None
 
     def open_calls(self, now: float) -> list[Message]:
         """Calls heard within ``call_timeout`` and not answered yet, by caller id
@@ -504,24 +525,24 @@ class Volunteer:
         (not a call, its own, stale, already answered, or busy with another)."""
         if call_msg.kind != HELP_CALL or call_msg.sender == self.robot_id:
             return False
-        if self.state in (VolunteerState.WAITING, VolunteerState.COMMITTED):
+        if self.state in _BUSY:
             return False  # at most one call at a time
         if self._stale(call_msg):
             return False
         fields = call_msg.fields
-        self.state, self._since = VolunteerState.CONSIDERING, now
+        self.state, self._since = _CONSIDERING, now
         self.call_id, self.leader = fields["call"], call_msg.sender
         self.concerns, self.position = fields.get("concerns"), fields.get("position")
         return True
 
     def answer(self, now: float, yes: bool, utility: float = 0.0) -> Message:
         """Answer the call under consideration (the decision comes from the game)."""
-        if self.state is not VolunteerState.CONSIDERING or self.leader is None:
+        if self.state is not _CONSIDERING or self.leader is None:
             raise ProtocolError(f"{self.robot_id} is considering no call")
         leader, call_id = self.leader, self.call_id
         self._answered[leader] = call_number(call_id) or 0
         if yes:
-            self.state, self._since = VolunteerState.WAITING, now
+            self.state, self._since = _WAITING, now
             return Message(ANSWER_YES, self.robot_id, leader,
                            {"call": call_id, "utility": float(utility)}, sent_at=now)
         self._free()
@@ -542,18 +563,18 @@ class Volunteer:
         """Messages due at ``now`` (heartbeats, releases); applies the timeouts."""
         out, self._outbox = self._outbox, []
         elapsed, t = now - self._since, self.timing
-        if self.state is VolunteerState.CONSIDERING and _reached(elapsed, t.call_timeout):
+        if self.state is _CONSIDERING and _reached(elapsed, t.call_timeout):
             self._free()
-        elif self.state is VolunteerState.WAITING and _reached(elapsed, t.confirm_timeout):
+        elif self.state is _WAITING and _reached(elapsed, t.confirm_timeout):
             self._free()  # impatience: nobody waits forever
-        elif self.state is VolunteerState.COMMITTED:
+        elif self.state is _COMMITTED:
             out += self._poll_committed(now)
         return out
 
     def quit(self, now: float) -> list[Message]:
         """Give up whatever it is doing: FREE; a leader or caller is told."""
         out, self._outbox = self._outbox, []
-        if self.state in (VolunteerState.WAITING, VolunteerState.COMMITTED):
+        if self.state in _BUSY:
             out.append(self._to_leader(RELEASE, now))
         self._free()
         return out
@@ -568,7 +589,7 @@ class Volunteer:
         n = call_number(msg.fields.get("call")) or 0
         if known is None or n > (call_number(known[0].fields.get("call")) or 0):
             self._calls[msg.sender] = (msg, now)
-        busy = self.state in (VolunteerState.WAITING, VolunteerState.COMMITTED)
+        busy = self.state in _BUSY
         if busy and msg.sender == self.leader and n > (call_number(self.call_id) or 0):
             # A caller never calls while it has a mate: its newer call means our
             # partnership (or our answered call) is over, and its release was lost.
@@ -578,11 +599,11 @@ class Volunteer:
         call_id = msg.fields.get("call")
         if msg.addressee != self.robot_id:
             return  # only a confirm addressed to me can make me a mate
-        if self.state is VolunteerState.WAITING and (call_id, msg.sender) == (
+        if self.state is _WAITING and (call_id, msg.sender) == (
                 self.call_id, self.leader):
-            self.state, self._since = VolunteerState.COMMITTED, now
+            self.state, self._since = _COMMITTED, now
             self._last_heard, self._last_beat = now, -math.inf
-        elif self.state is VolunteerState.COMMITTED and call_id == self.call_id:
+        elif self.state is _COMMITTED and call_id == self.call_id:
             self._last_heard = now  # a duplicate
         else:
             # Too late (I gave up) or not mine: say so, so the caller calls again.
@@ -590,11 +611,11 @@ class Volunteer:
                                         {"call": call_id}, sent_at=now))
 
     def _from_leader(self, msg: Message, now: float) -> None:
-        if self.state is VolunteerState.COMMITTED:
+        if self.state is _COMMITTED:
             self._last_heard = now
             if msg.kind == RELEASE:
                 self._free()
-        elif self.state is VolunteerState.WAITING and msg.kind in (DISMISS, RELEASE):
+        elif self.state is _WAITING and msg.kind in (DISMISS, RELEASE):
             self._free()
 
     def _poll_committed(self, now: float) -> list[Message]:
@@ -608,7 +629,7 @@ class Volunteer:
         return []
 
     def _free(self) -> None:
-        self.state, self.call_id, self.leader = VolunteerState.FREE, None, None
+        self.state, self.call_id, self.leader = _FREE, None, None
         self.concerns = self.position = None
 
     def _to_leader(self, kind: str, now: float) -> Message:

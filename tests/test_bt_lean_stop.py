@@ -94,3 +94,28 @@ def test_an_edited_subtree_is_stopped_by_its_own_method() -> None:
     lean_run, stock_run = _run(True, edit), _run(False, edit)
     assert lean_run == stock_run
     assert "c:INVALID" in lean_run[0]
+
+
+def _parallel_run(is_lean: bool, policy: Callable[[list[py_trees.behaviour.Behaviour]],
+                                                  ParallelPolicy.Base]) -> list[str]:
+    """A parallel whose children finish at different ticks: its verdict and
+    the stop of its still RUNNING children, tick by tick."""
+    journal: Journal = []
+    leaf_class = _LEAN_LEAF if is_lean else _STOCK_LEAF
+    kids = [leaf_class("slow", [R, R, R, S], journal), leaf_class("fast", [R, S], journal),
+            leaf_class("late fail", [R, R, F, R], journal)]
+    m = lean if is_lean else py_trees.composites
+    par = m.Parallel("par", policy=policy(kids), children=kids)
+    for _ in range(6):
+        par.tick_once()
+        journal.append(f"{par.status.name} {par.current_child.name if par.current_child else None}"
+                       f" {[k.status.name for k in kids]}")
+    return journal
+
+
+def test_a_parallel_concludes_and_stops_as_py_trees_does() -> None:
+    for policy in (lambda kids: ParallelPolicy.SuccessOnAll(synchronise=False),
+                   lambda kids: ParallelPolicy.SuccessOnAll(synchronise=True),
+                   lambda kids: ParallelPolicy.SuccessOnOne(),
+                   lambda kids: ParallelPolicy.SuccessOnSelected(kids[1:2])):
+        assert _parallel_run(True, policy) == _parallel_run(False, policy)

@@ -70,7 +70,10 @@ them too, only cheaper. Nor is feedback left stale or skipped.
 Compiled ticks: the first quiet tick of a lean composite or decorator
 generates Python code for its subtree: one function per lean composite or
 decorator, with the logic of :meth:`Sequence._tick_direct` and friends
-unrolled over its children and lean leaves inlined. The code depends only on
+unrolled over its children and lean leaves inlined; likewise one function
+per lean composite or decorator that an interrupt may stop, unrolling the
+``stop(INVALID)`` recursion through the subtree, and a parallel's verdict
+(``_conclude``) with its stop. The code depends only on
 the subtree's shape (a signature of its classes and child counts, taken by a
 cheap walk), so all robots' trees of one shape share it: generated and
 compiled once per shape (see :func:`compile_counts`), then bound to each
@@ -915,7 +918,8 @@ def _nothing() -> None:
 _GENERATED_GLOBALS = {"RUNNING": RUNNING, "SUCCESS": SUCCESS, "FAILURE": FAILURE,
                       "INVALID": INVALID, "Status": Status, "_tick_quietly": _tick_quietly,
                       "_NOT_SUCCESS": _NOT_SUCCESS, "_SELECTED": _SELECTED,
-                      "_NOTHING": _NOTHING, "_pt_logging": pt_logging, "_INFO": _INFO}
+                      "_NOTHING": _NOTHING, "_pt_logging": pt_logging, "_INFO": _INFO,
+                      "_SuccessOnSelected": common.ParallelPolicy.SuccessOnSelected}
 # The generated source is a factory, ``_bind(plan, nodes)``: its nested
 # functions name the nodes and children lists as free variables, so the code
 # objects are shared by all trees of one shape (compiled once, hot in the
@@ -1143,7 +1147,12 @@ class _Compiler:
 
     def _parallel(self, node: behaviour.Behaviour) -> list[str]:
         n, kids = self.name(node), node.children
-        lines = [*self.children_checked(node), f"{n}.validate_policy_configuration()",
+        validate = f"{n}.validate_policy_configuration()"
+        if (getattr(node.__class__, "validate_policy_configuration", None)
+                is composites.Parallel.validate_policy_configuration):
+            # py_trees' check finds nothing to check for the other policies.
+            validate = f"if isinstance({n}.policy, _SuccessOnSelected):\n    {validate}"
+        lines = [*self.children_checked(node), *validate.split("\n"),
                  f"if {n}.status is not RUNNING:"]
         for c in kids:
             lines += _indent(self.stop_invalid(c))
@@ -1152,7 +1161,24 @@ class _Compiler:
         for c in kids:
             tick, _ = self.tick_child(c, "_NOTHING")
             lines += [f"if not (sync and {self.name(c)}.status is SUCCESS):", *_indent(tick)]
-        return [*lines, f"{n}._conclude()"]
+        return [*lines, *self.concluded(node)]
+
+    def concluded(self, node: behaviour.Behaviour) -> list[str]:
+        """Parallel._conclude, with Parallel.stop(s) for s SUCCESS or FAILURE."""
+        n, kids = self.name(node), node.children
+        k = [self.name(c) for c in kids]
+        lines = [f"{n}.current_child = {k[-1]}"]
+        for i, name in enumerate(k):
+            lines += [f"{'if' if i == 0 else 'elif'} {name}.status is FAILURE:",
+                      f"    {n}.current_child = {name}", "    s = FAILURE"]
+        lines += ["else:", f"    s = {n}._policy_verdict(l{n[1:]})"]
+        halt: list[str] = []
+        for kid, name in zip(kids, k, strict=True):
+            halt += [f"if {name}.status is RUNNING:", *_indent(self.stopped_invalid(kid))]
+        term = [f"{n}.terminate(s)"] if self.flag(node, "_calls_term") else []
+        stop = [f'if _pt_logging.level < _INFO or "stop" in {n}.__dict__:', f"    {n}.stop(s)",
+                "else:", *_indent([*halt, *term, f"{n}.status = s", f"{n}._iterator = None"])]
+        return [*lines, "if s is not RUNNING:", *_indent(stop), f"{n}.status = s"]
 
     def _decorated(self, node: behaviour.Behaviour) -> list[str]:
         """Decorator tick after the decorated check: initialise, child, settle."""
