@@ -158,6 +158,58 @@ def _condition_functions() -> list[dict[str, Any]]:
     return rows
 
 
+def _cmd_run(args: argparse.Namespace) -> int:
+    from mapfocus.run import format_summary, run_scenario
+    from mapfocus.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    try:
+        scenario = scenario.with_overrides(
+            robots=args.robots, items=args.items, seed=args.seed,
+            focus=None if args.focus is None else args.focus == "on", strength=args.strength)
+    except ValueError as exc:
+        print(f"mapfocus run: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    if args.animate and not args.out:
+        print("mapfocus run: error: --animate needs --out DIR", file=sys.stderr)
+        return EXIT_USAGE
+    limit = scenario.time_limit if args.time_limit is None else args.time_limit
+    with _Progress(limit, quiet=args.quiet) as progress:
+        result = run_scenario(scenario, out_dir=args.out, time_limit=args.time_limit,
+                              progress=progress)
+    if args.out:
+        from mapfocus.pictures import write_pictures
+
+        result.files += [str(p) for p in write_pictures(args.out, animation=args.animate)]
+    if args.json:
+        print(json.dumps(result.summary(), sort_keys=True))
+    else:
+        print(format_summary(result))
+    return EXIT_OK
+
+
+class _Progress:
+    """A tqdm bar over simulated seconds on stderr (off when not a terminal)."""
+
+    def __init__(self, total: float, *, quiet: bool) -> None:
+        self.total, self.quiet = total, quiet
+        self.bar: Any = None
+
+    def __enter__(self) -> Callable[[float, int], None]:
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=round(self.total), unit="sim s", disable=None if not self.quiet
+                        else True, file=sys.stderr, dynamic_ncols=True)
+
+        def update(t: float, delivered: int) -> None:
+            self.bar.update(round(t) - self.bar.n)
+            self.bar.set_postfix(delivered=delivered, refresh=False)
+        return update
+
+    def __exit__(self, *exc: object) -> None:
+        self.bar.close()
+
+
 def _param_json(p: Any) -> dict[str, Any]:
     out: dict[str, Any] = {"kind": p.kind, "required": p.required, "doc": p.doc}
     if not p.required:
@@ -200,6 +252,22 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--json", action="store_true")
     b.add_argument("--seed", type=int, default=7)
     b.set_defaults(func=_cmd_bench_tick)
+
+    p = sub.add_parser("run", help="run a scenario on the pymunk simulator")
+    p.add_argument("scenario", metavar="SCENARIO", help="a scenario file (kind: scenario)")
+    p.add_argument("--robots", type=int, default=None, help="team size (overrides the file)")
+    p.add_argument("--items", type=int, default=None, help="number of items (pucks)")
+    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--focus", choices=("on", "off"), default=None)
+    p.add_argument("--strength", type=_unit_float, default=None, help="focus strength in [0, 1]")
+    p.add_argument("--time-limit", type=float, default=None, help="simulated seconds")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="write trace.jsonl, focus.json and pictures here")
+    p.add_argument("--animate", choices=("gif", "mp4"), default=None,
+                   help="also write an animation (needs --out)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("metrics", help="list the registered locality metrics")
     p.add_argument("--json", action="store_true")

@@ -387,6 +387,9 @@ _ROBOT_TYPE = Map({
     "radius": Field(_POSITIVE, default=_RT.radius, doc="m"),
     "mass": Field(_POSITIVE, default=_RT.mass, doc="kg"),
     "max_speed": Field(_POSITIVE, default=_RT.max_speed, doc="m/s"),
+    "avoidance": Field(_NON_NEGATIVE, default=_RT.avoidance,
+                       doc="clearance (m) under which drives bend away from robots the range "
+                           "scanners see; 0: no avoidance"),
     "rules": Field(Str(), doc="the rule file robots of this type run, relative to the "
                               "scenario file; omitted: the scenario's"),
     "sensors": Field(_SENSORS),
@@ -762,7 +765,7 @@ def _build(path: str, v: dict[str, Any]) -> Scenario:
             camera["forget"] = tuple(camera["forget"])
         types[name] = RobotType(
             name, radius=t["radius"], mass=t["mass"], max_speed=t["max_speed"],
-            rules=os.path.abspath(resolve_path(path, t["rules"])) if "rules" in t else None,
+            avoidance=t["avoidance"], rules=os.path.abspath(resolve_path(path, t["rules"])) if "rules" in t else None,
             gps=GpsSpec(**sensors.get("gps", {})), gripper=GripperSpec(**sensors.get(
                 "gripper", {})), range=RangeSpec(**sensors.get("range", {})),
             camera=CameraSpec(**camera))

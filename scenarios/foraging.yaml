@@ -21,7 +21,7 @@ items:
   margin: 0.5                     # m from the walls (and outside home)
 
 task:
-  support_radius: 1.0             # a declared supporter must stay this close (m)
+  support_radius: 1.2             # a declared supporter must stay this close to the item (m)
 
 focus:
   enabled: true
@@ -38,6 +38,7 @@ robot_types:
     radius: 0.15                  # m
     mass: 5.0                     # kg
     max_speed: 0.5                # m/s
+    avoidance: 0.15               # m: drives bend away from robots the range scanners see
     sensors:
       gps: {period: 0.1, noise: 0.0}
       gripper: {reach: 0.15}
