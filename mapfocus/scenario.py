@@ -765,7 +765,8 @@ def _build(path: str, v: dict[str, Any]) -> Scenario:
             camera["forget"] = tuple(camera["forget"])
         types[name] = RobotType(
             name, radius=t["radius"], mass=t["mass"], max_speed=t["max_speed"],
-            avoidance=t["avoidance"], rules=os.path.abspath(resolve_path(path, t["rules"])) if "rules" in t else None,
+            avoidance=t["avoidance"],
+            rules=os.path.abspath(resolve_path(path, t["rules"])) if "rules" in t else None,
             gps=GpsSpec(**sensors.get("gps", {})), gripper=GripperSpec(**sensors.get(
                 "gripper", {})), range=RangeSpec(**sensors.get("range", {})),
             camera=CameraSpec(**camera))
