@@ -303,3 +303,21 @@ def test_bodies_stay_in_the_arena_and_each_item_has_at_most_one_holder(
         assert len(holders) == len(set(holders))
         for item, (_, _, holder) in world.item_states().items():
             assert holder is None or world.robot(holder).held == item
+
+
+def test_handshake_messages_become_the_senders_intentions() -> None:
+    world = SimWorld(scenario([("r0", (5.0, 5.0), 0.0), ("r1", (2.0, 2.0), 0.0)], []))
+    radio = world.robot("r1").sensors()[2]
+    modeler = WorldModeler()
+    world.robot("r0").send(Message("help_call", "r0", None, {"call": "r0/1", "concerns": "i0",
+                                                              "position": (5.0, 5.0)}))
+    steps(world, 3)
+    modeler.process(radio, radio.read(world.now), world.now)
+    intent = modeler.view.get("intent:r0")
+    assert intent is not None and intent.type == "intention"
+    assert (intent.attributes["kind"], intent.attributes["concerns"]) == ("carry", "i0")
+    assert (intent.location.x, intent.location.y) == (5.0, 5.0)  # type: ignore[union-attr]
+    world.robot("r0").send(Message("release", "r0", "r1", {"call": "r0/1"}))
+    steps(world, 3)
+    modeler.process(radio, radio.read(world.now), world.now)
+    assert modeler.view.get("intent:r0") is None

@@ -16,7 +16,10 @@ delays the range scanners (the World Modeler's sensors run in parallel).
   a ray with no hit deletes its object. All robots' rays are cast in one
   numpy pass per step (:meth:`mapfocus.sim.world.SimWorld.range_scans`).
 * :class:`RadioSensor` -- the communication device's receiver: every
-  delivered message, once, as a ``communication`` object located EveryWhere.
+  delivered message, once, as a ``communication`` object located EveryWhere;
+  what the handshake messages declare becomes the sender's ``intention``
+  object, located where the sender was (and a message's beacon position
+  places its sender's ``robot`` object).
 
 The GPS-like device and the gripper's caught-something sensor are read
 through :meth:`~mapfocus.sim.world.SimRobot.state` (pose and held item).
@@ -30,7 +33,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from mapfocus.gs import Point, angle_diff
+from mapfocus.gs import EVERYWHERE, Point, angle_diff
 from mapfocus.messages import Message, as_world_object
 from mapfocus.modeler import Delete, Op, Upsert
 from mapfocus.worldmodel import Snapshot
@@ -157,6 +160,33 @@ class RangeScanners:
         return ops
 
 
+#: What a message says its sender intends (the handshake of :mod:`mapfocus.protocol`).
+INTENTIONS = {"help_call": "carry", "answer_yes": "support", "confirm": "lead"}
+#: Messages that end the sender's declared intention.
+ENDS = ("release", "dismiss", "answer_no")
+
+
+def _intention(m: Message) -> list[Op]:
+    """The sender's intention, as one ``intention`` object per robot
+    (``intent:<sender>``), located where the sender said it was: a call means
+    "I will carry ``concerns``", a yes "I will support the caller", a confirm
+    "I lead, with you"; a release, dismissal or no ends it."""
+    oid = f"intent:{m.sender}"
+    if m.kind in ENDS:
+        return [Delete(oid, missing_ok=True)]
+    what = INTENTIONS.get(m.kind)
+    if what is None:
+        return []
+    pos = m.fields.get("position")
+    where = Point(float(pos[0]), float(pos[1])) if isinstance(pos, tuple | list) \
+        and len(pos) >= 2 else EVERYWHERE
+    concerns = m.fields.get("concerns") if m.kind == "help_call" else m.addressee
+    attrs = {"sender": m.sender, "addressee": "*" if m.broadcast else m.addressee,
+             "concerns": concerns, "kind": what}
+    return [Upsert(WorldObject(oid, "intention", where, attrs, timestamp=m.sent_at,
+                               source=f"robot:{m.sender}"))]
+
+
 class RadioSensor:
     """Received messages, once each, as ``communication`` objects; a message
     that carries its sender's ``position`` also places that ``robot`` there
@@ -187,6 +217,7 @@ class RadioSensor:
             obj = as_world_object(m)
             ops.append(Upsert(obj))
             self._held.append((m.sent_at, obj.id))
+            ops += _intention(m)
             pos = m.fields.get("position")
             if isinstance(pos, tuple | list) and len(pos) >= 2 and m.sender != self.robot.robot_id:
                 told = Point(float(pos[0]), float(pos[1]))
