@@ -9,7 +9,7 @@ llb:
   Wander:
     doc: randomly move in the environment
     action: wander
-    with: {speed: 0.3, turn_every: 3.0}
+    with: {speed: 0.3, turn_every: 6.0}
   GoToItem:
     doc: move toward a recognised item
     params: {speed: {kind: float, default: 0.4}}
@@ -36,7 +36,7 @@ llb:
   EnterHomeArea:
     doc: enter the home area and leave the item there
     action: enter_home
-    with: {speed: 0.3}
+    with: {speed: 0.3, tolerance: 0.7}   # the item rides 0.25 m ahead: well inside home
   AnswerYes:
     doc: positively answer a help request (when the game picks me)
     action: answer_call

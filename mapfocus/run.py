@@ -10,9 +10,13 @@ a :class:`RunResult` whose :meth:`~RunResult.summary` is what
 
 The trace
     One JSON object per line (``trace.jsonl`` when an output folder is
-    given): a ``header`` (scenario, seed, arena, home, robots, focus), then
+    given): a ``header`` (scenario, seed, arena, home as ``[x0, y0, x1, y1]``,
+    item count and radius, robots with radius, range-scanner range and
+    camera range and field of view in degrees, focus), then
     per step a ``step`` record -- ground-truth poses, held items, each
-    robot's active behaviour and world-model and focused-map sizes, the
+    robot's active behaviour (``NAME`` or ``NAME@role`` for a CB) and
+    world-model and focused-map sizes; headings in radians counter-clockwise
+    from +x), the
     events of the step (messages sent, delivered and lost, grips, releases,
     deliveries, refused task-rule violations) -- and, whenever a robot's
     decision changes (FSA state, behaviour, role, rule, transition, or any
@@ -224,7 +228,7 @@ def focus_snapshot(team: Team, robot: str) -> dict[str, Any]:
     """One robot's world model and focused map now, as plain data (Fig. 5)."""
     m = team.members[robot]
     state = m.ctx.adapter.state()
-    return {"robot": robot, "t": team.world.now,
+    return {"robot": robot, "t": team.world.now, "tick": team.world.tick,
             "pose": [state.pose.x, state.pose.y, state.heading],
             "world_model": [_obj(o) for o in sorted(m.modeler.view.snapshot().values(),
                                                      key=lambda o: o.id)],
@@ -254,7 +258,8 @@ def _header(sc: Scenario, world: SimWorld) -> dict[str, Any]:
     return {"type": "header", "scenario": sc.name, "seed": sc.seed, "dt": sc.dt,
             "arena": {"width": sc.arena.width, "height": sc.arena.height,
                       "home": list(world.home_box)},
-            "item_radius": sc.items.radius, "support_radius": sc.task.support_radius,
+            "item_radius": sc.items.radius, "items": len(world.item_states()),
+            "support_radius": sc.task.support_radius,
             "robots": robots, "focus": dataclasses.asdict(sc.focus),
             "time_limit": sc.time_limit}
 

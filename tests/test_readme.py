@@ -43,6 +43,6 @@ def test_readme_starts_with_the_two_commands() -> None:
     assert first_block is not None
     lines = [ln for ln in first_block.group(1).splitlines() if ln.strip()]
     assert len(lines) == 2
-    assert "mapfocus demo" in lines[0] and "pytest" in lines[1]
+    assert "mapfocus run scenarios/foraging.yaml" in lines[0] and "pytest" in lines[1]
     ci = (README.parent / ".ci" / "run").read_text()
     assert lines[1].split("#")[0].strip() in ci
