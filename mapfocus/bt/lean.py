@@ -936,6 +936,14 @@ def _indent(lines: list[str]) -> list[str]:
     return ["    " + line for line in lines]
 
 
+def _patched(n: str, method: str) -> str:
+    """Generated test: is ``method`` of node ``n`` not its class's (patched onto
+    the instance)? Not ``"stop" in n.__dict__``: on Python 3.11 reading an
+    object's ``__dict__`` turns its inline attribute values into a real dict,
+    which slows every later attribute access of that node."""
+    return f'getattr({n}.{method}, "__func__", None) is not {n}.__class__.{method}'
+
+
 def _decorated(node: behaviour.Behaviour) -> behaviour.Behaviour:
     return cast(decorators.Decorator, node).decorated
 
@@ -1027,7 +1035,7 @@ class _Compiler:
         if key not in self.stop_calls:
             n = self.name(node)
             self.stop_calls[key] = f"g{n[1:]}()"
-            lines = [f'if _pt_logging.level < _INFO or "stop" in {n}.__dict__:',
+            lines = [f"if _pt_logging.level < _INFO or {_patched(n, 'stop')}:",
                      f"    return {n}.stop(INVALID)"]
             term = [f"{n}.terminate(INVALID)"] if self.flag(node, "_calls_term") else []
             if self.shape(node) in ("decorator", "oneshot"):
@@ -1176,7 +1184,7 @@ class _Compiler:
         for kid, name in zip(kids, k, strict=True):
             halt += [f"if {name}.status is RUNNING:", *_indent(self.stopped_invalid(kid))]
         term = [f"{n}.terminate(s)"] if self.flag(node, "_calls_term") else []
-        stop = [f'if _pt_logging.level < _INFO or "stop" in {n}.__dict__:', f"    {n}.stop(s)",
+        stop = [f"if _pt_logging.level < _INFO or {_patched(n, 'stop')}:", f"    {n}.stop(s)",
                 "else:", *_indent([*halt, *term, f"{n}.status = s", f"{n}._iterator = None"])]
         return [*lines, "if s is not RUNNING:", *_indent(stop), f"{n}.status = s"]
 
