@@ -166,7 +166,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
     try:
         scenario = scenario.with_overrides(
             robots=args.robots, items=args.items, seed=args.seed,
-            focus=None if args.focus is None else args.focus == "on", strength=args.strength)
+            focus=None if args.focus is None else args.focus == "on", strength=args.strength,
+            compute_rate=args.compute_rate,
+            focus_exempt=None if args.focus_exempt is None else
+            [t for t in args.focus_exempt.split(",") if t])
     except ValueError as exc:
         print(f"mapfocus run: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -261,6 +264,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--focus", choices=("on", "off"), default=None)
     p.add_argument("--strength", type=_unit_float, default=None, help="focus strength in [0, 1]")
     p.add_argument("--time-limit", type=float, default=None, help="simulated seconds")
+    p.add_argument("--compute-rate", type=float, default=None,
+                   help="Selector work units per simulated second (default: free decisions)")
+    p.add_argument("--focus-exempt", metavar="TYPES", default=None,
+                   help="comma-separated object types focus never filters (ablation)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--out", metavar="DIR", default=None,
                    help="write trace.jsonl, focus.json and pictures here")

@@ -50,6 +50,9 @@ class FocusConfig:
     default: Metric = field(default_factory=Everywhere_)
     enabled: bool = True
     strength: float = 1.0
+    #: Types that focus never filters (IsLocal always true for them): the
+    #: ablation that switches off one mechanism of focus at a time.
+    exempt: frozenset[str] = frozenset()
     _effective: dict[str, Metric] = field(default_factory=dict, init=False, repr=False,
                                           compare=False)
 
@@ -64,7 +67,7 @@ class FocusConfig:
 
     def metric_for(self, type_name: str) -> Metric:
         """The metric in force for ``type_name`` (after strength, on/off)."""
-        if self.off:
+        if self.off or type_name in self.exempt:
             return _ALWAYS
         cached = self._effective.get(type_name)
         if cached is None:
@@ -80,10 +83,15 @@ class FocusConfig:
         return self.metric_for(obj.type).local(obj, state, ctx)
 
     def with_strength(self, strength: float) -> FocusConfig:
-        return FocusConfig(self.metrics, self.default, self.enabled, strength)
+        return FocusConfig(self.metrics, self.default, self.enabled, strength, self.exempt)
 
     def switched_off(self) -> FocusConfig:
-        return FocusConfig(self.metrics, self.default, False, self.strength)
+        return FocusConfig(self.metrics, self.default, False, self.strength, self.exempt)
 
     def switched_on(self) -> FocusConfig:
-        return FocusConfig(self.metrics, self.default, True, self.strength)
+        return FocusConfig(self.metrics, self.default, True, self.strength, self.exempt)
+
+    def exempting(self, types: frozenset[str]) -> FocusConfig:
+        """The same focus, except that objects of ``types`` are always local."""
+        return FocusConfig(self.metrics, self.default, self.enabled, self.strength,
+                           frozenset(types))

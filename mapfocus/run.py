@@ -73,6 +73,8 @@ class RunResult:
     violations: int
     trace_sha256: str
     steps: int
+    time_limit_s: float = 0.0
+    decision_work: int = 0  # work units of every decision computed, all robots
     files: list[str] = field(default_factory=list)
 
     def summary(self) -> dict[str, Any]:
@@ -87,6 +89,9 @@ class RunResult:
             "wall_s": self.wall_s, "timed_out": self.timed_out, "messages": self.messages,
             "behaviour_switches": self.behaviour_switches, "violations": self.violations,
             "trace_sha256": self.trace_sha256, "steps": self.steps,
+            "time_limit_s": self.time_limit_s, "compute_rate": sc.compute.rate,
+            "ablation": sc.ablation.label, "focus_exempt": list(sc.ablation.focus_exempt),
+            "decision_work": self.decision_work,
         }
 
 
@@ -156,7 +161,8 @@ def run_scenario(scenario: Scenario, *, out_dir: str | Path | None = None,
                  if r.kind.avoidance > 0}
     team = Team.build(load_team_rules(scenario), world, seed=scenario.seed,
                       focus_switch=(scenario.focus.enabled, scenario.focus.strength),
-                      avoidance=avoidance)
+                      avoidance=avoidance, exempt=scenario.ablation.focus_exempt,
+                      compute_rate=scenario.compute.rate)
     watched = snapshot_robot or min(team.members)
     if watched not in team.members:
         raise ValueError(f"no robot {watched!r} in the team (robots: {sorted(team.members)})")
@@ -196,6 +202,7 @@ class _Loop:
         self.last: dict[str, tuple[Any, ...]] = {}
         self.active: dict[str, str] = {}
         self.switches = 0
+        self.work = 0
 
     def step(self) -> None:
         t = self.world.now
@@ -209,6 +216,7 @@ class _Loop:
         self.trace.write({"type": "step", **record, "events": self.world.take_events()})
 
     def _decision(self, t: float, rid: str, d: Decision) -> None:
+        self.work += d.work
         key = d.key
         if rid in self.active and self.active[rid] != key:
             self.switches += 1
@@ -273,7 +281,8 @@ def _result(sc: Scenario, world: SimWorld, loop: _Loop, sha: str, wall: float,
         first_delivery_s=first, completion_s=world.now if done else None,
         sim_time_s=round(world.now, 9), wall_s=round(wall, 3), timed_out=not done,
         messages=world.radio.sent, behaviour_switches=loop.switches,
-        violations=world.violations, trace_sha256=sha, steps=world.tick)
+        violations=world.violations, trace_sha256=sha, steps=world.tick, time_limit_s=limit,
+        decision_work=loop.work)
 
 
 class _NullSink:

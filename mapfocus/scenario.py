@@ -194,6 +194,27 @@ class FocusSpec:
 
 
 @dataclass(frozen=True)
+class ComputeSpec:
+    """Bounded on-board computing for the Selector: ``rate`` work units (the
+    conditions, objects and joint choices a decision counts) per simulated
+    second; a decision is committed only once its work is done, the current
+    behaviour running meanwhile. None: decisions take no time."""
+
+    rate: float | None = None
+
+
+@dataclass(frozen=True)
+class AblationSpec:
+    """Switches for taking focus apart: objects of the types in
+    ``focus_exempt`` are never filtered (IsLocal always true for them, focus
+    otherwise on), so that each mechanism's share of the focus effect can be
+    measured; ``label`` names the variant in summaries and reports."""
+
+    label: str = ""
+    focus_exempt: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A whole scenario, paths resolved (``rules`` absolute or as given)."""
 
@@ -210,6 +231,8 @@ class Scenario:
     radio: RadioSpec = field(default_factory=RadioSpec)
     task: TaskSpec = field(default_factory=TaskSpec)
     focus: FocusSpec = field(default_factory=FocusSpec)
+    compute: ComputeSpec = field(default_factory=ComputeSpec)
+    ablation: AblationSpec = field(default_factory=AblationSpec)
 
     def robots(self) -> tuple[RobotEntry, ...]:
         """Every robot of the team, sorted by id."""
@@ -227,8 +250,10 @@ class Scenario:
 
     def with_overrides(self, *, robots: int | None = None, items: int | None = None,
                        seed: int | None = None, focus: bool | None = None,
-                       strength: float | None = None) -> Scenario:
-        """A copy with the command line's overrides applied.
+                       strength: float | None = None, time_limit: float | None = None,
+                       compute_rate: float | None = None, ablation: str | None = None,
+                       focus_exempt: tuple[str, ...] | list[str] | None = None) -> Scenario:
+        """A copy with the command line's (or a sweep's) overrides applied.
 
         Raises :class:`ValueError` for ``robots`` on a team given as an explicit
         member list, and for out-of-range values.
@@ -254,6 +279,19 @@ class Scenario:
             if not 0.0 <= strength <= 1.0:
                 raise ValueError(f"--strength must be in [0, 1], not {strength}")
             sc = dataclasses.replace(sc, focus=dataclasses.replace(sc.focus, strength=strength))
+        if time_limit is not None:
+            if not time_limit > 0:
+                raise ValueError(f"--time-limit must be > 0, not {time_limit}")
+            sc = dataclasses.replace(sc, time_limit=float(time_limit))
+        if compute_rate is not None:
+            if not compute_rate > 0:
+                raise ValueError(f"--compute-rate must be > 0, not {compute_rate}")
+            sc = dataclasses.replace(sc, compute=ComputeSpec(float(compute_rate)))
+        if ablation is not None or focus_exempt is not None:
+            ab = sc.ablation
+            sc = dataclasses.replace(sc, ablation=AblationSpec(
+                ab.label if ablation is None else ablation,
+                ab.focus_exempt if focus_exempt is None else tuple(sorted(focus_exempt))))
         return sc
 
 
@@ -347,6 +385,15 @@ _FOCUS = Map({
     "strength": Field(OneOf(Null, _number(ge=0, le=1)), default=_FC.strength,
                       doc="in [0, 1]; null: the rule set's"),
 }, name="focus")
+_COMPUTE = Map({
+    "rate": Field(OneOf(Null, _POSITIVE), default=None,
+                  doc="Selector work units per simulated second; null: decisions are free"),
+}, name="compute")
+_ABLATION = Map({
+    "label": Field(Str(), default="", doc="the variant's name in summaries and reports"),
+    "focus_exempt": Field(List(Str()), default=[],
+                          doc="object types focus never filters (one mechanism off)"),
+}, name="ablation")
 _RADIO = Map({
     "range": Field(OneOf(Null, _POSITIVE), default=_RD.range, doc="m; null: the whole arena"),
     "latency": Field(_NON_NEGATIVE, default=_RD.latency, doc="s"),
@@ -441,6 +488,8 @@ SCENARIO_SCHEMA = Map({
     "items": Field(_ITEMS),
     "task": Field(_TASK),
     "focus": Field(_FOCUS),
+    "compute": Field(_COMPUTE),
+    "ablation": Field(_ABLATION),
     "radio": Field(_RADIO),
     "robot_types": Field(MapOf(_ROBOT_TYPE, key=_NAME), required=True,
                          doc="robot type name -> body, drive, sensors, rule set"),
@@ -703,6 +752,13 @@ class _Checker:
 
     def rules(self) -> None:
         top = self.rule_file(("rules",), self.v.get("rules"))
+        exempt = _get(self.v, "ablation", "focus_exempt")
+        if top is not None and isinstance(exempt, list):
+            known = top.types.object_types
+            for i, tname in enumerate(exempt):
+                if isinstance(tname, str) and tname not in known:
+                    self.error(("ablation", "focus_exempt", i), "unknown-type",
+                               f"unknown object type '{tname}'", hint=did_you_mean(tname, known))
         types = _get(self.v, "robot_types")
         if not isinstance(types, dict):
             return
@@ -794,6 +850,9 @@ def _build(path: str, v: dict[str, Any]) -> Scenario:
         robot_types=types, team=team,
         radio=RadioSpec(**v.get("radio", {})), task=TaskSpec(**v.get("task", {})),
         focus=FocusSpec(**v.get("focus", {})),
+        compute=ComputeSpec(**v.get("compute", {})),
+        ablation=AblationSpec(v.get("ablation", {}).get("label", ""), tuple(sorted(
+            v.get("ablation", {}).get("focus_exempt", [])))),
     )
 
 

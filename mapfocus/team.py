@@ -57,6 +57,10 @@ class Team:
     members: dict[str, Member]
     decisions: list[tuple[float, str, Decision]] = field(default_factory=list)
     record: bool = False
+    #: Selector work units per second (None: decisions take no time).
+    compute_rate: float | None = None
+    #: Each robot's decision in the making: (decision, time it is done).
+    pending: dict[str, tuple[Decision, float]] = field(default_factory=dict)
 
     @property
     def brains(self) -> dict[str, RobotBrain]:
@@ -66,7 +70,8 @@ class Team:
     def build(cls, rules: RuleSet | Mapping[str, RuleSet], world: Any, *, seed: int,
               focus: FocusConfig | None = None, focus_switch: tuple[bool, float | None] | None
               = None, lean: bool = True, robots: Iterable[str] | None = None,
-              avoidance: Mapping[str, tuple[float, float]] | None = None) -> Team:
+              avoidance: Mapping[str, tuple[float, float]] | None = None,
+              exempt: Iterable[str] = (), compute_rate: float | None = None) -> Team:
         """Compile ``rules`` (one set for all, or a set per robot id) for every
         robot of ``world`` (in id order).
 
@@ -75,16 +80,23 @@ class Team:
         on/off switch and (unless None) the strength. ``avoidance`` gives
         robots ``(radius, gap)`` of the range-scanner obstacle avoidance
         (:class:`~mapfocus.avoidance.AvoidingAdapter`) under every drive.
+        Objects of the ``exempt`` types are never filtered by focus. With a
+        ``compute_rate`` (work units per second) each decision takes
+        ``decision.work / compute_rate`` seconds: the robot goes on running
+        its committed behaviour until the new decision is done (bounded
+        on-board computing); None: decisions are instantaneous.
         """
         members: dict[str, Member] = {}
         ids = sorted(robots) if robots is not None else sorted(r.robot_id for r in world.robots)
         for k, rid in enumerate(ids):
             robot = world.robot(rid)
             own = rules if isinstance(rules, RuleSet) else rules[rid]
-            members[rid] = _member(own, rid, robot, k, seed=seed,
-                                   focus=focus or _switched(own.focus, focus_switch), lean=lean,
+            cfg = focus or _switched(own.focus, focus_switch)
+            if exempt:
+                cfg = cfg.exempting(frozenset(exempt))
+            members[rid] = _member(own, rid, robot, k, seed=seed, focus=cfg, lean=lean,
                                    avoid=(avoidance or {}).get(rid))
-        return cls(world, members)
+        return cls(world, members, compute_rate=compute_rate)
 
     def step(self) -> list[tuple[str, Decision]]:
         """Sense and focus up to now, decide and tick every robot, move the world;
@@ -94,12 +106,34 @@ class Team:
             m.runtime.run_until(t + 1e-9)
         decided: list[tuple[str, Decision]] = []
         for rid, m in self.members.items():
-            decision = m.brain.step()
-            decided.append((rid, decision))
-            if self.record:
-                self.decisions.append((t, rid, decision))
+            decision = m.brain.step() if self.compute_rate is None else self._bounded(rid, m, t)
+            if decision is not None:
+                decided.append((rid, decision))
+                if self.record:
+                    self.decisions.append((t, rid, decision))
         self.world.step()
         return decided
+
+    def _bounded(self, rid: str, m: Member, t: float) -> Decision | None:
+        """Commit the decision in the making once its work is done, start the
+        next one at once, and tick; the decision committed now, if any."""
+        assert self.compute_rate is not None
+        committed = None
+        pending = self.pending.get(rid)
+        if pending is not None and pending[1] <= t + 1e-9:
+            m.brain.commit(pending[0])
+            committed, pending = pending[0], None
+            del self.pending[rid]
+        if pending is None:
+            decision = m.brain.decide()
+            done = t + decision.work / self.compute_rate
+            if done <= t + 1e-9:  # no work: committed at once
+                m.brain.commit(decision)
+                committed = decision
+            else:
+                self.pending[rid] = (decision, done)
+        m.brain.tick()
+        return committed
 
     def run(self, steps: int) -> None:
         for _ in range(steps):

@@ -97,3 +97,38 @@ def test_lossy_radio_still_brings_an_item_home() -> None:
     world, team = team_of(_two_robots(loss=0.3))
     assert run_until(world, team, lambda: bool(world.delivered), 400.0)
     assert world.violations <= 3
+
+
+def test_bounded_computing_delays_each_decision_by_its_work() -> None:
+    sc = load_scenario(SCENARIO).with_overrides(robots=1, items=1)
+    moved = {}
+    for rate in (None, 1.0):
+        s = sc if rate is None else sc.with_overrides(compute_rate=rate)
+        world, team = team_of(s)
+        team.compute_rate = s.compute.rate
+        start = world.true_position("r0")
+        committed: list[float] = []
+        while world.now < 1.0:
+            committed += [world.now for _ in team.step()]
+        moved[rate] = world.true_position("r0") != start
+        if rate is not None:  # the first decision (work >= 1) is still in the making
+            decision, done = team.pending["r0"]
+            assert not committed and done == decision.work / rate >= 1.0
+    assert moved[None] and not moved[1.0]  # idle until its first decision is done
+
+
+def test_exempt_types_are_never_filtered() -> None:
+    sc = load_scenario(SCENARIO).with_overrides(robots=2, items=6)
+    sizes = {}
+    for exempt in ((), ("item",)):
+        world = SimWorld(sc)
+        team = Team.build(load_team_rules(sc), world, seed=sc.seed, exempt=exempt)
+        for _ in range(400):
+            team.step()
+        m = team.members["r0"]
+        wm_items = {o.id for o in m.modeler.view.snapshot().values() if o.type == "item"}
+        fm_items = {o.id for o in m.ctx.focused_map.of_type("item")}
+        sizes[exempt] = (len(wm_items), len(fm_items))
+        if exempt:
+            assert fm_items == wm_items
+    assert sizes[()][1] <= sizes[()][0]
