@@ -36,7 +36,7 @@ llb:
   EnterHomeArea:
     doc: enter the home area and leave the item there
     action: enter_home
-    with: {speed: 0.3, tolerance: 0.7}   # the item rides 0.25 m ahead: well inside home
+    with: {speed: 0.3, tolerance: 0.4}   # close enough: a second pair can drop beside it
   AnswerYes:
     doc: positively answer a help request (when the game picks me)
     action: answer_call
