@@ -34,11 +34,16 @@ The pictures
       markers; in the world-model panel an object the focus dropped is hollow.
       The robot's pose is drawn in both. EveryWhere objects have no place on a
       map, so a box under each panel counts them by type.
-    * :func:`animate` -- the arena snapshot redrawn for each frame into a GIF
-      (Pillow) or an MP4 (ffmpeg, if installed).
+    * :func:`animate` -- the arena snapshot of each frame into a GIF (Pillow)
+      or an MP4 (ffmpeg, if installed). The static parts (axes and ticks,
+      walls, home, legend) are rendered once; per frame the kept moving
+      artists are updated and drawn over that background, and a text drawn
+      before (a label, the census, the events) is pasted from its kept
+      pixels: a frame costs a fraction of a full redraw and looks the same.
     * :func:`write_pictures` -- all of the above from an output directory.
 
-Every text the tests look at carries a ``gid``: ``title``, ``label:ROBOT``,
+Every text the tests look at carries a ``gid``: ``title`` (its first line: scenario, seed,
+team, focus), ``title:time`` (its second: ``t`` and delivered count), ``label:ROBOT``,
 ``census``, ``events``, ``panel:world_model``, ``panel:focused_map``,
 ``everywhere:world_model``, ``everywhere:focused_map``; scatter collections of
 :func:`draw_focus` are ``objects:PANEL:TYPE:in`` (in the focused map) or
@@ -68,15 +73,20 @@ from collections import Counter
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal, NamedTuple, TypeAlias
+from typing import Any, Literal, NamedTuple, TypeAlias, TypeVar
 
+import numpy as np
+import numpy.typing as npt
 from matplotlib.animation import FFMpegWriter, PillowWriter
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Rectangle, Wedge
+from matplotlib.text import Text
+from matplotlib.transforms import Bbox
 from PIL import Image
 
 from mapfocus.errors import MapFocusError
@@ -109,6 +119,7 @@ MAX_ANIMATION_FRAMES = 300
 _EPS = 1e-9  # s: a step "at" t may carry float noise (0.6 written as 0.6000000000000001)
 PathLike: TypeAlias = str | Path
 Rect: TypeAlias = tuple[float, float, float, float]  # x0, y0, x1, y1 in display pixels
+_A = TypeVar("_A", bound=Artist)
 
 
 class PictureError(MapFocusError, ValueError):
@@ -147,8 +158,10 @@ class RobotSpec:
 class TraceHeader:
     """Line 1 of ``trace.jsonl``: what stays fixed during the run.
 
-    ``home`` is the home area as ``(x0, y0, x1, y1)`` in metres; ``raw`` is
-    the header record as read, for fields this module does not interpret.
+    ``home`` is the home area as ``(x0, y0, x1, y1)`` in metres; ``items``
+    the number of items of the run (None if the header does not say; a step
+    then gives ``delivered + len(items)``); ``raw`` is the header record as
+    read, for fields this module does not interpret.
     """
 
     scenario: str
@@ -162,6 +175,7 @@ class TraceHeader:
     robots: tuple[RobotSpec, ...]
     focus_enabled: bool
     focus_strength: float
+    items: int | None = None
     raw: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
     def robot(self, robot_id: str) -> RobotSpec | None:
@@ -467,6 +481,7 @@ def _parse_header(path: Path, record: Mapping[str, Any]) -> TraceHeader:
             robots=tuple(robots),
             focus_enabled=enabled,
             focus_strength=_num(focus.get("strength", 1.0), "focus.strength"),
+            items=None if record.get("items") is None else _int(record["items"], "items"),
             raw=record,
         )
     except _BadFieldError as exc:
@@ -527,6 +542,7 @@ _ARENA_SIZE = (10.0, 8.0)  # inches
 _FOCUS_SIZE = (12.0, 7.0)
 _LABEL_FONT = 7.0
 _LABEL_PAD = 0.15  # of the white box behind a label, in font sizes
+_LINE_SPACING = 1.2  # matplotlib's: baseline to baseline, in heights of "lp" above its baseline
 _WALL = "#444444"
 _HOME = "#b8e0b8"
 _ITEM = "#e69f00"
@@ -621,11 +637,25 @@ def _overlap(a: Rect, b: Rect) -> bool:
 
 # -- the arena (Fig. 4) ------------------------------------------------------------------------
 class _Arena:
-    """A figure of the arena whose per-step artists can be redrawn, for stills and animations."""
+    """A figure of the arena whose per-step artists are kept and updated, for stills and animations.
 
-    def __init__(self, header: TraceHeader, dpi: float) -> None:
+    The static parts (axes and ticks, walls, home area, legend) are drawn
+    once. :meth:`update` sets the moving artists -- items, support rims,
+    links, robots, heading lines, labels and their leader lines, the title
+    and the side texts -- to a frame: artists are made the first time an
+    item or robot appears and reused after, shown, hidden and moved, never
+    cleared. With ``animated`` they are left out of the figure's own draw
+    (matplotlib's ``animated`` flag), so :class:`_Blitter` can draw them over
+    a cached background.
+    """
+
+    def __init__(self, header: TraceHeader, dpi: float, *, animated: bool = False) -> None:
         self.header = header
+        self.animated = animated
         self.fig, self.renderer = _new_figure(_ARENA_SIZE, dpi)
+        canvas = self.fig.canvas
+        assert isinstance(canvas, FigureCanvasAgg)
+        self.canvas = canvas
         self.colours = _type_colours(header)
         self.specs = {spec.id: spec for spec in header.robots}
         self.ax = ax = _map_axes(self.fig, (0.7, 0.6, 6.6, 6.5), _extent(header))
@@ -642,7 +672,50 @@ class _Arena:
             frameon=True)
         box = self.legend_artist.get_window_extent(self.renderer)
         self.side_top = box.y0 / self.fig.dpi - 0.15  # inches; census and events go below
-        self.dynamic: list[Any] = []
+        # the moving artists, made once each and updated per frame
+        self.map_artists: list[Any] = []  # in the axes, in the order made
+        self.items: dict[str, tuple[Circle, Circle]] = {}  # id -> (disc, support rim)
+        self.robots: dict[str, Circle] = {}
+        self.labels: dict[str, tuple[Text, Line2D]] = {}  # id -> (label, leader line)
+        self.links = self._keep(LineCollection([], colors="black", linewidths=1, zorder=2.5))
+        self.headings = self._keep(LineCollection([], colors="black", linewidths=1.5, zorder=5))
+        self.omitted = self._keep(Text(0.01, 0.01, "", transform=ax.transAxes, fontsize=7,
+                                       color="#555555", gid="labels-omitted", zorder=7))
+        # the title's two lines are two texts, laid out as one two-line text would be: the
+        # first (fixed during a run) can then be pasted, only the second is drawn anew
+        self.title = self._figure_text(0.5, 1 - 0.25 / _ARENA_SIZE[1], ha="center",
+                                       fontsize=12, fontweight="bold", gid="title")
+        _, lp_h, lp_d = self.renderer.get_text_width_height_descent(
+            "lp", self.title.get_fontproperties(), ismath=False)  # type: ignore[no-untyped-call]
+        fig_h = float(self.fig.bbox.height)
+        baseline = (1 - 0.25 / _ARENA_SIZE[1]) * fig_h - (lp_h - lp_d) * (1 + _LINE_SPACING)
+        self.title_time = self._figure_text(0.5, baseline / fig_h, ha="center", va="baseline",
+                                            fontsize=12, fontweight="bold", gid="title:time")
+        left = 7.45 / _ARENA_SIZE[0]
+        self.census = self._figure_text(left, self.side_top / _ARENA_SIZE[1], ha="left",
+                                        fontsize=8, family="monospace", gid="census")
+        self.events = self._figure_text(left, self.side_top / _ARENA_SIZE[1], ha="left",
+                                        fontsize=7, family="monospace", color="#333333",
+                                        gid="events")
+
+    def _keep(self, artist: _A) -> _A:
+        """Add ``artist`` to the axes as one of the moving artists of the map."""
+        artist.set_animated(self.animated)
+        if isinstance(artist, Patch):
+            self.ax.add_patch(artist)
+        elif isinstance(artist, LineCollection):
+            self.ax.add_collection(artist)
+        elif isinstance(artist, Line2D):
+            self.ax.add_line(artist)
+        else:
+            self.ax.add_artist(artist)
+        self.map_artists.append(artist)
+        return artist
+
+    def _figure_text(self, x: float, y: float, va: str = "top", **kwargs: Any) -> Text:
+        text = self.fig.text(x, y, "", va=va, **kwargs)
+        text.set_animated(self.animated)
+        return text
 
     def _legend_handles(self) -> list[Any]:
         handles: list[Any] = [
@@ -661,55 +734,81 @@ class _Arena:
         handles.append(Line2D([], [], color="black", linewidth=1.5, label="heading"))
         return handles
 
-    def clear(self) -> None:
-        for artist in self.dynamic:
-            artist.remove()
-        self.dynamic = []
+    def _radius(self, robot_id: str) -> float:
+        spec = self.specs.get(robot_id)
+        return spec.radius if spec else 0.15
 
-    def draw(self, frame: Frame) -> None:
-        """Draw ``frame``'s robots, items, labels, title and side texts (after :meth:`clear`)."""
-        ax, header, add = self.ax, self.header, self.dynamic.append
+    def update(self, frame: Frame) -> None:
+        """Set the robots, items, labels, title and side texts to ``frame``."""
+        header = self.header
         where = {r.id: r for r in frame.robots}
-        links, rims = [], []
+        links = []
+        shown = set()
         for item in frame.items:
             held = item.held_by is not None
-            add(ax.add_patch(Circle((item.x, item.y), header.item_radius, facecolor=_ITEM,
-                                    edgecolor="black" if held else "#7a5500",
-                                    linewidth=2 if held else 0.8, zorder=3,
-                                    gid=f"item:{item.id}:{'held' if held else 'free'}")))
+            pair = self.items.get(item.id)
+            if pair is None:
+                pair = (self._keep(Circle((0, 0), header.item_radius, facecolor=_ITEM,
+                                          zorder=3)),
+                        self._keep(Circle((0, 0), header.support_radius, fill=False,
+                                          edgecolor="#777777", linestyle="--", linewidth=0.8,
+                                          zorder=2)))
+                self.items[item.id] = pair
+            disc, rim = pair
+            disc.set_center((item.x, item.y))
+            disc.set_edgecolor("black" if held else "#7a5500")
+            disc.set_linewidth(2 if held else 0.8)
+            disc.set_gid(f"item:{item.id}:{'held' if held else 'free'}")
+            disc.set_visible(True)
+            rim.set_center((item.x, item.y))
+            rim.set_visible(held)
+            shown.add(item.id)
             if held:
-                rims.append(Circle((item.x, item.y), header.support_radius, fill=False,
-                                   edgecolor="#777777", linestyle="--", linewidth=0.8,
-                                   zorder=2))
                 holder = where.get(item.held_by or "")
                 if holder is not None:
                     links.append([(holder.x, holder.y), (item.x, item.y)])
-        for rim in rims:
-            add(ax.add_patch(rim))
-        if links:
-            add(ax.add_collection(LineCollection(links, colors="black", linewidths=1,
-                                                 zorder=2.5)))
+        for item_id, (disc, rim) in self.items.items():
+            if item_id not in shown:
+                disc.set_visible(False)
+                rim.set_visible(False)
+        self.links.set_segments(links)
         headings = []
         for r in frame.robots:
-            spec = self.specs.get(r.id)
-            radius = spec.radius if spec else 0.15
-            colour = self.colours.get(spec.type, "#999999") if spec else "#999999"
-            add(ax.add_patch(Circle((r.x, r.y), radius, facecolor=colour, edgecolor="black",
-                                    linewidth=0.8, zorder=4, gid=f"robot:{r.id}")))
-            tip = 1.8 * radius
+            circle = self.robots.get(r.id)
+            if circle is None:
+                spec = self.specs.get(r.id)
+                colour = self.colours.get(spec.type, "#999999") if spec else "#999999"
+                circle = self._keep(Circle((0, 0), self._radius(r.id), facecolor=colour,
+                                           edgecolor="black", linewidth=0.8, zorder=4,
+                                           gid=f"robot:{r.id}"))
+                self.robots[r.id] = circle
+            circle.set_center((r.x, r.y))
+            circle.set_visible(True)
+            tip = 1.8 * self._radius(r.id)
             headings.append([(r.x, r.y),
                              (r.x + tip * math.cos(r.heading), r.y + tip * math.sin(r.heading))])
-        if headings:
-            add(ax.add_collection(LineCollection(headings, colors="black", linewidths=1.5,
-                                                 zorder=5)))
+        for robot_id, circle in self.robots.items():
+            if robot_id not in where:
+                circle.set_visible(False)
+        self.headings.set_segments(headings)
         self._labels(frame)
-        total = frame.delivered + len(frame.items)
-        add(self.fig.text(0.5, 1 - 0.25 / _ARENA_SIZE[1],
-                          f"{header.scenario} · seed {header.seed} · {len(frame.robots)} robots"
-                          f" · {_focus_text(header)}\n"
-                          f"t = {frame.t:.2f} s · delivered {frame.delivered} of {total}",
-                          ha="center", va="top", fontsize=12, fontweight="bold", gid="title"))
+        total = header.items if header.items is not None else frame.delivered + len(frame.items)
+        self.title.set_text(f"{header.scenario} · seed {header.seed} · {len(frame.robots)} "
+                            f"robots · {_focus_text(header)}")
+        self.title_time.set_text(f"t = {frame.t:.2f} s · delivered {frame.delivered} of {total}")
         self._side(frame)
+
+    def _label(self, robot_id: str) -> tuple[Text, Line2D]:
+        pair = self.labels.get(robot_id)
+        if pair is None:
+            pair = (self._keep(Text(0, 0, "", fontsize=_LABEL_FONT, ha="left", va="bottom",
+                                    zorder=7, gid=f"label:{robot_id}", clip_on=False,
+                                    bbox={"boxstyle": f"round,pad={_LABEL_PAD}",
+                                          "facecolor": "white", "edgecolor": "none",
+                                          "alpha": 0.8})),
+                    self._keep(Line2D([], [], color="#888888", linewidth=0.5, zorder=6)))
+            self.labels[robot_id] = pair
+        return pair
 
     def _labels(self, frame: Frame) -> None:
         """Label each robot ``id behaviour``, nudged until no two labels overlap."""
@@ -723,8 +822,7 @@ class _Arena:
         bodies: list[tuple[str, Rect]] = []
         anchors = []
         for r in frame.robots:
-            spec = self.specs.get(r.id)
-            radius = spec.radius if spec else 0.15
+            radius = self._radius(r.id)
             cx, cy = (float(v) for v in to_px.transform((r.x, r.y)))
             rp = float(to_px.transform((r.x + radius, r.y))[0]) - cx
             bodies.append((r.id, (cx - rp, cy - rp, cx + rp, cy + rp)))
@@ -735,60 +833,73 @@ class _Arena:
             anchors.append((r, cx, cy, rp))
         placed: list[Rect] = []
         omitted = 0
+        labelled = set()
+        ox, oy = (float(v) for v in to_px.transform((0.0, 0.0)))
         for r, cx, cy, rp in sorted(anchors, key=lambda a: a[0].id):
-            text = f"{r.id} {_short_key(r.behaviour, 20)}" if r.behaviour else r.id
-            artist = ax.text(0, 0, text, fontsize=_LABEL_FONT, ha="left", va="bottom",
-                             zorder=7, gid=f"label:{r.id}", clip_on=False,
-                             bbox={"boxstyle": f"round,pad={_LABEL_PAD}", "facecolor": "white",
-                                   "edgecolor": "none", "alpha": 0.8})
+            artist, leader = self._label(r.id)
+            labelled.add(r.id)
+            artist.set_text(f"{r.id} {_short_key(r.behaviour, 20)}" if r.behaviour else r.id)
+            artist.set_position((0.0, 0.0))
             ext = artist.get_window_extent(renderer)
             w, h = float(ext.width), float(ext.height)
             others = [rect for owner, rect in bodies if owner != r.id]
             spot = _free_spot(cx, cy, rp, w, h, gap, inside, placed, others)
             if spot is None:
-                artist.remove()
+                artist.set_text("")
+                artist.set_visible(False)
+                leader.set_visible(False)
                 omitted += 1
                 continue
             x0, y0, ring = spot
-            # the text's own extent may start a little off its anchor: shift by the difference
-            ox, oy = to_px.transform((0.0, 0.0))
-            px, py = from_px.transform((x0 - (float(ext.x0) - ox), y0 - (float(ext.y0) - oy)))
+            # the text's own extent may start a little off its anchor: shift by the difference,
+            # and put the anchor on a whole pixel (moving the label less than half a pixel, well
+            # within the gap), so an animation can paste a label it has drawn before
+            px, py = from_px.transform((round(x0 - (float(ext.x0) - ox)),
+                                        round(y0 - (float(ext.y0) - oy))))
             artist.set_position((float(px), float(py)))
+            artist.set_visible(True)
             placed.append((x0 - gap / 2, y0 - gap / 2, x0 + w + gap / 2, y0 + h + gap / 2))
-            self.dynamic.append(artist)
             if ring > 0:  # moved away: a leader line from the disc to the label
                 lx, ly = min(max(cx, x0), x0 + w), min(max(cy, y0), y0 + h)
                 d = math.hypot(lx - cx, ly - cy) or 1.0
                 start = (cx + (lx - cx) * rp / d, cy + (ly - cy) * rp / d)
-                line = Line2D(*zip(from_px.transform(start), from_px.transform((lx, ly)),
-                                   strict=True), color="#888888", linewidth=0.5, zorder=6)
-                self.dynamic.append(ax.add_line(line))
-        if omitted:
-            self.dynamic.append(ax.text(0.01, 0.01, f"{omitted} labels left out (no room)",
-                                        transform=ax.transAxes, fontsize=7, color="#555555",
-                                        gid="labels-omitted", zorder=7))
+                leader.set_data(*zip(from_px.transform(start), from_px.transform((lx, ly)),
+                                     strict=True))
+                leader.set_visible(True)
+            else:
+                leader.set_visible(False)
+        for robot_id, (artist, leader) in self.labels.items():
+            if robot_id not in labelled:
+                artist.set_text("")
+                artist.set_visible(False)
+                leader.set_visible(False)
+        self.omitted.set_text(f"{omitted} labels left out (no room)" if omitted else "")
 
     def _side(self, frame: Frame) -> None:
-        left = 7.45 / _ARENA_SIZE[0]
         census = Counter(r.behaviour or "(none)" for r in frame.robots)
         rows = [f"{n:>3}  {_short_key(b, 30)}" for b, n in
                 sorted(census.items(), key=lambda kv: (-kv[1], kv[0]))]
         if len(rows) > _MAX_CENSUS:
             rows = [*rows[: _MAX_CENSUS - 1], f"     … {len(rows) - _MAX_CENSUS + 1} more"]
-        census_text = self.fig.text(left, self.side_top / _ARENA_SIZE[1],
-                                    "active behaviours\n" + "\n".join(rows or ["(no robots)"]),
-                                    ha="left", va="top", fontsize=8, family="monospace",
-                                    gid="census")
-        self.dynamic.append(census_text)
-        ext = census_text.get_window_extent(self.renderer)
-        top = ext.y0 / self.fig.dpi - 0.2
+        text = "active behaviours\n" + "\n".join(rows or ["(no robots)"])
+        if text != self.census.get_text() or not self.events.get_text():
+            self.census.set_text(text)
+            ext = self.census.get_window_extent(self.renderer)
+            top = ext.y0 / self.fig.dpi - 0.2
+            self.events.set_y(top / _ARENA_SIZE[1])
         events = [_short(e, 34) for e in frame.events[:_MAX_EVENTS]]
         if len(frame.events) > _MAX_EVENTS:
             events.append(f"… {len(frame.events) - _MAX_EVENTS} more")
-        self.dynamic.append(self.fig.text(
-            left, top / _ARENA_SIZE[1], "events at this step\n" + "\n".join(events or ["(none)"]),
-            ha="left", va="top", fontsize=7, family="monospace", color="#333333",
-            gid="events"))
+        self.events.set_text("events at this step\n" + "\n".join(events or ["(none)"]))
+
+    def map_region(self) -> Bbox:
+        """Pixels the moving artists of the map may touch: the axes, a little widened."""
+        return self.ax.bbox.padded(4)
+
+    def drawn_map_artists(self) -> list[Any]:
+        """The visible artists of the map in drawing order: by zorder, then as made."""
+        return sorted((a for a in self.map_artists if a.get_visible()),
+                      key=lambda a: a.get_zorder())
 
 
 _RINGS = 24  # how far out (in label heights) a label may move before it is left out
@@ -842,7 +953,7 @@ def draw_arena(header: TraceHeader, frame: Frame, path: PathLike | None = None) 
     delivered count. Axes are in metres with equal aspect.
     """
     arena = _Arena(header, _DPI)
-    arena.draw(frame)
+    arena.update(frame)
     _save_png(arena.fig, path)
     return arena.fig
 
@@ -952,14 +1063,129 @@ def draw_focus(header: TraceHeader, snapshot: FocusSnapshot,
 
 
 # -- animations --------------------------------------------------------------------------------
-class _PaletteGifWriter(PillowWriter):
-    """PillowWriter keeping each frame as a 256-colour image: a quarter of the memory of RGB."""
+class _Blitter:
+    """Draws frames of an animated :class:`_Arena` over a background rendered once.
+
+    The first draw renders the static parts (the moving artists are
+    ``animated``, so the figure's own draw leaves them out) and keeps the
+    pixels; each frame then restores them and draws only the moving artists
+    on the canvas. The canvas then holds the frame, as a full redraw would
+    have drawn it.
+    """
+
+    def __init__(self, arena: _Arena) -> None:
+        self.arena = arena
+        self.canvas = arena.canvas
+        self.canvas.draw()  # type: ignore[no-untyped-call]
+        self.background = self.canvas.copy_from_bbox(arena.fig.bbox)  # type: ignore[no-untyped-call]
+
+        self.sprites = _TextSprites(arena.canvas, arena.fig.dpi)
+
+    def draw(self, frame: Frame) -> None:
+        arena = self.arena
+        arena.update(frame)
+        self.canvas.restore_region(self.background)  # type: ignore[no-untyped-call]
+        renderer = arena.renderer
+        for artist in arena.drawn_map_artists():
+            if isinstance(artist, Text):
+                self.sprites.draw(artist, renderer)
+            else:
+                artist.draw(renderer)
+        for text in (arena.title, arena.title_time, arena.census, arena.events):
+            self.sprites.draw(text, renderer)
+
+
+class _TextSprites:
+    """Texts drawn once and pasted after: a text's pixels kept by gid kind, string and phase.
+
+    Rendering glyphs is most of the cost of a frame, and most texts of an
+    animation come back unchanged (labels, census, events), so the first
+    time a text is drawn it is rendered on a transparent scratch canvas and
+    its pixels are kept; later it is pasted with ``draw_image`` at the same
+    sub-pixel phase of its anchor (1/64 pixel), so the pixels are those a
+    direct draw gives. At most ``limit`` sprites are kept, the least
+    recently used dropped first.
+    """
+
+    def __init__(self, canvas: FigureCanvasAgg, dpi: float, limit: int = 512) -> None:
+        width, height = canvas.get_width_height()
+        self.scratch = RendererAgg(width, height, dpi)  # type: ignore[no-untyped-call]
+        self.limit = limit
+        self.kept: dict[tuple[str, str, int, int], tuple[npt.NDArray[np.uint8], int, int]] = {}
+
+    def draw(self, text: Text, renderer: RendererAgg) -> None:
+        content = text.get_text()
+        if not content or not text.get_visible():
+            return
+        ax, ay = text.get_transform().transform(text.get_unitless_position())
+        qx, qy = round(float(ax) * 64), round(float(ay) * 64)
+        ix, iy = qx // 64, qy // 64
+        key = ((text.get_gid() or "").partition(":")[0], content, qx % 64, qy % 64)
+        sprite = self.kept.pop(key, None)
+        if sprite is None:
+            sprite = self._render(text, ix, iy)
+            if len(self.kept) >= self.limit:
+                del self.kept[next(iter(self.kept))]
+        self.kept[key] = sprite  # last: the most recently used
+        pixels, dx, dy = sprite
+        if pixels.size:
+            gc = renderer.new_gc()
+            renderer.draw_image(gc, ix + dx, iy + dy, pixels)
+            gc.restore()
+
+    def _render(self, text: Text, ix: int, iy: int) -> tuple[npt.NDArray[np.uint8], int, int]:
+        scratch = self.scratch
+        scratch.clear()  # type: ignore[no-untyped-call]
+        text.draw(scratch)
+        box = text.get_window_extent(scratch)
+        patch = text.get_bbox_patch()
+        if patch is not None:
+            box = Bbox.union([box, patch.get_window_extent(scratch)])
+        height = int(scratch.height)
+        x0, y0 = max(math.floor(box.x0) - 2, 0), max(math.floor(box.y0) - 2, 0)
+        x1 = min(math.ceil(box.x1) + 2, int(scratch.width))
+        y1 = min(math.ceil(box.y1) + 2, height)
+        rgba = np.asarray(scratch.buffer_rgba())  # type: ignore[no-untyped-call]
+        # draw_image takes rows bottom up, the buffer holds them top down
+        pixels = rgba[height - y1:height - y0, x0:x1][::-1].copy() if x1 > x0 and y1 > y0 \
+            else np.zeros((0, 0, 4), np.uint8)
+        return pixels, x0 - ix, y0 - iy
+
+
+class _CanvasGifWriter(PillowWriter):
+    """PillowWriter taking each frame from the canvas as drawn (no savefig, which redraws
+    everything), kept as a 256-colour image: a quarter of the memory of RGB.
+
+    The first frame's palette (an octree of its colours) is every frame's:
+    mapping to a fixed palette is several times faster than making one, and
+    the GIF's colours do not flicker from frame to frame.
+    """
+
+    def __init__(self, canvas: FigureCanvasAgg, fps: int) -> None:
+        super().__init__(fps=fps)
+        self.canvas = canvas
 
     def grab_frame(self, **savefig_kwargs: Any) -> None:
-        super().grab_frame(**savefig_kwargs)
         frames: list[Image.Image] = self._frames  # type: ignore[attr-defined]
-        frames[-1] = frames[-1].convert("RGB").quantize(colors=256,
-                                                         method=Image.Quantize.FASTOCTREE)
+        rgb = Image.frombuffer("RGBA", self.canvas.get_width_height(),
+                               self.canvas.buffer_rgba(),  # type: ignore[no-untyped-call]
+                               "raw", "RGBA", 0, 1).convert("RGB")
+        if not frames:  # the first frame's 256 colours (it shows the legend) serve them all
+            frames.append(rgb.quantize(colors=256, method=Image.Quantize.FASTOCTREE))
+        else:
+            frames.append(rgb.quantize(palette=frames[0], dither=Image.Dither.NONE))
+
+
+class _CanvasFFMpegWriter(FFMpegWriter):
+    """FFMpegWriter piping each frame's RGBA pixels from the canvas as drawn."""
+
+    def __init__(self, canvas: FigureCanvasAgg, fps: int) -> None:
+        super().__init__(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
+        self.canvas = canvas
+
+    def grab_frame(self, **savefig_kwargs: Any) -> None:
+        rgba = bytes(self.canvas.buffer_rgba())  # type: ignore[no-untyped-call]
+        self._proc.stdin.write(rgba)  # type: ignore[attr-defined]
 
 
 def _ffmpeg_available() -> bool:
@@ -986,24 +1212,26 @@ def animate(header: TraceHeader, frames: Iterable[Frame], path: PathLike,
     is on PATH -- otherwise :class:`PictureError` says to use ``.gif`` or
     install ffmpeg, before anything is drawn. ``frames`` is consumed once,
     streaming (pass :func:`sample_frames` of a trace to bound the length);
-    frames are drawn at a lower dpi than the PNGs but with the same layout.
+    frames are drawn at a lower dpi than the PNGs but with the same layout,
+    blitted over a background drawn once (see :class:`_Blitter`), so the
+    same frames give the same bytes.
     """
     out = Path(path)
     kind = _animation_kind(out)
     if fps <= 0:
         raise PictureError(f"fps must be positive, not {fps}")
-    arena = _Arena(header, _ANIMATION_DPI)
-    writer: PillowWriter | FFMpegWriter = (
-        _PaletteGifWriter(fps=fps) if kind == "gif" else
-        FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"]))
     iterator = iter(frames)
     first = next(iterator, None)
     if first is None:
         raise PictureError(f"{out}: no frames to animate")
+    arena = _Arena(header, _ANIMATION_DPI, animated=True)
+    blitter = _Blitter(arena)
+    writer: PillowWriter | FFMpegWriter = (
+        _CanvasGifWriter(arena.canvas, fps) if kind == "gif" else
+        _CanvasFFMpegWriter(arena.canvas, fps))
     with writer.saving(arena.fig, str(out), dpi=_ANIMATION_DPI):
         for frame in itertools.chain((first,), iterator):
-            arena.clear()
-            arena.draw(frame)
+            blitter.draw(frame)
             writer.grab_frame()
     return out
 

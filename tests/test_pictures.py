@@ -13,6 +13,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from matplotlib.figure import Figure
 from matplotlib.text import Text
@@ -212,8 +213,10 @@ def test_arena_png_is_written_titled_and_repeatable(tmp_path: Path) -> None:
     assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
     with Image.open(tmp_path / "a.png") as im:
         assert im.format == "PNG" and im.size == (1000, 800)
-    title = _text(fig, "title")
-    assert "foraging" in title and "t = 2.95 s" in title and "delivered 1 of 6" in title
+    assert "foraging" in _text(fig, "title") and "seed 1" in _text(fig, "title")
+    assert _text(fig, "title:time") == "t = 2.95 s · delivered 1 of 6"  # no item count: 1 + 5
+    boxes = _texts(fig, "title")
+    assert boxes["title"].y0 > boxes["title:time"].y1 - 2  # two lines, the time below
     assert {t.get_gid() for t in fig.findobj(Text) if (t.get_gid() or "").startswith("label:")} \
         == {"label:r0", "label:r1", "label:r2", "label:r3"}
     assert _text(fig, "label:r1") == "r1 NEGOTIATE" and _text(fig, "label:r3") == "r3"
@@ -341,3 +344,51 @@ def test_write_pictures_needs_both_files(tmp_path: Path) -> None:
     _write_trace(tmp_path, steps=2)
     with pytest.raises(TraceFormatError, match=r"focus\.json: cannot read"):
         pictures.write_pictures(tmp_path)
+
+
+def test_the_header_item_count_is_the_title_total(tmp_path: Path) -> None:
+    _write_trace(tmp_path, steps=60, n_items=5)
+    path = tmp_path / "trace.jsonl"
+    lines = path.read_text(encoding="utf-8").splitlines(keepends=True)
+    lines[0] = json.dumps({**json.loads(lines[0]), "items": 9}) + "\n"
+    path.write_text("".join(lines), encoding="utf-8")
+    trace = pictures.read_trace(path)
+    assert trace.header.items == 9
+    fig = pictures.draw_arena(trace.header, pictures.frame_at(trace, 100))
+    assert _text(fig, "title:time").endswith("delivered 1 of 9")
+    lines[0] = json.dumps({**json.loads(lines[0]), "items": "nine"}) + "\n"
+    path.write_text("".join(lines), encoding="utf-8")
+    with pytest.raises(TraceFormatError, match=r":1: header: items must be an integer"):
+        pictures.read_trace(path)
+
+
+def test_animation_frames_are_drawn_over_a_cached_background(tmp_path: Path) -> None:
+    """A blitted frame looks like the same frame drawn in full; labels never overlap in any."""
+    trace = pictures.read_trace(_write_trace(tmp_path, steps=60, n_robots=12, n_items=5))
+    frames = list(trace)
+    arena = pictures._Arena(trace.header, pictures._ANIMATION_DPI, animated=True)
+    blitter = pictures._Blitter(arena)
+    for frame in frames[::6]:
+        blitter.draw(frame)
+        visible = [t for t in arena.labels.values() if t[0].get_visible()]
+        assert len(visible) == 12
+        boxes = [t[0].get_window_extent(arena.renderer) for t in visible]
+        for a, b in itertools.combinations(boxes, 2):
+            assert not a.overlaps(b)
+    blitted = np.asarray(arena.canvas.buffer_rgba()).astype(int)
+    full = pictures._Arena(trace.header, pictures._ANIMATION_DPI)
+    full.update(frames[::6][-1])
+    full.canvas.draw()
+    drawn = np.asarray(full.canvas.buffer_rgba()).astype(int)
+    assert blitted.shape == drawn.shape == (576, 720, 4)
+    assert np.abs(blitted - drawn).max() <= 2  # the same pixels, up to rounding
+    assert len(blitter.sprites.kept) > 0  # texts seen before were pasted, not drawn
+
+
+def test_an_animation_is_the_same_bytes_each_time(tmp_path: Path) -> None:
+    trace = pictures.read_trace(_write_trace(tmp_path, steps=30))
+    a = pictures.animate(trace.header, trace, tmp_path / "a.gif")
+    b = pictures.animate(trace.header, trace, tmp_path / "b.gif")
+    assert a.read_bytes() == b.read_bytes()
+    with Image.open(a) as im:
+        assert im.n_frames == 30
