@@ -1,0 +1,503 @@
+"""Statistics for the experiments of section 4.5: censored times, rank tests, Holm.
+
+Every function takes its data first and its options as keyword arguments, and
+works on plain sequences (converted to numpy arrays). Times are *right
+censored*: a run that hits the time limit before the event (first item home,
+mission complete) has ``event = False`` and its time is the limit -- it is
+known only that the true time is at least that. Nothing here drops censored
+runs.
+
+The building blocks
+    * :func:`kaplan_meier`, :func:`km_median`, :func:`km_restricted_mean` -- the
+      Kaplan-Meier survival curve, its median and its *restricted mean* up to
+      ``tau`` (the area under the curve, with the Klein-Moeschberger variance,
+      small-sample corrected so that without censoring it equals the t-based
+      interval of the plain mean, see :func:`mean_ci`). The plots and tables
+      use the restricted mean: it is the mean of ``min(T, tau)``, which is what
+      the data can tell about a mean when some runs are censored at ``tau``.
+    * :func:`gehan_scores` -- each run's score ``#(runs surely faster) -
+      #(runs surely slower)``; a pair with one censored run is ordered only
+      when the censored time is not below the other's event time.
+    * :func:`gehan_test` -- Gehan's generalized Wilcoxon test (Mantel's
+      permutation variance), stratified when given strata. Without censoring
+      it *is* the Mann-Whitney test (normal approximation, tie corrected).
+    * :func:`trend_test` -- a linear rank statistic ``sum (x_i - mean x) U_i``
+      of the Gehan scores ``U`` against a covariate (team size): a
+      Jonckheere/Spearman-type trend test that handles censoring. Without
+      censoring its z is ``sqrt(N-1)`` times the Pearson correlation of the
+      covariate with the ranks of the times.
+    * :func:`isotonic_decreasing`, :func:`parity_test` -- parity (even against
+      odd team sizes) tested on residuals from a monotone (non-increasing)
+      fit of time against team size, never on raw neighbours.
+    * :func:`contrast_trend` -- a one-sided test of a positive linear trend in
+      per-size estimates with known variances (the focus advantage growing with
+      team size).
+    * :func:`holm` -- Holm's step-down adjustment.
+
+p-values use the normal approximation of each statistic's permutation
+distribution; with the 5 to 30 runs per point of these experiments that is
+accurate to about the second digit.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal, TypeAlias
+
+import numpy as np
+import numpy.typing as npt
+from scipy import stats as _sps  # type: ignore[import-untyped]
+from scipy.optimize import isotonic_regression as _isotonic  # type: ignore[import-untyped]
+
+__all__ = [
+    "Alternative",
+    "ContrastResult",
+    "ParityResult",
+    "RestrictedMean",
+    "TestResult",
+    "contrast_trend",
+    "gehan_scores",
+    "gehan_test",
+    "holm",
+    "isotonic_decreasing",
+    "kaplan_meier",
+    "km_median",
+    "km_restricted_mean",
+    "mean_ci",
+    "parity_test",
+    "trend_test",
+]
+
+Alternative: TypeAlias = Literal["less", "greater", "two-sided"]
+FloatArray: TypeAlias = npt.NDArray[np.float64]
+BoolArray: TypeAlias = npt.NDArray[np.bool_]
+
+
+def _arrays(times: Sequence[float] | FloatArray,
+            events: Sequence[bool] | BoolArray | None) -> tuple[FloatArray, BoolArray]:
+    t = np.asarray(times, dtype=np.float64).reshape(-1)
+    e = np.ones(t.shape, dtype=np.bool_) if events is None else np.asarray(
+        events, dtype=np.bool_).reshape(-1)
+    if t.shape != e.shape:
+        raise ValueError(f"times and events differ in length ({t.size} != {e.size})")
+    if not np.all(np.isfinite(t)):
+        raise ValueError("times must be finite (a censored run has its limit as time)")
+    return t, e
+
+
+def _p_value(z: float, alternative: Alternative) -> float:
+    if not math.isfinite(z):
+        return 1.0
+    if alternative == "less":
+        p = float(_sps.norm.cdf(z))
+    elif alternative == "greater":
+        p = float(_sps.norm.sf(z))
+    elif alternative == "two-sided":
+        p = float(2.0 * _sps.norm.sf(abs(z)))
+    else:
+        raise ValueError(f"unknown alternative {alternative!r}")
+    return min(1.0, max(0.0, p))
+
+
+# --------------------------------------------------------------------------- Kaplan-Meier
+
+def kaplan_meier(times: Sequence[float] | FloatArray,
+                 events: Sequence[bool] | BoolArray | None = None
+                 ) -> tuple[FloatArray, FloatArray]:
+    """The Kaplan-Meier estimate: distinct event times and the survival just after each.
+
+    ``events[i]`` is False for a run censored at ``times[i]``.
+
+    >>> t, s = kaplan_meier([1, 2, 2, 3, 4], [True, True, False, True, False])
+    >>> t.tolist(), [round(float(x), 4) for x in s]
+    ([1.0, 2.0, 3.0], [0.8, 0.6, 0.3])
+    """
+    t, e = _arrays(times, events)
+    ev = np.unique(t[e])
+    at_risk = np.array([np.count_nonzero(t >= u) for u in ev], dtype=np.float64)
+    deaths = np.array([np.count_nonzero((t == u) & e) for u in ev], dtype=np.float64)
+    surv = np.cumprod(1.0 - deaths / at_risk).astype(np.float64)
+    return ev, surv
+
+
+def km_median(times: Sequence[float] | FloatArray,
+              events: Sequence[bool] | BoolArray | None = None) -> float | None:
+    """The Kaplan-Meier median, or None when the curve never falls to 1/2 (too much censoring).
+
+    The median is the first event time where survival is at most 1/2; when it is
+    exactly 1/2 up to the next event time, the midpoint of the two (so that
+    without censoring this is the usual sample median).
+
+    >>> km_median([3, 1, 2, 4])
+    2.5
+    >>> km_median([1, 9, 9, 9], [True, False, False, False]) is None
+    True
+    """
+    ev, s = kaplan_meier(times, events)
+    below = np.flatnonzero(s <= 0.5 + 1e-12)
+    if below.size == 0:
+        return None
+    k = int(below[0])
+    if abs(float(s[k]) - 0.5) <= 1e-12 and k + 1 < ev.size:
+        return float((ev[k] + ev[k + 1]) / 2.0)
+    return float(ev[k])
+
+
+@dataclass(frozen=True)
+class RestrictedMean:
+    """The Kaplan-Meier restricted mean ``E[min(T, tau)]`` with its 95% interval."""
+
+    estimate: float
+    se: float
+    low: float
+    high: float
+    n: int
+    censored: int
+    tau: float
+
+
+def km_restricted_mean(times: Sequence[float] | FloatArray,
+                       events: Sequence[bool] | BoolArray | None = None, *,
+                       tau: float, confidence: float = 0.95) -> RestrictedMean:
+    """The restricted mean survival time up to ``tau`` and its t-based interval.
+
+    The estimate is the area under the Kaplan-Meier curve on ``[0, tau]``; its
+    variance is Klein and Moeschberger's ``sum A_i^2 d_i / (Y_i (Y_i - d_i))``
+    over event times ``t_i <= tau`` (``A_i`` the area from ``t_i`` to ``tau``),
+    times ``n / (n - 1)``, and the interval uses Student's t with ``n - 1``
+    degrees of freedom. Without censoring (and all times ``<= tau``) the
+    estimate is the sample mean and the interval is exactly :func:`mean_ci`'s.
+    When every run is censored at ``tau`` the estimate is ``tau`` with zero width.
+
+    >>> r = km_restricted_mean([10, 20, 30], tau=60)
+    >>> r.estimate, round(r.low, 3), round(r.high, 3)
+    (20.0, -4.841, 44.841)
+    >>> km_restricted_mean([10, 60, 60], [True, False, False], tau=60).estimate
+    43.333333333333336
+    """
+    t, e = _arrays(times, events)
+    n = int(t.size)
+    if n == 0:
+        raise ValueError("no runs")
+    if tau <= 0:
+        raise ValueError(f"tau must be positive, not {tau}")
+    ev, s = kaplan_meier(np.minimum(t, tau), e & (t <= tau))
+    grid = np.concatenate(([0.0], ev, [tau]))
+    surv = np.concatenate(([1.0], s))
+    widths = np.diff(grid)
+    estimate = float(np.sum(surv * widths))
+    # A_i: area under S from the i-th event time to tau
+    pieces = surv[1:] * widths[1:]
+    area_after = np.cumsum(pieces[::-1])[::-1]
+    var = 0.0
+    tt = np.minimum(t, tau)
+    for i, u in enumerate(ev):
+        y = float(np.count_nonzero(tt >= u))
+        d = float(np.count_nonzero((tt == u) & e & (t <= tau)))
+        if y > d:
+            var += float(area_after[i]) ** 2 * d / (y * (y - d))
+    if n > 1:
+        var *= n / (n - 1)
+        se = math.sqrt(var)
+        q = float(_sps.t.ppf(0.5 + confidence / 2.0, n - 1))
+        low, high = estimate - q * se, estimate + q * se
+    else:
+        se, low, high = math.nan, math.nan, math.nan
+    return RestrictedMean(estimate, se, low, high, n, int(np.count_nonzero(~e)), float(tau))
+
+
+def mean_ci(values: Sequence[float] | FloatArray, *,
+            confidence: float = 0.95) -> tuple[float, float, float]:
+    """The mean and its t-based confidence interval ``(mean, low, high)``.
+
+    With one value the interval is ``(nan, nan)``.
+
+    >>> m, lo, hi = mean_ci([10, 20, 30])
+    >>> m, round(lo, 3), round(hi, 3)
+    (20.0, -4.841, 44.841)
+    """
+    x = np.asarray(values, dtype=np.float64).reshape(-1)
+    if x.size == 0:
+        raise ValueError("no values")
+    m = float(np.mean(x))
+    if x.size < 2:
+        return m, math.nan, math.nan
+    half = float(_sps.t.ppf(0.5 + confidence / 2.0, x.size - 1)) * float(
+        np.std(x, ddof=1)) / math.sqrt(x.size)
+    return m, m - half, m + half
+
+
+# --------------------------------------------------------------------------- rank tests
+
+def gehan_scores(times: Sequence[float] | FloatArray,
+                 events: Sequence[bool] | BoolArray | None = None) -> FloatArray:
+    """Gehan's scores: for each run, runs surely faster minus runs surely slower.
+
+    Run ``j`` is surely faster than run ``i`` when ``j`` has an event and either
+    ``t_j < t_i``, or ``t_j == t_i`` and ``i`` is censored (censoring is taken to
+    follow an event at the same time). Two censored runs, or a censored run and
+    a later event, are not ordered. The scores sum to 0.
+
+    >>> gehan_scores([1, 2, 3]).tolist()
+    [-2.0, 0.0, 2.0]
+    >>> gehan_scores([1, 5, 5], [True, False, False]).tolist()
+    [-2.0, 1.0, 1.0]
+    """
+    t, e = _arrays(times, events)
+    ti, tj = t[:, None], t[None, :]
+    # faster[i, j]: j surely faster than i
+    faster = e[None, :] & ((tj < ti) | ((tj == ti) & ~e[:, None]))
+    scores: FloatArray = (faster.sum(axis=1) - faster.sum(axis=0)).astype(np.float64)
+    return scores
+
+
+@dataclass(frozen=True)
+class TestResult:
+    """A rank test: standardized statistic ``z``, raw statistic, one p-value.
+
+    For two-sample tests ``n`` is ``(n_x, n_y)``, ``events`` the observed events
+    per sample and ``medians`` the Kaplan-Meier medians (None: not reached).
+    """
+
+    __test__ = False  # not a pytest class
+
+    z: float
+    statistic: float
+    variance: float
+    p_value: float
+    alternative: Alternative
+    n: tuple[int, ...]
+    events: tuple[int, ...]
+    medians: tuple[float | None, ...]
+
+
+def gehan_test(x_times: Sequence[float] | FloatArray, x_events: Sequence[bool] | BoolArray | None,
+               y_times: Sequence[float] | FloatArray, y_events: Sequence[bool] | BoolArray | None,
+               *, alternative: Alternative = "less",
+               x_strata: Sequence[object] | None = None,
+               y_strata: Sequence[object] | None = None) -> TestResult:
+    """Gehan's generalized Wilcoxon test of ``x`` against ``y`` for right-censored times.
+
+    ``alternative="less"``: ``x`` tends to have *shorter* times than ``y`` (the
+    statistic ``W = sum of x's Gehan scores`` is negative). The variance is
+    Mantel's permutation variance ``n_x n_y / (N (N - 1)) * sum U_i^2``. With
+    strata (e.g. team size) the scores are computed within each stratum and
+    ``W`` and its variance are summed over strata (a stratified test: runs are
+    only compared with runs of the same stratum). Without censoring this is the
+    Mann-Whitney test without continuity correction:
+
+    >>> r = gehan_test([1, 2, 3], None, [4, 5, 6, 7], None)
+    >>> r.statistic, round(r.p_value, 4)
+    (-12.0, 0.0169)
+    >>> round(float(_sps.mannwhitneyu([1, 2, 3], [4, 5, 6, 7], alternative="less",
+    ...       method="asymptotic", use_continuity=False).pvalue), 4)
+    0.0169
+
+    When there is no information (every pair unordered) ``p = 1``.
+    """
+    xt, xe = _arrays(x_times, x_events)
+    yt, ye = _arrays(y_times, y_events)
+    if (x_strata is None) != (y_strata is None):
+        raise ValueError("give strata for both samples or for neither")
+    xs = np.zeros(xt.size, dtype=object) if x_strata is None else np.asarray(x_strata, dtype=object)
+    ys = np.zeros(yt.size, dtype=object) if y_strata is None else np.asarray(y_strata, dtype=object)
+    if xs.size != xt.size or ys.size != yt.size:
+        raise ValueError("strata differ in length from the times")
+    w = var = 0.0
+    for stratum in sorted(set(xs.tolist()) | set(ys.tolist()), key=repr):
+        mx, my = xs == stratum, ys == stratum
+        n1, n2 = int(mx.sum()), int(my.sum())
+        if n1 == 0 or n2 == 0:
+            continue
+        u = gehan_scores(np.concatenate((xt[mx], yt[my])), np.concatenate((xe[mx], ye[my])))
+        big_n = n1 + n2
+        w += float(u[:n1].sum())
+        var += n1 * n2 / (big_n * (big_n - 1)) * float(np.sum(u * u))
+    z = w / math.sqrt(var) if var > 0 else math.nan
+    return TestResult(z, w, var, _p_value(z, alternative), alternative,
+                      (int(xt.size), int(yt.size)),
+                      (int(xe.sum()), int(ye.sum())),
+                      (km_median(xt, xe) if xt.size else None,
+                       km_median(yt, ye) if yt.size else None))
+
+
+def trend_test(covariate: Sequence[float] | FloatArray, times: Sequence[float] | FloatArray,
+               events: Sequence[bool] | BoolArray | None = None, *,
+               alternative: Alternative = "less") -> TestResult:
+    """A censoring-aware trend test of times against a covariate (e.g. team size).
+
+    The statistic is ``T = sum (x_i - mean x) U_i`` with ``U`` the Gehan scores of
+    the times over all runs, and its permutation variance is
+    ``sum (x - mean x)^2 * sum U^2 / (N - 1)``. ``alternative="less"``: times
+    *fall* as the covariate grows. It is a Jonckheere-type test in which pairs
+    of runs are weighted by their difference in covariate, and a censored run is
+    only ordered against runs it surely outlasted; without censoring
+    ``z = sqrt(N - 1) * pearson(x, rank(times))``.
+
+    >>> r = trend_test([2, 2, 4, 4, 6, 6], [50, 60, 40, 45, 30, 20])
+    >>> round(r.z, 3), round(r.p_value, 4)
+    (-2.138, 0.0163)
+    """
+    x = np.asarray(covariate, dtype=np.float64).reshape(-1)
+    t, e = _arrays(times, events)
+    if x.size != t.size:
+        raise ValueError("covariate and times differ in length")
+    u = gehan_scores(t, e)
+    xc = x - x.mean() if x.size else x
+    stat = float(np.sum(xc * u))
+    var = float(np.sum(xc * xc) * np.sum(u * u) / (x.size - 1)) if x.size > 1 else 0.0
+    z = stat / math.sqrt(var) if var > 0 else math.nan
+    return TestResult(z, stat, var, _p_value(z, alternative), alternative,
+                      (int(t.size),), (int(e.sum()),), (km_median(t, e) if t.size else None,))
+
+
+# --------------------------------------------------------------------------- parity
+
+def isotonic_decreasing(x: Sequence[float] | FloatArray, y: Sequence[float] | FloatArray, *,
+                        weights: Sequence[float] | FloatArray | None = None) -> FloatArray:
+    """The least-squares non-increasing fit of ``y`` against ``x`` (pool adjacent violators).
+
+    Returns the fitted value at each ``x`` (in the given order); equal ``x`` get
+    one value.
+
+    >>> isotonic_decreasing([2, 3, 4, 5, 6], [100, 110, 80, 90, 60]).tolist()
+    [105.0, 105.0, 85.0, 85.0, 60.0]
+    """
+    xa = np.asarray(x, dtype=np.float64).reshape(-1)
+    ya = np.asarray(y, dtype=np.float64).reshape(-1)
+    wa = np.ones_like(ya) if weights is None else np.asarray(weights, dtype=np.float64)
+    if not (xa.size == ya.size == wa.size):
+        raise ValueError("x, y and weights differ in length")
+    if xa.size == 0:
+        return np.empty(0)
+    _, inverse = np.unique(xa, return_inverse=True)
+    wsum = np.bincount(inverse, weights=wa)
+    ymean = np.bincount(inverse, weights=wa * ya) / wsum
+    fit = np.asarray(_isotonic(ymean, weights=wsum, increasing=False).x, dtype=np.float64)
+    return fit[inverse]
+
+
+@dataclass(frozen=True)
+class ParityResult:
+    """The parity test: the monotone fit per size, residuals, and Gehan's test even < odd."""
+
+    sizes: tuple[int, ...]
+    level: tuple[float, ...]  # the per-size restricted mean the fit was made to
+    fit: tuple[float, ...]  # the non-increasing fit at each size
+    mean_residual_even: float
+    mean_residual_odd: float
+    test: TestResult
+
+
+def parity_test(sizes: Sequence[int] | npt.NDArray[np.int64], times: Sequence[float] | FloatArray,
+                events: Sequence[bool] | BoolArray | None = None, *,
+                tau: float) -> ParityResult:
+    """Do even-sized teams take less time than the monotone trend predicts (odd more)?
+
+    1. Per team size, the Kaplan-Meier restricted mean up to ``tau``.
+    2. A non-increasing isotonic fit of those against team size, weighted by runs.
+    3. Each run's residual ``t_i - fit(size_i)``; a censored run keeps its flag
+       (its true residual is at least the one computed from the limit).
+    4. Gehan's test, one-sided: even sizes' residuals are lower than odd sizes'.
+
+    A monotone fit cannot follow a zig-zag, so parity shows in the residuals,
+    while a smooth trend (which makes neighbours differ) is taken out. This is
+    the conservative reading of the claim: parity is seen only where it bends
+    the curve against the trend (an odd team no faster than the even team just
+    below it, the zig-zag of Fig. 7); an odd-size penalty too small to break
+    monotonicity is absorbed by the fit and not detected.
+
+    >>> r = parity_test([2, 2, 3, 3, 4, 4, 5, 5], [90, 92, 108, 110, 70, 72, 88, 90], tau=200)
+    >>> r.fit
+    (100.0, 100.0, 80.0, 80.0)
+    >>> r.test.p_value < 0.05
+    True
+    """
+    s = np.asarray(sizes, dtype=np.int64).reshape(-1)
+    t, e = _arrays(times, events)
+    if s.size != t.size:
+        raise ValueError("sizes and times differ in length")
+    us = sorted({int(v) for v in s.tolist()})
+    level = [km_restricted_mean(t[s == k], e[s == k], tau=tau).estimate for k in us]
+    counts = [int(np.count_nonzero(s == k)) for k in us]
+    fit = isotonic_decreasing(us, level, weights=counts)
+    fit_by = dict(zip(us, fit.tolist(), strict=True))
+    resid = np.minimum(t, tau) - np.array([fit_by[int(k)] for k in s.tolist()])
+    even = s % 2 == 0
+    test = gehan_test(resid[even], e[even], resid[~even], e[~even], alternative="less")
+    return ParityResult(tuple(us), tuple(level), tuple(float(v) for v in fit),
+                        float(resid[even].mean()) if even.any() else math.nan,
+                        float(resid[~even].mean()) if (~even).any() else math.nan, test)
+
+
+# --------------------------------------------------------------------------- growth of an effect
+
+@dataclass(frozen=True)
+class ContrastResult:
+    """A linear-trend contrast of per-size estimates: slope, its standard error, z, p."""
+
+    slope: float
+    se: float
+    z: float
+    p_value: float
+    spearman: float  # descriptive: Spearman's rho of the estimates against size
+
+
+def contrast_trend(x: Sequence[float] | FloatArray, estimates: Sequence[float] | FloatArray,
+                   variances: Sequence[float] | FloatArray, *,
+                   alternative: Alternative = "greater") -> ContrastResult:
+    """Test a linear trend in independent per-point estimates with known variances.
+
+    The slope is the least-squares slope ``sum c_k d_k`` with
+    ``c_k = (x_k - mean x) / sum (x - mean x)^2``; its variance is
+    ``sum c_k^2 var_k``, which holds whatever the true shape, so the test asks
+    whether the linear trend contrast of the true per-size effects is positive
+    (``alternative="greater"``). Needs at least two distinct ``x``.
+
+    >>> r = contrast_trend([2, 4, 6], [1.0, 3.0, 5.0], [1.0, 1.0, 1.0])
+    >>> r.slope, round(r.se, 4), round(r.p_value, 4)
+    (1.0, 0.3536, 0.0023)
+    """
+    xa = np.asarray(x, dtype=np.float64).reshape(-1)
+    d = np.asarray(estimates, dtype=np.float64).reshape(-1)
+    v = np.asarray(variances, dtype=np.float64).reshape(-1)
+    if not (xa.size == d.size == v.size):
+        raise ValueError("x, estimates and variances differ in length")
+    xc = xa - xa.mean() if xa.size else xa
+    sxx = float(np.sum(xc * xc))
+    if xa.size < 2 or sxx == 0:
+        return ContrastResult(math.nan, math.nan, math.nan, 1.0, math.nan)
+    c = xc / sxx
+    slope = float(np.sum(c * d))
+    se = math.sqrt(float(np.sum(c * c * np.nan_to_num(v, nan=0.0))))
+    z = slope / se if se > 0 else (math.copysign(math.inf, slope) if slope != 0 else math.nan)
+    if math.isinf(z):
+        p = 0.0 if (z > 0) == (alternative == "greater") or alternative == "two-sided" else 1.0
+    else:
+        p = _p_value(z, alternative)
+    rho = float(_sps.spearmanr(xa, d).statistic) if np.ptp(d) > 0 else math.nan
+    return ContrastResult(slope, se, z, p, rho)
+
+
+# --------------------------------------------------------------------------- multiplicity
+
+def holm(p_values: Sequence[float]) -> list[float]:
+    """Holm's step-down adjusted p-values, in the order given.
+
+    >>> [round(p, 6) for p in holm([0.01, 0.04, 0.03])]
+    [0.03, 0.06, 0.06]
+    """
+    p = np.asarray(p_values, dtype=np.float64).reshape(-1)
+    m = p.size
+    if m == 0:
+        return []
+    if np.any((p < 0) | (p > 1) | ~np.isfinite(p)):
+        raise ValueError("p-values must lie in [0, 1]")
+    order = np.argsort(p, kind="stable")
+    scaled = np.minimum(1.0, (m - np.arange(m)) * p[order])
+    adjusted = np.maximum.accumulate(scaled)
+    out = np.empty(m)
+    out[order] = adjusted
+    return [float(v) for v in out]

@@ -1,0 +1,105 @@
+"""mapfocus.report on synthetic rows with known answers."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from mapfocus.report import claims, report, settings, synthetic_rows
+
+
+def _verdicts(text: str) -> dict[int, str]:
+    return {int(n): v for n, v in
+            re.findall(r"\*\*Claim (\d): .*?\*\* — \*\*(REPRODUCED|NOT REPRODUCED)\*\*", text)}
+
+
+@pytest.fixture(scope="module")
+def effect_rows() -> list[dict[str, object]]:
+    # focus advantage growing with team size, completion falling with size, odd teams slower
+    return synthetic_rows(seed=1, seeds=15, focus_gain=0.6, parity=0.4, fail_rate=0.0)
+
+
+@pytest.fixture(scope="module")
+def null_rows() -> list[dict[str, object]]:
+    # focus changes nothing, no trend, no parity (censoring still present)
+    return synthetic_rows(seed=2, seeds=15, focus_gain=0.0, trend=False, parity=0.0,
+                          time_limit_s=1000.0, fail_rate=0.05)
+
+
+def test_built_in_effects_are_reproduced(effect_rows: list[dict[str, object]]) -> None:
+    text = report(effect_rows)
+    assert _verdicts(text) == {1: "REPRODUCED", 2: "REPRODUCED", 3: "REPRODUCED",
+                               4: "REPRODUCED"}
+    assert any(r["completion_s"] is None for r in effect_rows)  # censored runs are in
+
+
+def test_no_effect_is_not_reproduced(null_rows: list[dict[str, object]]) -> None:
+    assert sum(r["completion_s"] is None for r in null_rows) > 10
+    text = report(null_rows)
+    assert _verdicts(text) == {1: "NOT REPRODUCED", 2: "NOT REPRODUCED",
+                               3: "NOT REPRODUCED", 4: "NOT REPRODUCED"}
+
+
+def test_parity_alone_is_told_apart() -> None:
+    rows = synthetic_rows(seed=3, seeds=15, focus_gain=0.0, parity=0.5, fail_rate=0.0)
+    v = {c.number: c.reproduced for c in claims(settings(rows)[0])}
+    assert v == {1: False, 2: False, 3: True, 4: True}
+
+
+def test_focus_that_hurts_is_reported_as_hurting() -> None:
+    rows = synthetic_rows(seed=4, seeds=12, focus_gain=-0.5, fail_rate=0.0)
+    text = report(rows)
+    assert _verdicts(text)[1] == "NOT REPRODUCED"
+    assert "**hurts**" in text and "focus hurts at" in text
+    assert "focus helps at" not in text
+
+
+def test_tables_behind_the_figures(effect_rows: list[dict[str, object]]) -> None:
+    text = report(effect_rows)
+    for heading in ("Fig. 6 table: time to first item home (s)",
+                    "Fig. 7 table: mission completion time (s)",
+                    "Behaviour switches per robot-minute", "Focus advantage map"):
+        assert heading in text
+    assert ("| robots | focus | n | censored | mean, censored at limit [95% CI] | KM median | "
+            "KM restricted mean [95% CI] |") in text
+    # one row per team size and focus in each time table
+    assert len(re.findall(r"^\| 7 \| on \| 15 \|", text, flags=re.M)) == 3
+    assert "Pooled stratified Gehan test" in text and "p Holm" in text
+
+
+def test_mixed_hashes_are_never_pooled() -> None:
+    a = synthetic_rows(seed=5, seeds=3, sizes=[2, 3], content_hash="aaaa" * 4)
+    b = synthetic_rows(seed=6, seeds=3, sizes=[2, 3], code_hash="bbbb" * 4)
+    text = report(a + b)
+    assert "2 different (content hash, code hash) groups" in text
+    assert "## Group 1 of 2" in text and "## Group 2 of 2" in text
+    assert text.count("Results: content") == 2
+    one = report(a + b, content_hash="aaaa")
+    assert "different (content hash" not in one and "aaaa" in one
+    with pytest.raises(ValueError, match="no runs"):
+        report(a + b, content_hash="zzzz")
+    from mapfocus.plots import fig6
+    with pytest.raises(ValueError, match="never mixed"):
+        fig6(a + b, "unused")
+
+
+def test_ablation_and_map_sections() -> None:
+    rows = synthetic_rows(seed=7, seeds=8, sizes=[2, 4, 6], compute_rates=[None, 20.0],
+                          focus_gain={None: 0.0, 20.0: 0.8}, ablations={"no-intentions": 0.0},
+                          fail_rate=0.0)
+    text = report(rows)
+    assert "### Ablations" in text and "| no-intentions | free |" in text
+    assert "| no-intentions | 20 units/s |" in text
+    assert "Claims over all settings" in text
+    lines = [ln for ln in text.splitlines() if ln.startswith("- Mission completion time")]
+    assert any("compute rate free" in ln and "no detectable difference at any" in ln
+               for ln in lines)
+    assert any("20 units/s" in ln and "focus helps at" in ln for ln in lines)
+
+
+def test_small_data_is_untestable_not_reproduced() -> None:
+    rows = synthetic_rows(seed=8, seeds=3, sizes=[4])
+    v = _verdicts(report(rows))
+    assert v[2] == v[3] == v[4] == "NOT REPRODUCED"
+    assert "Not testable" in report(rows)
