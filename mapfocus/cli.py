@@ -220,6 +220,124 @@ def _param_json(p: Any) -> dict[str, Any]:
     return out
 
 
+def _cmd_experiment(args: argparse.Namespace) -> int:
+    from mapfocus.bundle import bundle_scenario
+    from mapfocus.experiment import plan, sweep
+    from mapfocus.store import ResultStore
+
+    extra = dict(args.set or [])
+    if args.time_limit is not None:
+        extra["time_limit"] = args.time_limit
+    bundle = bundle_scenario(args.scenario)
+    try:
+        tasks = plan(bundle, team_sizes=args.team_sizes, seeds=args.seeds, focus=args.focus,
+                     strengths=args.strength, extra=extra, vary=dict(args.vary or []))
+    except ValueError as exc:
+        print(f"mapfocus experiment: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    with ResultStore(args.db) as store:
+        before = len(store)
+        try:
+            report = sweep(tasks, store, workers=args.workers, dask=args.dask,
+                           progress=not args.quiet)
+        except KeyboardInterrupt:
+            print(f"mapfocus experiment: interrupted; {len(store) - before} new runs are "
+                  f"stored in {args.db}: run the same command again to resume",
+                  file=sys.stderr)
+            return 130
+    print(f"{args.db}: {report}")
+    print(f"  content hash {bundle.content_hash[:16]}  code hash {tasks[0].key.code_hash[:16]}")
+    for params, error in report.failures[:10]:
+        print(f"  failed: {params.as_dict()}: {error}", file=sys.stderr)
+    if len(report.failures) > 10:
+        print(f"  ... and {len(report.failures) - 10} more failures", file=sys.stderr)
+    return EXIT_INVALID if report.failures else EXIT_OK
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from mapfocus.store import ResultStore, export
+
+    if not Path(args.db).is_file():
+        print(f"mapfocus export: error: no results store at {args.db}", file=sys.stderr)
+        return EXIT_USAGE
+    out = args.output if args.output is not None else str(Path(args.db).parent)
+    with ResultStore(args.db) as store:
+        written = export(store, out, content_hash=args.content_hash)
+        groups = store.groups()
+    for g in groups:
+        print(f"{g['scenario']}: {g['runs']} runs (content hash {g['content_hash'][:16]}, "
+              f"code hash {g['code_hash'][:16]})")
+    for path in written:
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
+def _int_list(text: str) -> list[int]:
+    from mapfocus.experiment import parse_int_list
+
+    try:
+        values = parse_int_list(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    if any(v < 1 for v in values):
+        raise argparse.ArgumentTypeError(f"team sizes must be >= 1: {text!r}")
+    return values
+
+
+def _seed_list(text: str) -> list[int]:
+    from mapfocus.experiment import parse_seeds
+
+    try:
+        return parse_seeds(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _focus_list(text: str) -> list[str]:
+    values = [v.strip() for v in text.split(",")]
+    bad = [v for v in values if v not in ("on", "off")]
+    if bad:
+        raise argparse.ArgumentTypeError(f"focus values are on and off, not {bad[0]!r}")
+    return list(dict.fromkeys(values))
+
+
+def _unit_float_list(text: str) -> list[float]:
+    return list(dict.fromkeys(_unit_float(v.strip()) for v in text.split(",")))
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1: {value}")
+    return value
+
+
+def _json_value(text: str) -> Any:
+    try:
+        return json.loads(text)
+    except ValueError:
+        return text  # a bare word is a string
+
+
+def _assignment(text: str) -> tuple[str, Any]:
+    name, sep, value = text.partition("=")
+    if not sep or not name.strip():
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    return name.strip(), _json_value(value)
+
+
+def _variation(text: str) -> tuple[str, list[Any]]:
+    name, sep, values = text.partition("=")
+    if not sep or not name.strip() or not values.strip():
+        raise argparse.ArgumentTypeError(f"expected NAME=V1,V2,..., got {text!r}")
+    return name.strip(), [_json_value(v.strip()) for v in values.split(",")]
+
+
 def build_parser() -> argparse.ArgumentParser:
     from mapfocus import __version__
 
@@ -299,6 +417,41 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("primitives", help="list the registered actions and condition functions")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_primitives)
+    p = sub.add_parser("experiment",
+                       help="sweep a scenario (team sizes x seeds x focus ...) into a results DB")
+    p.add_argument("scenario", metavar="SCENARIO", help="a scenario file (kind: scenario)")
+    p.add_argument("--team-sizes", type=_int_list, required=True, metavar="SIZES",
+                   help="team sizes: a range 2-10 and/or a list 2,4,6")
+    p.add_argument("--seeds", type=_seed_list, required=True, metavar="SEEDS",
+                   help="N: seeds 1..N; or a range A-B or a list 3,5")
+    p.add_argument("--focus", type=_focus_list, default=None, metavar="on,off",
+                   help="focus conditions (default: the scenario file's)")
+    p.add_argument("--strength", type=_unit_float_list, default=None, metavar="S1,S2",
+                   help="focus strengths in [0, 1] (default: the scenario file's)")
+    p.add_argument("--time-limit", type=float, default=None, metavar="T",
+                   help="simulated seconds per run (default: the scenario file's)")
+    p.add_argument("--vary", type=_variation, action="append", metavar="NAME=V1,V2",
+                   help="also sweep another override, e.g. compute_rate=10,100 (repeatable)")
+    p.add_argument("--set", type=_assignment, action="append", metavar="NAME=VALUE",
+                   help="an override every run shares, e.g. items=6 (repeatable)")
+    p.add_argument("--workers", type=_positive_int, default=None, metavar="N",
+                   help="runs at once (default: one per core; 1: serially in this process)")
+    p.add_argument("--dask", default=None, metavar="ADDRESS|local",
+                   help="run on the Dask scheduler at ADDRESS (tcp://host:port), or on a "
+                        "LocalCluster of --workers processes")
+    p.add_argument("--db", default="results.sqlite", metavar="PATH",
+                   help="the results store (default results.sqlite); runs already in it "
+                        "are skipped")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_experiment)
+
+    p = sub.add_parser("export", help="write a results DB's runs as CSV and Parquet")
+    p.add_argument("db", metavar="DB", help="a results store written by mapfocus experiment")
+    p.add_argument("-o", "--output", default=None, metavar="DIR",
+                   help="where runs.csv and runs.parquet go (default: the DB's folder)")
+    p.add_argument("--content-hash", default=None, metavar="HASH",
+                   help="only the runs of this content hash")
+    p.set_defaults(func=_cmd_export)
     return parser
 
 
