@@ -36,7 +36,7 @@ llb:
   EnterHomeArea:
     doc: enter the home area and leave the item there
     action: enter_home
-    with: {speed: 0.3, tolerance: 0.4}   # close enough: a second pair can drop beside it
+    with: {speed: 0.3, tolerance: 0.4, depth: 0.35}   # a second pair can drop beside the first
   AnswerYes:
     doc: positively answer a help request (when the game picks me)
     action: answer_call

@@ -282,14 +282,22 @@ class Support(_Coop):
 
 
 class EnterHome(_Coop):
-    """EnterHomeArea: go to the centre of the home area, drop the item, release the mate."""
+    """EnterHomeArea: go into the home area, drop the item, release the mate.
+
+    The item is dropped once the robot is within ``tolerance`` of the home's
+    centre, or ``depth`` inside its edge (by the home object's ``radius``,
+    when the camera reports one), whichever is reached first: a second pair
+    can then drop beside the first instead of queueing for the centre."""
 
     primitive = "enter_home"
     params = {"speed": Param("float", 0.3, min=0.0, doc="m/s"),
-              "tolerance": Param("float", 0.2, min=0.0, doc="m")}
+              "tolerance": Param("float", 0.2, min=0.0, doc="m from the centre"),
+              "depth": Param("float", math.inf, min=0.0,
+                             doc="m inside the edge (inf: the centre only)")}
 
-    def configure(self, *, speed: float = 0.3, tolerance: float = 0.2) -> None:
-        self.speed, self.tolerance = speed, tolerance
+    def configure(self, *, speed: float = 0.3, tolerance: float = 0.2,
+                  depth: float = math.inf) -> None:
+        self.speed, self.tolerance, self.depth = speed, tolerance, depth
 
     def update(self) -> Status:
         s = self.session()
@@ -298,7 +306,11 @@ class EnterHome(_Coop):
             return _FAILURE
         target = homes[0].location
         assert isinstance(target, Point)
-        if self._steer(target, self.speed, self.tolerance) is _RUNNING:
+        radius = homes[0].attributes.get("radius")
+        reach = self.tolerance
+        if isinstance(radius, int | float) and math.isfinite(self.depth):
+            reach = max(reach, float(radius) - self.depth)
+        if self._steer(target, self.speed, reach) is _RUNNING:
             return _RUNNING
         self.ctx.adapter.release()
         self.ctx.forget_state()

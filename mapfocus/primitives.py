@@ -143,22 +143,40 @@ def _nearest(objs: tuple[WorldObject, ...] | Any, pose: Point) -> WorldObject | 
 
 
 class Wander(Action):
-    """Move at ``speed`` in a random direction, changing it every ``turn_every`` s."""
+    """Move at ``speed`` in a random direction, changing it every ``turn_every``
+    s, and at once when the GPS says the robot made less than a third of the
+    commanded way over the last ``stuck_after`` s (a wall, which the range
+    scanners do not see, or a crowd)."""
 
     primitive = "wander"
     params = {"speed": Param("float", 0.3, min=0.0, doc="m/s"),
-              "turn_every": Param("float", 2.0, min=0.01, doc="seconds between turns")}
+              "turn_every": Param("float", 2.0, min=0.01, doc="seconds between turns"),
+              "stuck_after": Param("float", 1.0, min=0.01,
+                                   doc="seconds of too little progress before turning")}
 
-    def configure(self, *, speed: float = 0.3, turn_every: float = 2.0) -> None:
-        self.speed, self.turn_every = speed, turn_every
+    def configure(self, *, speed: float = 0.3, turn_every: float = 2.0,
+                  stuck_after: float = 1.0) -> None:
+        self.speed, self.turn_every, self.stuck_after = speed, turn_every, stuck_after
         self._heading, self._next_turn = 0.0, -math.inf
+        self._check: tuple[float, float, float] | None = None  # (time, x, y)
 
     def initialise(self) -> None:
         self._next_turn = -math.inf
+        self._check = None
+
+    def _stuck(self, now: float) -> bool:
+        pose = self.ctx.state().pose
+        check = self._check
+        if check is None or now - check[0] >= self.stuck_after:
+            self._check = (now, pose.x, pose.y)
+            if check is not None:
+                made = math.hypot(pose.x - check[1], pose.y - check[2])
+                return made < self.speed * (now - check[0]) / 3
+        return False
 
     def update(self) -> Status:
         now = self.ctx.now()
-        if now >= self._next_turn:
+        if now >= self._next_turn or self._stuck(now):
             self._heading = float(self.ctx.rng.uniform(-math.pi, math.pi))
             self._next_turn = now + self.turn_every
         self.ctx.adapter.drive(self.speed * math.cos(self._heading),
