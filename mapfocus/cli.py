@@ -274,6 +274,51 @@ def _cmd_export(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _store_rows(db: str, command: str) -> list[dict[str, Any]] | None:
+    from pathlib import Path
+
+    from mapfocus.store import ResultStore
+
+    if not Path(db).is_file():
+        print(f"mapfocus {command}: error: no results store at {db}", file=sys.stderr)
+        return None
+    with ResultStore(db) as store:
+        return store.rows()
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from mapfocus.plots import plot_all
+
+    rows = _store_rows(args.db, "plot")
+    if rows is None:
+        return EXIT_USAGE
+    if not rows:
+        print(f"mapfocus plot: error: {args.db} holds no runs", file=sys.stderr)
+        return EXIT_INVALID
+    for path in plot_all(rows, args.output):
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from mapfocus.report import report
+
+    rows = _store_rows(args.db, "report")
+    if rows is None:
+        return EXIT_USAGE
+    if not rows:
+        print(f"mapfocus report: error: {args.db} holds no runs", file=sys.stderr)
+        return EXIT_INVALID
+    text = report(rows, content_hash=args.content_hash, code_hash=args.code_hash)
+    if args.output:
+        with open(args.output, "w", encoding="utf-8") as f:
+            f.write(text)
+        print(f"wrote {args.output}")
+    else:
+        print(text)
+    return EXIT_OK
+
+
 def _int_list(text: str) -> list[int]:
     from mapfocus.experiment import parse_int_list
 
@@ -452,6 +497,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--content-hash", default=None, metavar="HASH",
                    help="only the runs of this content hash")
     p.set_defaults(func=_cmd_export)
+
+    p = sub.add_parser("plot", help="Fig. 6, Fig. 7 and more from a results DB (PNG and SVG)")
+    p.add_argument("db", metavar="DB", help="a results store written by mapfocus experiment")
+    p.add_argument("-o", "--output", required=True, metavar="DIR")
+    p.set_defaults(func=_cmd_plot)
+
+    p = sub.add_parser("report", help="a Markdown report: tables and the paper's claims tested")
+    p.add_argument("db", metavar="DB", help="a results store written by mapfocus experiment")
+    p.add_argument("-o", "--output", default=None, metavar="FILE.md",
+                   help="write the report here instead of printing it")
+    p.add_argument("--content-hash", default=None, metavar="PREFIX",
+                   help="only the runs of this content hash")
+    p.add_argument("--code-hash", default=None, metavar="PREFIX",
+                   help="only the runs of this code hash")
+    p.set_defaults(func=_cmd_report)
     return parser
 
 

@@ -1,0 +1,42 @@
+"""``mapfocus plot`` and ``mapfocus report`` over a real (tiny) sweep."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from mapfocus.cli import main
+
+SCENARIO = str(Path(__file__).resolve().parents[1] / "scenarios" / "foraging.yaml")
+
+
+@pytest.fixture(scope="module")
+def db(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("sweep") / "results.sqlite"
+    code = main(["experiment", SCENARIO, "--team-sizes", "2,3,4", "--seeds", "1",
+                 "--focus", "on,off", "--time-limit", "8", "--workers", "1", "--quiet",
+                 "--db", str(path)])
+    assert code == 0
+    return path
+
+
+def test_plot_writes_the_figures(db: Path, tmp_path: Path) -> None:
+    assert main(["plot", str(db), "-o", str(tmp_path)]) == 0
+    for name in ("fig6", "fig7", "switches"):
+        assert (tmp_path / f"{name}.png").stat().st_size > 0
+        assert (tmp_path / f"{name}.svg").stat().st_size > 0
+
+
+def test_report_evaluates_every_claim(db: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["report", str(db)]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("# Map Focus experiments")
+    assert out.count("**Claim ") == 4
+    assert "REPRODUCED" in out
+
+
+def test_missing_store_is_a_usage_error(tmp_path: Path,
+                                        capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["report", str(tmp_path / "none.sqlite")]) == 2
+    assert "no results store" in capsys.readouterr().err
