@@ -24,8 +24,12 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "foraging.yaml"
 TIME_LIMIT = 4.0
 # The sweep of these tests, as the command line writes it.
-ARGS = ["--team-sizes", "2-3", "--seeds", "2", "--focus", "on,off",
-        "--time-limit", str(TIME_LIMIT)]
+def args(seeds: str = "2") -> list[str]:
+    return ["--team-sizes", "2-3", "--seeds", seeds, "--focus", "on,off",
+            "--time-limit", str(TIME_LIMIT)]
+
+
+ARGS = args()
 
 
 def small_plan() -> list[RunTask]:
@@ -159,8 +163,9 @@ def test_kill_9_loses_only_runs_in_flight_and_a_rerun_completes(
     import psutil
 
     db = tmp_path / "r.sqlite"
-    cmd = [sys.executable, "-m", "mapfocus.cli", "experiment", str(SCENARIO), *ARGS,
-           "--db", str(db), "--quiet"]
+    # Seeds 1-4: twice the reference sweep, so work is left whenever the kill comes.
+    cmd = [sys.executable, "-m", "mapfocus.cli", "experiment", str(SCENARIO),
+           *args(seeds="4"), "--db", str(db), "--quiet"]
     rng = random.Random(5)
     for workers in ("1", "2"):  # serial, then a pool whose workers must not outlive it
         before = _count(db)
@@ -169,13 +174,13 @@ def test_kill_9_loses_only_runs_in_flight_and_a_rerun_completes(
         try:
             deadline = time.monotonic() + 60
             while _count(db) <= before and time.monotonic() < deadline:
-                time.sleep(0.02)
-            time.sleep(rng.uniform(0.0, 0.3))  # then at a random point of the next run
+                time.sleep(0.01)
+            time.sleep(rng.uniform(0.0, 0.1))  # then at a random point of the next runs
             children = _children(proc.pid)
             proc.send_signal(signal.SIGKILL)
             proc.wait(10)
             _gone, alive = psutil.wait_procs([psutil.Process(c) for c in children
-                                             if psutil.pid_exists(c)], timeout=10)
+                                              if psutil.pid_exists(c)], timeout=10)
             assert alive == [], "worker processes outlived their killed parent"
         finally:
             if proc.poll() is None:
@@ -184,15 +189,22 @@ def test_kill_9_loses_only_runs_in_flight_and_a_rerun_completes(
         with ResultStore(db) as st:
             assert st.check() == "ok"
             rows = st.rows()
-        assert before < len(rows) < 8
+        assert before < len(rows) < 16
         assert all(r["trace_sha256"] and r["finished_at"] for r in rows)
-        done = {(r["robots"], r["seed"], r["focus"]) for r in rows}
-        assert [comparable(r) for r in rows] == [
-            s for s in serial if (s["robots"], s["seed"], s["focus"]) in done]
     out = subprocess.run([*cmd, "--workers", "1"], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert "already stored" in out.stdout
-    assert results(db) == serial  # every combination exactly once, as if never killed
+    rows = results(db)  # every combination exactly once, as if never killed:
+    assert sorted((r["seed"], r["robots"], r["focus"]) for r in rows) == sorted(
+        (seed, robots, focus) for seed in range(1, 5) for robots in (2, 3)
+        for focus in ("on", "off"))
+    assert [r for r in rows if r["seed"] <= 2] == serial
+    later = plan(bundle_scenario(SCENARIO), team_sizes=[2, 3], seeds=[3, 4],
+                 focus=["on", "off"], extra={"time_limit": TIME_LIMIT})
+    fresh = {(t.params.seed, t.params.robots, t.params.focus):
+             run_task(t)["summary"]["trace_sha256"] for t in later}
+    assert {(r["seed"], r["robots"], r["focus"]): r["trace_sha256"] for r in rows
+            if r["seed"] > 2} == fresh
 
 
 def test_cli_experiment_and_export(tmp_path: Path, capsys: pytest.CaptureFixture[str],
