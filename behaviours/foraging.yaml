@@ -1,6 +1,8 @@
 # yaml-language-server: $schema=../schemas/behaviours.json
 # The behaviour set of the paper's cooperative foraging (section 4.4):
-# 12 LLBs, the HLBs GET-ITEM and NEGOTIATE, and the CB BRING-ITEM-TO-HOME.
+# 12 LLBs, the HLBs GET-ITEM and NEGOTIATE, and the CB BRING-ITEM-TO-HOME; beyond
+# the paper, GiveUp (a leader nobody answers in 60 s drops its item and is free to
+# help) and STAY-WITH-MATE (the leader never outruns its supporter).
 version: 1
 kind: behaviours
 imports: [../rules/messages.yaml]
@@ -36,7 +38,10 @@ llb:
   EnterHomeArea:
     doc: enter the home area and leave the item there
     action: enter_home
-    with: {speed: 0.3, tolerance: 0.4, depth: 0.35}   # a second pair can drop beside the first
+    with: {speed: 0.3, tolerance: 0.4, depth: 0.1}   # just inside: a second pair drops beside
+  GiveUp:
+    doc: drop the item and withdraw the call, after waiting for a mate in vain
+    action: give_up
   AnswerYes:
     doc: positively answer a help request (when the game picks me)
     action: answer_call
@@ -116,7 +121,14 @@ cb:
           sequence:
             memory: true
             children:
-              - NEGOTIATE: {leading: true}
+              - selector:
+                  name: find a mate or give up
+                  memory: true
+                  children:
+                    - timeout:
+                        seconds: 60
+                        child: {NEGOTIATE: {leading: true}}
+                    - success_is_failure: GiveUp   # nobody came: be free to help the others
               - selector:
                   name: find home
                   memory: false
@@ -124,14 +136,15 @@ cb:
                     - STAY-WITH-MATE   # two carry an item: never leave the mate behind
                     - GoToHome
                     - Wander          # the home area is not known yet: look for it
-              - retry:
-                  attempts: 20
-                  child:
-                    selector:
-                      memory: false
-                      children:
-                        - condition: "not any robot where id != me.partner and (any home where dist(x, y, outer.x, outer.y) < 1.0)"
-                        - inverter: WaitForHomeFree
+              - failure_is_success:      # after 10 s of waiting, enter anyway: no gridlock
+                  retry:
+                    attempts: 20
+                    child:
+                      selector:
+                        memory: false
+                        children:
+                          - condition: "not any robot where id != me.partner and (any home where dist(x, y, outer.x, outer.y) < 1.0)"
+                          - inverter: WaitForHomeFree
               - selector:
                   name: enter home
                   memory: false

@@ -53,6 +53,28 @@ def _cmd_bench_tick(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_bench_sweep(args: argparse.Namespace) -> int:
+    from mapfocus.bench import sweep as bench_sweep
+
+    result = bench_sweep.run(workers=args.workers,
+                             seeds=(1, 2) if args.quick else bench_sweep.SEEDS,
+                             time_limit=30.0 if args.quick else bench_sweep.TIME_LIMIT)
+    print(json.dumps(result.to_json(), indent=2) if args.json else bench_sweep.report(result))
+    return EXIT_OK
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from mapfocus.reproduce import reproduce
+
+    done = reproduce(args.scenario, args.output, quick=args.quick, workers=args.workers,
+                     progress=not args.quiet)
+    print(f"{done.db}: {done.sweep}")
+    print(f"report:  {done.report}")
+    for path in done.figures:
+        print(f"figure:  {path}")
+    return EXIT_INVALID if done.sweep is not None and done.sweep.failures else EXIT_OK
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from mapfocus.bench import focus as bench_focus
 
@@ -418,6 +440,11 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--json", action="store_true")
     b.add_argument("--seed", type=int, default=7)
     b.set_defaults(func=_cmd_bench_tick)
+    b = bsub.add_parser("sweep", help="sweep runs/s, 1 worker vs all cores; overhead per run")
+    b.add_argument("--quick", action="store_true", help="2 seeds of 30 s runs (a smoke run)")
+    b.add_argument("--workers", type=int, default=None, help="default: one per core")
+    b.add_argument("--json", action="store_true")
+    b.set_defaults(func=_cmd_bench_sweep)
 
     p = sub.add_parser("run", help="run a scenario on the pymunk simulator")
     p.add_argument("scenario", metavar="SCENARIO", help="a scenario file (kind: scenario)")
@@ -497,6 +524,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--content-hash", default=None, metavar="HASH",
                    help="only the runs of this content hash")
     p.set_defaults(func=_cmd_export)
+
+    p = sub.add_parser("reproduce", help="the Fig. 6 / Fig. 7 sweep, its figures and report")
+    p.add_argument("scenario", metavar="SCENARIO", nargs="?", default="scenarios/foraging.yaml")
+    p.add_argument("-o", "--output", default="results/reproduce", metavar="DIR",
+                   help="results.sqlite, figures/ and report.md go here")
+    p.add_argument("--quick", action="store_true",
+                   help="team sizes 2, 4, 6, 8, seeds 1-3, 600 s runs (minutes on 2 cores); "
+                        "default: sizes 2-10, seeds 1-30, the scenario's time limit")
+    p.add_argument("--workers", type=int, default=None, help="default: one per core")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("plot", help="Fig. 6, Fig. 7 and more from a results DB (PNG and SVG)")
     p.add_argument("db", metavar="DB", help="a results store written by mapfocus experiment")

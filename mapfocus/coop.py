@@ -20,6 +20,7 @@ action             what it does
 ``go_to_mate``     GoToMate: wait for the confirm, then go to the leader
 ``support``        Support: follow the leader until it releases me
 ``enter_home``     EnterHomeArea: go into the home area and drop the item
+``give_up``        drop the item and withdraw the call (after waiting in vain)
 ``cb_watch_mate``  the guard of a CB role: FAILURE once the mate is lost
 =================  =======================================================
 """
@@ -320,6 +321,25 @@ class EnterHome(_Coop):
         return _SUCCESS
 
 
+class GiveUp(_Coop):
+    """GiveUp: drop the item I hold and withdraw my call (dismissing whoever
+    answered, releasing a confirmed mate): after waiting in vain I am free
+    to help the others, so that a team in which everyone holds an item does
+    not wait forever."""
+
+    primitive = "give_up"
+
+    def update(self) -> Status:
+        s = self.session()
+        self.ctx.adapter.drive(0.0, 0.0)
+        self.ctx.adapter.release()
+        self.ctx.forget_state()
+        for msg in s.caller.finish(self.ctx.now()):
+            self.ctx.adapter.send(msg)
+        self.ctx.partner = None
+        return _SUCCESS
+
+
 class WatchMate(_Coop):
     """The guard of a CB role: RUNNING while the partnership stands (or is being
     formed), FAILURE once the leader's mate is lost; sets the handshake's timing."""
@@ -348,7 +368,7 @@ class WatchMate(_Coop):
 
 
 COOP_ACTIONS: tuple[type[Action], ...] = (CallForHelp, WaitForMate, AnswerCall, GoToMate,
-                                          Support, EnterHome, WatchMate)
+                                          Support, EnterHome, GiveUp, WatchMate)
 
 
 def register_coop(registry: ActionRegistry) -> None:

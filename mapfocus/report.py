@@ -156,8 +156,10 @@ def settings(rows: Iterable[Row], *, ablation: str | None = "") -> list[Setting]
 
     Each setting's focus-off runs are those of the same ablation and compute
     rate with the same strength if any are stored, else those with no
-    strength, else all of that rate (one per seed, team size and trace). With
-    ``ablation=None`` every label is included.
+    strength, else all of that rate (one per seed, team size and trace). An
+    ablation run only with focus on is compared with the plain focus-off runs:
+    with focus off every object is local, so exempting types changes nothing.
+    With ``ablation=None`` every label is included.
     """
     rows = list(rows)
     keys: set[tuple[str, float | None, float | None]] = set()
@@ -180,6 +182,11 @@ def settings(rows: Iterable[Row], *, ablation: str | None = "") -> list[Setting]
                    and r.get("compute_rate") == rate and r.get("strength") == strength)
         off_all = [r for r in rows if r["focus"] == "off" and str(r.get("ablation") or "") == lab
                    and r.get("compute_rate") == rate]
+        if not off_all and lab:
+            # Focus off makes every object local: exempting types from focus
+            # changes nothing there, so an ablation's off runs are the plain ones.
+            off_all = [r for r in rows if r["focus"] == "off" and not r.get("ablation")
+                       and r.get("compute_rate") == rate]
         off = [r for r in off_all if r.get("strength") == strength and strength is not None]
         if not off:
             off = [r for r in off_all if r.get("strength") is None]
@@ -471,7 +478,9 @@ def _ablation_section(rows: Sequence[Row], h: str) -> list[str]:
         return []
     base = {(s.compute_rate, s.strength): s for s in settings(rows) if s.on and s.off}
     out = [f"{h}# Ablations", "",
-           "Each label switches one mechanism off (in both conditions). Advantage: KM "
+           "Each label switches one mechanism off (exempting its object type from focus; "
+           "with focus off every object is local already, so the plain focus-off runs are "
+           "the comparison). Advantage: KM "
            "restricted mean off − on, averaged over the team sizes both runs share (s, "
            "positive = focus faster). Contribution of the mechanism = advantage with it "
            "(no ablation) − advantage without it; 95% intervals from the restricted means' "

@@ -1,0 +1,50 @@
+"""The issue-5 main job (``mapfocus reproduce``) and the sweep benchmark, on tiny sweeps."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from mapfocus.bench import sweep as bench_sweep
+from mapfocus.cli import main
+from mapfocus.reproduce import reproduce
+from mapfocus.store import ResultStore
+
+SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "foraging.yaml"
+
+
+def test_reproduce_runs_plots_reports_and_resumes(tmp_path: Path,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    import mapfocus.reproduce as rep
+
+    monkeypatch.setitem(rep.QUICK, "time_limit", 6.0)
+    first = reproduce(SCENARIO, tmp_path, quick=True, team_sizes=[2, 3, 4], seeds=[1],
+                      workers=1, progress=False)
+    assert first.sweep is not None and first.sweep.ran == 6
+    assert first.report.read_text().startswith("# Map Focus experiments")
+    assert {p.name for p in first.figures} >= {"fig6.png", "fig6.svg", "fig7.png", "fig7.svg"}
+    again = reproduce(SCENARIO, tmp_path, quick=True, team_sizes=[2, 3, 4], seeds=[1],
+                      workers=1, progress=False)
+    assert again.sweep is not None and (again.sweep.ran, again.sweep.skipped) == (0, 6)
+    with ResultStore(first.db) as store:
+        assert len(store) == 6
+
+
+def test_cli_reproduce_prints_where_everything_went(tmp_path: Path,
+                                                    capsys: pytest.CaptureFixture[str],
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    import mapfocus.reproduce as rep
+
+    monkeypatch.setattr(rep, "QUICK", {"team_sizes": (2, 3), "seeds": (1,), "time_limit": 4.0})
+    assert main(["reproduce", str(SCENARIO), "-o", str(tmp_path), "--quick", "--workers", "1",
+                 "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert f"report:  {tmp_path / 'report.md'}" in out and "figure:  " in out
+
+
+def test_sweep_bench_compares_serial_and_parallel_stores() -> None:
+    r = bench_sweep.run(workers=2, seeds=(1,), time_limit=3.0)
+    assert r.runs == 2 and r.identical
+    assert r.serial_runs_per_s > 0 and r.parallel_runs_per_s > 0 and r.overhead > 0
+    assert "speedup" in bench_sweep.report(r)
