@@ -530,7 +530,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", default="results/reproduce", metavar="DIR",
                    help="results.sqlite, figures/ and report.md go here")
     p.add_argument("--quick", action="store_true",
-                   help="team sizes 2, 4, 6, 8, seeds 1-3, 600 s runs (minutes on 2 cores); "
+                   help="team sizes 2-5, seeds 1-3, 600 s runs (minutes on 2 cores); "
                         "default: sizes 2-10, seeds 1-30, the scenario's time limit")
     p.add_argument("--workers", type=int, default=None, help="default: one per core")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -34,6 +34,7 @@ trying the report without running a sweep).
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -480,7 +481,7 @@ def _ablation_section(rows: Sequence[Row], h: str) -> list[str]:
     out = [f"{h}# Ablations", "",
            "Each label switches one mechanism off (exempting its object type from focus; "
            "with focus off every object is local already, so the plain focus-off runs are "
-           "the comparison). Advantage: KM "
+           "the comparison); both sides use the ablated runs' seeds only. Advantage: KM "
            "restricted mean off − on, averaged over the team sizes both runs share (s, "
            "positive = focus faster). Contribution of the mechanism = advantage with it "
            "(no ablation) − advantage without it; 95% intervals from the restricted means' "
@@ -491,6 +492,12 @@ def _ablation_section(rows: Sequence[Row], h: str) -> list[str]:
             if not (s.on and s.off):
                 continue
             b = base.get((s.compute_rate, s.strength))
+            if b is not None:  # the same seeds on both sides: the seeds' luck cancels
+                seeds = {r["seed"] for r in s.on}
+                b = dataclasses.replace(b, on=tuple(r for r in b.on if r["seed"] in seeds),
+                                        off=tuple(r for r in b.off if r["seed"] in seeds))
+            seeds_off = {r["seed"] for r in s.on}
+            s = dataclasses.replace(s, off=tuple(r for r in s.off if r["seed"] in seeds_off))
             shared = sorted(set(by_size(s.on)) & set(by_size(s.off)))
             if b is not None:
                 shared = [k for k in shared if k in by_size(b.on) and k in by_size(b.off)]

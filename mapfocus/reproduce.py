@@ -19,7 +19,7 @@ from mapfocus.experiment import SweepReport, plan, sweep
 from mapfocus.store import ResultStore
 
 #: The reduced sweep: fits in at most 5 minutes on 2 cores.
-QUICK = {"team_sizes": (2, 4, 6, 8), "seeds": (1, 2, 3), "time_limit": 600.0}
+QUICK = {"team_sizes": (2, 3, 4, 5), "seeds": (1, 2, 3), "time_limit": 600.0}
 #: The full sweep: the paper's team sizes, 30 seeds, the scenario's time limit.
 FULL = {"team_sizes": tuple(range(2, 11)), "seeds": tuple(range(1, 31)), "time_limit": None}
 

@@ -48,3 +48,47 @@ def test_sweep_bench_compares_serial_and_parallel_stores() -> None:
     assert r.runs == 2 and r.identical
     assert r.serial_runs_per_s > 0 and r.parallel_runs_per_s > 0 and r.overhead > 0
     assert "speedup" in bench_sweep.report(r)
+
+
+def test_a_crashed_reproduction_resumes_to_the_same_store(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """kill -9 in the middle of the sweep, then run again: every combination
+    once, identical to an uninterrupted sweep, and the figures and report made."""
+    import signal
+    import sqlite3
+    import subprocess
+    import sys
+    import time
+
+    from mapfocus.store import comparable
+
+    code = ("import sys, mapfocus.reproduce as r; r.QUICK.update(time_limit=6.0, "
+            "team_sizes=(2, 3, 4), seeds=(1, 2)); r.reproduce(sys.argv[1], sys.argv[2], "
+            "quick=True, workers=1, progress=False)")
+    crashed = tmp_path / "crashed"
+    proc = subprocess.Popen([sys.executable, "-c", code, str(SCENARIO), str(crashed)])
+    db = crashed / "results.sqlite"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        try:
+            with sqlite3.connect(f"file:{db}?mode=ro", uri=True) as c:
+                if c.execute("select count(*) from runs").fetchone()[0] >= 2:
+                    break
+        except sqlite3.Error:
+            pass
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(10)
+    with ResultStore(db) as store:
+        assert 2 <= len(store) < 12
+    import mapfocus.reproduce as rep
+
+    monkeypatch.setattr(rep, "QUICK", {"team_sizes": (2, 3, 4), "seeds": (1, 2),
+                                       "time_limit": 6.0})
+    resumed = reproduce(SCENARIO, crashed, quick=True, workers=1, progress=False)
+    clean = reproduce(SCENARIO, tmp_path / "clean", quick=True, workers=1, progress=False)
+    assert resumed.sweep is not None and resumed.sweep.skipped >= 2
+    with ResultStore(resumed.db) as a, ResultStore(clean.db) as b:
+        assert [comparable(r) for r in a.rows()] == [comparable(r) for r in b.rows()]
+        assert len(a) == 12
+    assert resumed.report.is_file() and resumed.figures

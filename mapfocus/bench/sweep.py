@@ -30,7 +30,7 @@ from mapfocus.experiment import plan, sweep
 from mapfocus.store import PROVENANCE_FIELDS, ResultStore, comparable
 
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "foraging.yaml"
-TEAM, TIME_LIMIT, SEEDS = 4, 150.0, (1, 2, 3, 4)
+TEAM, TIME_LIMIT, SEEDS = 4, 200.0, (1, 2, 3, 4, 5, 6)
 
 
 @dataclass
