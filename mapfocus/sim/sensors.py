@@ -30,9 +30,10 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from mapfocus.backend.scripted import HOME_ID, Frame, Sighting
 from mapfocus.gs import EVERYWHERE, Point, angle_diff
 from mapfocus.messages import Message, as_world_object
 from mapfocus.modeler import Delete, Op, Upsert
@@ -41,29 +42,6 @@ from mapfocus.worldobject import WorldObject
 
 if TYPE_CHECKING:
     from mapfocus.sim.world import SimRobot
-
-#: The id of the home area's world object.
-HOME_ID = "home"
-
-
-@dataclass(frozen=True)
-class Sighting:
-    """One thing the camera saw, where the robot thinks it is."""
-
-    type: str
-    id: str
-    location: Point
-    attributes: dict[str, object] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class Frame:
-    """One camera frame: the robot's GPS fix and heading, and what it saw."""
-
-    pose: Point
-    heading: float
-    seen: tuple[Sighting, ...]
-
 
 class Camera:
     """Recognises items, the home area and robots in its field of view."""
