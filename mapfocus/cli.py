@@ -297,6 +297,8 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _store_rows(db: str, command: str) -> list[dict[str, Any]] | None:
+    """The store's rows; None (said on stderr) if there is no store, [] (said
+    too) if it holds no run."""
     from pathlib import Path
 
     from mapfocus.store import ResultStore
@@ -305,18 +307,18 @@ def _store_rows(db: str, command: str) -> list[dict[str, Any]] | None:
         print(f"mapfocus {command}: error: no results store at {db}", file=sys.stderr)
         return None
     with ResultStore(db) as store:
-        return store.rows()
+        rows = store.rows()
+    if not rows:
+        print(f"mapfocus {command}: error: {db} holds no runs", file=sys.stderr)
+    return rows
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
     from mapfocus.plots import plot_all
 
     rows = _store_rows(args.db, "plot")
-    if rows is None:
-        return EXIT_USAGE
     if not rows:
-        print(f"mapfocus plot: error: {args.db} holds no runs", file=sys.stderr)
-        return EXIT_INVALID
+        return EXIT_USAGE if rows is None else EXIT_INVALID
     for path in plot_all(rows, args.output):
         print(f"wrote {path}")
     return EXIT_OK
@@ -326,11 +328,8 @@ def _cmd_report(args: argparse.Namespace) -> int:
     from mapfocus.report import report
 
     rows = _store_rows(args.db, "report")
-    if rows is None:
-        return EXIT_USAGE
     if not rows:
-        print(f"mapfocus report: error: {args.db} holds no runs", file=sys.stderr)
-        return EXIT_INVALID
+        return EXIT_USAGE if rows is None else EXIT_INVALID
     text = report(rows, content_hash=args.content_hash, code_hash=args.code_hash)
     if args.output:
         with open(args.output, "w", encoding="utf-8") as f:

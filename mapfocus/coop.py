@@ -122,6 +122,15 @@ class _Coop(Action):
         s.pump(self.ctx)
         return s
 
+    def _drop_and_finish(self, s: CoopSession) -> None:
+        """Open the gripper and end my call: the mate is released, whoever
+        answered is dismissed, and I have no partner any more."""
+        self.ctx.adapter.release()
+        self.ctx.forget_state()
+        for msg in s.caller.finish(self.ctx.now()):
+            self.ctx.adapter.send(msg)
+        self.ctx.partner = None
+
     def _near_partner(self, distance: float, *, follow: bool, speed: float) -> Status | None:
         partner = self.ctx.partner
         mate = None if partner is None else self.ctx.focused_map.get(partner)
@@ -313,11 +322,7 @@ class EnterHome(_Coop):
             reach = max(reach, float(radius) - self.depth)
         if self._steer(target, self.speed, reach) is _RUNNING:
             return _RUNNING
-        self.ctx.adapter.release()
-        self.ctx.forget_state()
-        for msg in s.caller.finish(self.ctx.now()):
-            self.ctx.adapter.send(msg)
-        self.ctx.partner = None
+        self._drop_and_finish(s)
         return _SUCCESS
 
 
@@ -332,11 +337,7 @@ class GiveUp(_Coop):
     def update(self) -> Status:
         s = self.session()
         self.ctx.adapter.drive(0.0, 0.0)
-        self.ctx.adapter.release()
-        self.ctx.forget_state()
-        for msg in s.caller.finish(self.ctx.now()):
-            self.ctx.adapter.send(msg)
-        self.ctx.partner = None
+        self._drop_and_finish(s)
         return _SUCCESS
 
 

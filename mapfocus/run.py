@@ -36,6 +36,7 @@ The trace
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
@@ -285,13 +286,6 @@ def _result(sc: Scenario, world: SimWorld, loop: _Loop, sha: str, wall: float,
         decision_work=loop.work)
 
 
-class _NullSink:
-    def __enter__(self) -> None:
-        return None
-
-    def __exit__(self, *exc: object) -> None:
-        return None
-
-
 def _open(out: Path | None, name: str) -> Any:
-    return _NullSink() if out is None else open(out / name, "w", encoding="utf-8")
+    """The trace file in ``out``, or no file at all (the digest is still made)."""
+    return contextlib.nullcontext() if out is None else open(out / name, "w", encoding="utf-8")
