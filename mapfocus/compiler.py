@@ -93,6 +93,8 @@ class ConditionLeaf(LeanBehaviour):
     with every clock reading, so a kept result would hardly ever be reused).
     """
 
+    __slots__ = ("_ctx", "_kept", "_kept_map", "_kept_versions", "_types", "condition", "view")
+
     def __init__(self, name: str, condition: Condition, view: RobotView) -> None:
         super().__init__(name)
         self.condition, self.view = condition, view
@@ -140,6 +142,8 @@ class DecisionCell:
 
 class DecisionIs(LeanBehaviour):
     """SUCCESS when the robot's current decision is ``key``."""
+
+    __slots__ = ("cell", "key")
 
     def __init__(self, key: str, cell: DecisionCell) -> None:
         super().__init__(f"decision is {key}?")

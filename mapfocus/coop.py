@@ -345,6 +345,8 @@ class WatchMate(_Coop):
     """The guard of a CB role: RUNNING while the partnership stands (or is being
     formed), FAILURE once the leader's mate is lost; sets the handshake's timing."""
 
+    __slots__ = ("leader", "timing")
+
     primitive = "cb_watch_mate"
     params = {"mate_lost": Param("float", 5.0, min=0.0), "cb": Param("str", ""),
               "role": Param("str", ""), "leader": Param("bool", False),

@@ -109,6 +109,8 @@ class Action(LeanBehaviour):
     per-robot tick is a hot path; see :mod:`mapfocus.bt.lean`).
     """
 
+    __slots__ = ("ctx",)
+
     primitive: ClassVar[str] = ""
     params: ClassVar[Mapping[str, Param]] = {}
 

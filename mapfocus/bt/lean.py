@@ -95,6 +95,7 @@ raises, the next ``tick()`` of its root still counts as the tree's.
 from __future__ import annotations
 
 import abc
+import functools
 import re
 from collections.abc import Callable, Iterator
 from typing import Any, ClassVar, TypeAlias, cast
@@ -193,12 +194,30 @@ class _Lean:
 class _LeanNode(_Lean, behaviour.Behaviour):
     """What all lean classes share: tick dispatch, lazy iterator and messages."""
 
+    # What a tick reads and writes lives in slots, inside the node object:
+    # in an instance's attribute values (a separate allocation) it would cost
+    # more cache misses when thousands of trees tick in turn. Slots nobody
+    # set read as missing attributes, as on py_trees' classes (``memory`` of
+    # a decorator).
+    __slots__ = (
+        "_bt",
+        "_fb",
+        "_iterator",
+        "_plan",
+        "_skip_iterate",
+        "children",
+        "current_child",
+        "decorated",
+        "memory",
+        "policy",
+        "status",
+    )
     # Pending tick from an attached BehaviourTree (set by its pre-tick handler).
-    _bt: trees.BehaviourTree | None = None
-    _skip_iterate: bool = False
-    _iterator: Iterator[behaviour.Behaviour] | None = None
-    _fb: Feedback = ""
-    _plan: _Plan | None = None
+    _bt: trees.BehaviourTree | None
+    _skip_iterate: bool
+    _iterator: Iterator[behaviour.Behaviour] | None
+    _fb: Feedback
+    _plan: _Plan | None
     #: The direct tick, or None when a subclass overrides tick().
     _direct: ClassVar[Callable[[Any], None] | None] = None
     #: Whether iterate() may walk this node's children inline.
@@ -210,6 +229,11 @@ class _LeanNode(_Lean, behaviour.Behaviour):
     #: _shape_of, the class whose machinery the shape stands for.
     _lean_shape: ClassVar[str | None] = None
     _shape_of: ClassVar[type | None] = None
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        self._bt, self._skip_iterate, self._iterator, self._fb, self._plan = (
+            None, False, None, "", None)
+        super().__init__(*args, **kwargs)
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -914,20 +938,30 @@ def _nothing() -> None:
     pass
 
 
+def _fallback(w: list[Any], node: _LeanNode) -> None:
+    """A compiled function's node was edited: tick it generically, recompile."""
+    w[0].valid = False
+    node.__class__._tick_direct(node)
+
+
 #: What generated code may name, besides the nodes and lists passed in.
 _GENERATED_GLOBALS = {"RUNNING": RUNNING, "SUCCESS": SUCCESS, "FAILURE": FAILURE,
                       "INVALID": INVALID, "Status": Status, "_tick_quietly": _tick_quietly,
                       "_NOT_SUCCESS": _NOT_SUCCESS, "_SELECTED": _SELECTED,
                       "_NOTHING": _NOTHING, "_pt_logging": pt_logging, "_INFO": _INFO,
-                      "_SuccessOnSelected": common.ParallelPolicy.SuccessOnSelected}
-# The generated source is a factory, ``_bind(plan, nodes)``: its nested
-# functions name the nodes and children lists as free variables, so the code
-# objects are shared by all trees of one shape (compiled once, hot in the
-# caches when thousands of trees tick) and each tree keeps only its closures;
-# a tick touches the nodes it reads, not the whole tree.
+                      "_SuccessOnSelected": common.ParallelPolicy.SuccessOnSelected,
+                      "_partial": functools.partial, "_fallback": _fallback}
+# The generated source is one function per composite or decorator and a
+# factory, ``_bind(plan, nodes)``, which lists one tree's plan, nodes and
+# children lists (``W``) and returns the entry ``f0`` bound to it. The code
+# objects and functions are shared by all trees of one shape (compiled once,
+# hot in the caches when thousands of trees tick); a tree is one list, and a
+# tick touches the nodes it reads, not the whole tree. (Closures, a function
+# and a cell per name and tree, cost 1.2x more at 100 robots.)
 _REFERENCE = re.compile(r"\b[nlc]\d+\b")
 _REACTION = {"_NOT_SUCCESS": "s is not SUCCESS", "_SELECTED": "s is RUNNING or s is SUCCESS",
              "_NOTHING": "False"}
+_CALL = re.compile(r"\b([fg]\d+)\(\)")
 _ENTRIES: dict[str, Callable[..., Callable[[], None]]] = {}
 _MAX_ENTRIES = 512
 
@@ -954,19 +988,17 @@ class _Compiler:
     >>> import py_trees
     >>> tree = Inverter("not", py_trees.behaviours.Success("ok"))
     >>> print(_Compiler(tree).source(), end="")  # doctest: +ELLIPSIS
+    def f0(W):
+        n0 = W[1]
+        n1 = W[2]
+        if n0.decorated is not n1:
+            return _fallback(W, n0)
+        hit = _tick_quietly(n1, _NOTHING)
+        s = n1.status
+        s = n0.update()
+    ...
     def _bind(_plan, _w):
-        n0 = _w[0]
-        n1 = _w[1]
-        def _fallback(node):
-    ...
-        def f0():
-            if n0.decorated is not n1:
-                return _fallback(n0)
-            hit = _tick_quietly(n1, _NOTHING)
-            s = n1.status
-            s = n0.update()
-    ...
-        return f0
+        return _partial(f0, [_plan, _w[0], _w[1]])
     """
 
     def __init__(self, root: behaviour.Behaviour) -> None:
@@ -1230,24 +1262,37 @@ class _Compiler:
 
     def source(self, walk: dict[int, int] | None = None) -> str:
         """A factory binding one tree's nodes (``_w``, in :func:`_walk` order,
-        or the compiler's own) to the functions; it returns the entry ``f0``."""
+        or the compiler's own) to the functions; it returns the entry ``f0``.
+
+        The functions are shared by every tree of the shape: a tree is one
+        list ``W`` (its plan, nodes, children lists and their copies), passed
+        to each function, which loads the slots it names. A tree thus costs
+        one list, not a closure per function and a cell per name: the
+        thousands of trees a simulation ticks touch less memory.
+        """
         names = set(_REFERENCE.findall("\n".join(self.defs)))
         order = sorted(names, key=lambda p: (int(p[1:]), "nlc".index(p[0])))
-        bind: list[str] = []
+        slot = {ref: k + 1 for k, ref in enumerate(order)}
+        items: list[str] = ["_plan"]
         for ref in order:
             i = int(ref[1:])
+            at = i if walk is None else walk[id(self.nodes[i])]
             if ref[0] == "n":
-                at = i if walk is None else walk[id(self.nodes[i])]
-                bind.append(f"n{i} = _w[{at}]")
+                items.append(f"_w[{at}]")
             elif ref[0] == "l":
-                bind.append(f"l{i} = _w[{i if walk is None else walk[id(self.nodes[i])]}]"
-                            ".children")
+                items.append(f"_w[{at}].children")
             else:
-                bind.append(f"c{i} = list(l{i})")
-        fallback = ["def _fallback(node):", "    _plan.valid = False",
-                    "    node.__class__._tick_direct(node)"]
-        body = [*bind, *fallback, *self.defs, "return f0"]
-        return "\n".join(["def _bind(_plan, _w):", *_indent("\n".join(body).split("\n"))]) + "\n"
+                items.append(f"list(_w[{at}].children)")
+        funcs: list[str] = []
+        for d in self.defs:
+            head, _, body = d.partition("\n")
+            used = sorted(set(_REFERENCE.findall(body)), key=order.index)
+            body = _CALL.sub(r"\1(W)", body).replace("_fallback(", "_fallback(W, ")
+            loads = [f"    {ref} = W[{slot[ref]}]" for ref in used]
+            funcs.append("\n".join([head.replace("():", "(W):"), *loads, body]))
+        bind = ["def _bind(_plan, _w):",
+                "    return _partial(f0, [" + ", ".join(items) + "])"]
+        return "\n".join([*funcs, *bind]) + "\n"
 
 
 #: A subtree's shape (classes, child counts, shared nodes, in _walk order).
