@@ -234,8 +234,8 @@ def compile_robot(rules: RuleSet, ctx: RobotContext, *, lean: bool = True,
     bb = ctx.blackboard("selector")
     bb.register_key(DECISION_KEY, access=Access.WRITE)
     bb.set(DECISION_KEY, "")
-    # lean.behaviour_tree is a stock BehaviourTree with one pre-tick handler
-    # that lets lean nodes skip py_trees' per-node bookkeeping when nobody watches.
+    # lean.behaviour_tree is a py_trees BehaviourTree (a subclass) that lets
+    # lean nodes skip py_trees' per-node bookkeeping when nobody watches.
     tree = lean_tree(root) if lean else py_trees.trees.BehaviourTree(root)
     selector = Selector(rules.selector, counter_factory=WorkCounter)
     return RobotBrain(ctx.robot_id, selector, tree, view, bb, cell)

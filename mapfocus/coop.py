@@ -85,9 +85,13 @@ class CoopSession:
             msg = _message(obj)
             self.caller.on_message(msg, now)
             self.volunteer.on_message(msg, now)
-        for msg in (*self.caller.poll(now), *self.volunteer.poll(now)):
-            ctx.adapter.send(msg)
-        ctx.partner = self.caller.partner or self.volunteer.partner
+        caller, volunteer = self.caller, self.volunteer
+        # Most robots most of the time neither call nor wait past a deadline:
+        # their polls would return nothing and change nothing.
+        if not (caller.quiet() and volunteer.quiet(now)):
+            for msg in (*caller.poll(now), *volunteer.poll(now)):
+                ctx.adapter.send(msg)
+        ctx.partner = caller.partner or volunteer.partner
 
     def _new_messages(self, ctx: RobotContext) -> Iterable[WorldObject]:
         """Communications that entered (or changed in) the focused map since the

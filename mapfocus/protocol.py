@@ -398,6 +398,17 @@ class Caller:
             out.append(self._new_call(now))
         return out
 
+    def quiet(self) -> bool:
+        """Whether :meth:`poll` would send nothing and change nothing now (IDLE,
+        nothing queued): a robot that is not calling can skip it.
+
+        >>> c = Caller("r1"); c.quiet(), c.poll(0.0)
+        (True, [])
+        >>> _ = c.call(0.0); c.quiet()
+        False
+        """
+        return self.state is _IDLE and not self._outbox
+
     def finish(self, now: float) -> list[Message]:
         """End the call (item delivered or dropped): IDLE; tell whoever waits."""
         out, self._outbox = self._outbox, []
@@ -513,12 +524,13 @@ class Volunteer:
     def open_calls(self, now: float) -> list[Message]:
         """Calls heard within ``call_timeout`` and not answered yet, by caller id
         (the options of the game in :mod:`mapfocus.game`)."""
-        fresh = []
-        for caller in sorted(self._calls):
-            msg, heard = self._calls[caller]
-            if now - heard < self.timing.call_timeout and not self._stale(msg):
-                fresh.append(msg)
-        return fresh
+        # Every call ever heard is kept (a newer one replaces its caller's):
+        # filter them first, and sort only the few still open.
+        timeout = self.timing.call_timeout
+        fresh = [(caller, msg) for caller, (msg, heard) in self._calls.items()
+                 if now - heard < timeout and not self._stale(msg)]
+        fresh.sort()
+        return [msg for _caller, msg in fresh]
 
     def consider(self, call_msg: Message, now: float) -> bool:
         """Take ``call_msg`` under consideration; False if it cannot be answered
@@ -570,6 +582,24 @@ class Volunteer:
         elif self.state is _COMMITTED:
             out += self._poll_committed(now)
         return out
+
+    def quiet(self, now: float) -> bool:
+        """Whether :meth:`poll` at ``now`` would send nothing and change nothing:
+        FREE, or WAITING before the confirm's timeout, with nothing queued.
+
+        >>> v = Volunteer("r2", Timing(confirm_timeout=1.0)); v.quiet(0.0)
+        True
+        >>> _ = v.consider(Message("help_call", "r1", fields={"call": "r1/1"}), 0.0)
+        >>> v.quiet(0.0)                                 # considering: poll applies a timeout
+        False
+        >>> _ = v.answer(0.0, yes=True); v.quiet(0.9), v.quiet(1.0)
+        (True, False)
+        """
+        if self._outbox:
+            return False
+        state = self.state
+        return state is _FREE or (state is _WAITING and not _reached(
+            now - self._since, self.timing.confirm_timeout))
 
     def quit(self, now: float) -> list[Message]:
         """Give up whatever it is doing: FREE; a leader or caller is told."""

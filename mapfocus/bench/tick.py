@@ -21,8 +21,8 @@ For each robot count, three sets of the same trees are ticked round-robin
 in the same run, each through :meth:`py_trees.trees.BehaviourTree.tick`:
 
 * **lean**: :func:`~mapfocus.bt.build.build_tree` with ``lean=True``, in a
-  tree prepared by :func:`mapfocus.bt.lean.attach` (no visitor, so the tick
-  runs as compiled code without generators and skips BehaviourTree's walk);
+  :class:`mapfocus.bt.lean.BehaviourTree` (no visitor, so the tick runs as
+  compiled code without generators and skips BehaviourTree's walk);
 * **stock**: ``lean=False``, py_trees' classes;
 * **lean, plain tree**: lean classes in an un-attached BehaviourTree
   (the generator protocol is kept, as for a tree with visitors).
@@ -281,6 +281,23 @@ class ForageSizeResult:
     traces_identical: bool = True
     worlds_identical: bool = True
     first_difference: str | None = None
+    #: Leaf work per robot-tick (us) and leaf hook calls per robot-tick, from
+    #: an instrumented lean twin run afterwards (:func:`_probe_leaves`).
+    leaf_us: float = 0.0
+    leaf_calls: float = 0.0
+    #: Whether the twin's worlds ran exactly as the timed lean build's did.
+    probe_identical: bool = True
+
+    @property
+    def ceiling(self) -> float:
+        """The ratio a zero-cost lean engine would give: stock / leaf work."""
+        return self.stock_us / self.leaf_us if self.leaf_us > 0 else math.inf
+
+    @property
+    def engine_ratio(self) -> float:
+        """Stock against lean with the leaf work taken out of both."""
+        lean = self.lean_us - self.leaf_us
+        return (self.stock_us - self.leaf_us) / lean if lean > 0 else math.inf
 
 
 @dataclass
@@ -302,8 +319,13 @@ class TickBenchResult:
     forage_worlds_identical: bool = True
 
     def to_json(self) -> dict[str, Any]:
-        """Every figure, as JSON-ready plain data."""
-        return asdict(self)
+        """Every figure, as JSON-ready plain data (an unbounded ratio as None)."""
+        data = asdict(self)
+        for size, row in zip(self.forage_sizes, data["forage_sizes"], strict=True):
+            for name in ("ceiling", "engine_ratio"):
+                value = getattr(size, name)
+                row[name] = value if math.isfinite(value) else None
+        return data
 
 
 class _NoGC:
@@ -493,16 +515,98 @@ def _bench_forage(rules: RuleSet, n: int, *, seed: int,
             build.step_worlds()
     worlds_identical = all(a.world.trace_sha256() == b.world.trace_sha256()
                            for a, b in zip(lean.teams, stock.teams, strict=True))
-    py_trees.blackboard.Blackboard.clear()
+    lean_traces = [team.world.trace_sha256() for team in lean.teams]
+    worlds = len(lean.teams)
+    del lean, stock, builds  # the twin runs alone
+    leaf_us, leaf_calls, probe_identical = _probe_leaves(rules, n, seed=seed, steps=steps,
+                                                         traces=lean_traces)
     us = {name: sum(t) / (steps * n) * 1e6 for name, t in times.items()}
     median = {name: statistics.median(t) / n * 1e6 for name, t in times.items()}
     return ForageSizeResult(
-        robots=n, worlds=len(lean.teams), ticks_per_robot=steps, ticks_timed=steps * n,
+        robots=n, worlds=worlds, ticks_per_robot=steps, ticks_timed=steps * n,
         lean_us=us["lean"], stock_us=us["stock"], ratio=us["stock"] / us["lean"],
         lean_median_us=median["lean"], stock_median_us=median["stock"],
         lean_first_us=first["lean"] / n * 1e6, stock_first_us=first["stock"] / n * 1e6,
         decisions=dict(sorted(decided.items())), traces_identical=difference is None,
-        worlds_identical=worlds_identical, first_difference=difference), len(names[0])
+        worlds_identical=worlds_identical, first_difference=difference, leaf_us=leaf_us,
+        leaf_calls=leaf_calls, probe_identical=probe_identical), len(names[0])
+
+
+#: The hooks of a leaf that its tick calls (update always; the others where
+#: its class has more than py_trees' empty defaults).
+_HOOKS = ("update", "initialise", "terminate")
+
+
+class _LeafClock:
+    """Seconds spent in the leaf hooks it wraps, and how many calls."""
+
+    def __init__(self) -> None:
+        self.seconds, self.calls = 0.0, 0
+
+    def wrap(self, method: Callable[..., Any]) -> Callable[..., Any]:
+        clock, pc = self, time.perf_counter
+
+        def timed(*args: Any) -> Any:
+            t0 = pc()
+            try:
+                return method(*args)
+            finally:
+                clock.seconds += pc() - t0
+                clock.calls += 1
+        return timed
+
+    def overhead(self, samples: int = 20_000) -> float:
+        """What one wrapped call adds to ``seconds`` with nothing inside (the
+        clock's own cost, subtracted from the figures)."""
+        probe = _LeafClock()
+        nothing = probe.wrap(lambda: None)
+        for _ in range(samples):
+            nothing()
+        return probe.seconds / samples
+
+
+def _instrument(build: _ForageBuild) -> _LeafClock:
+    """Time every leaf hook of ``build``'s trees (wrapped on the instances,
+    which generated code and py_trees both call through)."""
+    clock = _LeafClock()
+    base = py_trees.behaviour.Behaviour
+    for nodes in build.nodes:
+        for node in nodes:
+            if isinstance(node, py_trees.composites.Composite | py_trees.decorators.Decorator):
+                continue
+            for hook in _HOOKS:
+                if hook == "update" or getattr(type(node), hook) is not getattr(base, hook):
+                    setattr(node, hook, clock.wrap(getattr(node, hook)))
+    return clock
+
+
+def _probe_leaves(rules: RuleSet, n: int, *, seed: int, steps: int,
+                  traces: list[str]) -> tuple[float, float, bool]:
+    """Leaf work per robot-tick (us, the clock's overhead taken out), leaf
+    calls per robot-tick, and whether the worlds' ``traces`` came out again.
+
+    A twin of the timed lean build, laid out by the same seed and driven by
+    its own (identical) decisions, with every leaf hook timed: the leaves do
+    the work they did in the timed run, and the same work in both builds.
+    """
+    py_trees.blackboard.Blackboard.clear()
+    twin = _forage_build(rules, n, seed=seed, lean=True)
+    clock = _instrument(twin)
+    per_call = clock.overhead()
+    seconds, calls = 0.0, 0
+    for step in range(steps + 1):
+        twin.sense()
+        twin.commit([brain.decide() for brain in twin.brains])
+        before, before_calls = clock.seconds, clock.calls
+        twin.tick()
+        if step > 0:
+            seconds += clock.seconds - before
+            calls += clock.calls - before_calls
+        twin.step_worlds()
+    same = [team.world.trace_sha256() for team in twin.teams] == traces
+    py_trees.blackboard.Blackboard.clear()
+    ticks = steps * n
+    return max(0.0, seconds - calls * per_call) / ticks * 1e6, calls / ticks, same
 
 
 def _first_difference(lean: _ForageBuild, stock: _ForageBuild, step: int) -> str | None:
@@ -603,6 +707,14 @@ def _report_forage(r: TickBenchResult) -> list[str]:
                      f"{_verdict(s.ratio):>6}       {s.lean_median_us:8.2f} /"
                      f"{s.stock_median_us:8.2f}"
                      f"     {s.lean_first_us:8.1f} /{s.stock_first_us:7.1f}")
+    lines.append("  leaf work, the same in both builds (every leaf hook timed in an instrumented "
+                 "lean twin run alone afterwards, its clock's cost taken out):")
+    lines.append("  robots    leaf us  calls/tick    zero-cost-engine bound (stock / leaf)"
+                 "    engine only ((stock - leaf) / (lean - leaf))")
+    for s in r.forage_sizes:
+        twin = "" if s.probe_identical else "   (the twin's worlds DIFFER: figures unreliable)"
+        lines.append(f"  {s.robots:>6}  {s.leaf_us:9.2f}  {s.leaf_calls:10.2f}    "
+                     f"{_times(s.ceiling):>36}    {_times(s.engine_ratio):>44}{twin}")
     for s in r.forage_sizes:
         total = sum(s.decisions.values()) or 1
         shares = ", ".join(f"{key} {count / total:.0%}" for key, count in s.decisions.items())
@@ -621,8 +733,13 @@ def _report_forage(r: TickBenchResult) -> list[str]:
                      f"{fewest.robots} robots (up to {steps[-1]} at fewer robots), to keep the "
                      "run short; figures are means over all timed ticks, the first tick apart")
     lines.append(
-        "  note: leaf work (conditions over the focused map, the decision guard's blackboard "
-        "read, actions reading the map and commanding the adapter) is the same py_trees "
-        "behaviours in both builds and is timed in both: it dilutes the ratio, which is what "
-        "it is; section [1] isolates the engine")
+        "  note: leaf work (conditions over the focused map, the decision guard's read of the "
+        "decision, actions reading the map and commanding the adapter, the handshake and the "
+        "game) is the same py_trees behaviours in both builds and is timed in both: it dilutes "
+        "the ratio, which is what it is; no engine, however lean, gets past the bound; "
+        "section [1] isolates the engine")
     return lines
+
+
+def _times(ratio: float) -> str:
+    return f"{ratio:.2f}x" if math.isfinite(ratio) else "unbounded"

@@ -39,7 +39,8 @@ inverter, x_is_y       ``decorators.Inverter``, ``FailureIsSuccess``, ... ``Runn
 =====================  ==============================================================
 
 A lean tree is fastest inside ``mapfocus.bt.lean.behaviour_tree(root)`` (a
-py_trees BehaviourTree with :func:`mapfocus.bt.lean.attach`) or ticked by
+:class:`mapfocus.bt.lean.BehaviourTree`, py_trees' class with a shorter
+``tick()`` when nobody watches) or ticked by
 ``root.tick_once()``: then nothing watches the tick's yields and it runs as
 compiled straight-line code (see :mod:`mapfocus.bt.lean`).
 """

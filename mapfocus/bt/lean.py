@@ -57,7 +57,11 @@ What the lean classes skip, and why nobody can tell:
   :func:`attach`, a tick with no non-full visitor is ticked the same way and
   yields nothing, and with no full visitor BehaviourTree.tick()'s own walk
   (``root.iterate()``) yields nothing: its loop bodies would have run no
-  visitor. The visitors are read when the root starts its tick.
+  visitor. The visitors are read when the root starts its tick. The
+  :class:`BehaviourTree` subclass goes one step further: with no visitor and
+  no pre-tick handler of anyone else, its ``tick()`` makes neither generator
+  and calls the root's compiled tick itself (handlers and ``count`` as in
+  py_trees).
 * **Nested generators in iterate()**: the same post-order walk with an
   explicit stack.
 
@@ -77,9 +81,9 @@ per lean composite or decorator that an interrupt may stop, unrolling the
 the subtree's shape (a signature of its classes and child counts, taken by a
 cheap walk), so all robots' trees of one shape share it: generated and
 compiled once per shape (see :func:`compile_counts`), then bound to each
-tree's nodes by closures, without generating anything. Each function first
-checks that its node's children are still the ones it was bound to (the
-children list against a copy taken then: items compared by identity); if the
+tree's nodes (a list passed to the shared functions), without generating
+anything. Each function first checks that its node's children are still the
+ones it was bound to (the same list, its length, each item by identity); if the
 tree was edited (``add_child``, ``replace_child``, a new ``children``
 list...), that node is ticked by the generic method instead and the code is
 bound again, for the new shape, for the next tick.
@@ -958,7 +962,7 @@ _GENERATED_GLOBALS = {"RUNNING": RUNNING, "SUCCESS": SUCCESS, "FAILURE": FAILURE
 # hot in the caches when thousands of trees tick); a tree is one list, and a
 # tick touches the nodes it reads, not the whole tree. (Closures, a function
 # and a cell per name and tree, cost 1.2x more at 100 robots.)
-_REFERENCE = re.compile(r"\b[nlc]\d+\b")
+_REFERENCE = re.compile(r"\b[nl]\d+\b")
 _REACTION = {"_NOT_SUCCESS": "s is not SUCCESS", "_SELECTED": "s is RUNNING or s is SUCCESS",
              "_NOTHING": "False"}
 _CALL = re.compile(r"\b([fg]\d+)\(\)")
@@ -1121,12 +1125,14 @@ class _Compiler:
     def children_checked(self, node: behaviour.Behaviour, otherwise: str | None = None
                          ) -> list[str]:
         """Return ``otherwise`` (default: the generic tick) if the children changed."""
-        # ``l != c`` (c: a copy of the list taken when bound) compares the
-        # items by identity first, without touching the children themselves.
+        # The list is compared, item by item, by identity with the children
+        # the code was generated for (a copy of the list to compare with
+        # would cost one more object, and cache line, per composite and tick).
         n = self.name(node)
-        for kid in node.children:
-            self.name(kid)
-        return [f"if {n}.children is not l{n[1:]} or l{n[1:]} != c{n[1:]}:",
+        lst = f"l{n[1:]}"
+        same = [f"len({lst}) != {len(node.children)}"] + [
+            f"{lst}[{i}] is not {self.name(kid)}" for i, kid in enumerate(node.children)]
+        return [f"if {n}.children is not {lst} or {' or '.join(same)}:",
                 f"    return {otherwise or f'_fallback({n})'}"]
 
     # -- one function per composite/decorator -------------------------------------------
@@ -1265,24 +1271,19 @@ class _Compiler:
         or the compiler's own) to the functions; it returns the entry ``f0``.
 
         The functions are shared by every tree of the shape: a tree is one
-        list ``W`` (its plan, nodes, children lists and their copies), passed
+        list ``W`` (its plan, nodes and children lists), passed
         to each function, which loads the slots it names. A tree thus costs
         one list, not a closure per function and a cell per name: the
         thousands of trees a simulation ticks touch less memory.
         """
         names = set(_REFERENCE.findall("\n".join(self.defs)))
-        order = sorted(names, key=lambda p: (int(p[1:]), "nlc".index(p[0])))
+        order = sorted(names, key=lambda p: (int(p[1:]), p[0] == "l"))
         slot = {ref: k + 1 for k, ref in enumerate(order)}
         items: list[str] = ["_plan"]
         for ref in order:
             i = int(ref[1:])
             at = i if walk is None else walk[id(self.nodes[i])]
-            if ref[0] == "n":
-                items.append(f"_w[{at}]")
-            elif ref[0] == "l":
-                items.append(f"_w[{at}].children")
-            else:
-                items.append(f"list(_w[{at}].children)")
+            items.append(f"_w[{at}]" if ref[0] == "n" else f"_w[{at}].children")
         funcs: list[str] = []
         for d in self.defs:
             head, _, body = d.partition("\n")
@@ -1448,9 +1449,52 @@ def attach(tree: trees.BehaviourTree) -> trees.BehaviourTree:
     return tree
 
 
+class BehaviourTree(trees.BehaviourTree):
+    """py_trees' BehaviourTree, :func:`attach`-ed, whose ``tick()`` goes
+    straight to a lean root's compiled tick when nothing could tell.
+
+    That is when the tree has no visitor and no pre-tick handler but the
+    attachment's, no one-shot pre-tick handler is passed, and the root is a
+    lean node of the library's own tick and walk (py_trees' logging above
+    DEBUG): py_trees' ``tick()`` would then run no visitor and consume the
+    root's ``tick()`` and ``iterate()`` generators for nothing, as
+    :func:`attach` already makes them. Post-tick handlers and ``count`` are
+    as py_trees has them. Otherwise py_trees' own ``tick()`` runs.
+
+    >>> import py_trees
+    >>> tree = BehaviourTree(Inverter("not", py_trees.behaviours.Failure("f")))
+    >>> seen = []
+    >>> tree.add_post_tick_handler(lambda t: seen.append((t.count, t.root.status.value)))
+    >>> tree.tick(); tree.tick(); seen
+    [(0, 'SUCCESS'), (1, 'SUCCESS')]
+    """
+
+    def __init__(self, root: behaviour.Behaviour) -> None:
+        super().__init__(root)
+        attach(self)
+
+    def tick(self, pre_tick_handler: Callable[[trees.BehaviourTree], None] | None = None,
+             post_tick_handler: Callable[[trees.BehaviourTree], None] | None = None) -> None:
+        """Tick once, running the handlers (py_trees' ``tick()``, for less)."""
+        root, pre = self.root, self.pre_tick_handlers
+        if (pre_tick_handler is not None or self.visitors or len(pre) > 1
+                or (pre and pre[0] is not _PENDING_TICK) or not isinstance(root, _Lean)
+                or pt_logging.level < _INFO):
+            return super().tick(pre_tick_handler, post_tick_handler)
+        node = cast(_LeanNode, root)
+        if node._direct is None or not node._lean_iterate:
+            return super().tick(pre_tick_handler, post_tick_handler)
+        node._run_direct()
+        for handler in self.post_tick_handlers:
+            handler(self)
+        if post_tick_handler is not None:
+            post_tick_handler(self)
+        self.count += 1
+
+
 def behaviour_tree(root: behaviour.Behaviour) -> trees.BehaviourTree:
-    """``py_trees.trees.BehaviourTree(root)``, :func:`attach`-ed."""
-    return attach(trees.BehaviourTree(root))
+    """A :class:`BehaviourTree` of ``root`` (py_trees' class, :func:`attach`-ed)."""
+    return BehaviourTree(root)
 
 
 def is_lean(node: behaviour.Behaviour) -> bool:
