@@ -53,6 +53,8 @@ class RobotView:
     """What conditions read: the robot's focused map, its state, parameters and
     blackboard variables (a :class:`mapfocus.conditions.ConditionView`)."""
 
+    __slots__ = ("_ctx", "_params")
+
     def __init__(self, ctx: RobotContext, params: Mapping[str, Any] | None = None) -> None:
         self._ctx = ctx
         self._params = dict(params or {})

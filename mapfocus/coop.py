@@ -51,7 +51,7 @@ _WAITING, _COMMITTED = VolunteerState.WAITING, VolunteerState.COMMITTED
 _BUSY = (_WAITING, _COMMITTED)
 
 
-@dataclass
+@dataclass(slots=True)
 class CoopSession:
     """One robot's side of the handshake, fed from its focused map."""
 

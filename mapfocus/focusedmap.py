@@ -31,6 +31,9 @@ Listener = Callable[[FocusEvent], None]
 class FocusedMap:
     """Objects local to the robot, with insert/update/delete events."""
 
+    # Slots: every robot's behaviours read their map every tick.
+    __slots__ = ("_by_type", "_listeners", "_store", "_type_versions")
+
     def __init__(self, *, history: int = 1 << 14) -> None:
         self._store = VersionedStore(history=history)
         self._listeners: list[Listener] = []

@@ -41,7 +41,7 @@ from mapfocus.worldobject import WorldObject
 _SUCCESS, _FAILURE, _RUNNING = Status.SUCCESS, Status.FAILURE, Status.RUNNING
 
 
-@dataclass
+@dataclass(slots=True)
 class RobotContext:
     """What a robot's behaviours are bound to: its adapter, focused map,
     random generator and blackboard namespace (``/<robot id>``)."""

@@ -331,6 +331,12 @@ class Caller:
     ['r1/2']
     """
 
+    # Slots: robots' machines are read every tick, by thousands of robots.
+    __slots__ = ("_count", "_dismissed", "_last_beat", "_last_heard", "_no",
+                 "_outbox", "_since", "_yes", "call_id", "concerns",
+                 "expected_answers", "mate", "position", "robot_id", "state",
+                 "timing")
+
     def __init__(self, robot_id: str, timing: Timing = DEFAULT_TIMING, *,
                  expected_answers: int | None = None) -> None:
         self.robot_id = robot_id
@@ -498,6 +504,11 @@ class Volunteer:
     >>> v.poll(1.0), v.state.value                   # the confirm never came
     ([], 'free')
     """
+
+    # Slots: robots' machines are read every tick, by thousands of robots.
+    __slots__ = ("_answered", "_calls", "_last_beat", "_last_heard", "_outbox",
+                 "_since", "call_id", "concerns", "leader", "position", "robot_id",
+                 "state", "timing")
 
     def __init__(self, robot_id: str, timing: Timing = DEFAULT_TIMING) -> None:
         self.robot_id = robot_id

@@ -167,6 +167,8 @@ class VersionedStore:
     model and the focused map are both built on it.
     """
 
+    __slots__ = ("_history", "_log", "_log_base", "_objects", "_shared", "_version", "lock")
+
     def __init__(self, *, history: int = DEFAULT_HISTORY) -> None:
         self._objects: dict[str, WorldObject] = {}
         self._shared = False  # a live snapshot references self._objects

@@ -479,6 +479,8 @@ class ScriptedWorld:
 class ScriptedRobot:
     """One robot of a :class:`ScriptedWorld`: its :class:`RobotAdapter`."""
 
+    __slots__ = ("_inbox", "_received", "_sensors", "_seq", "_world", "robot_id", "spec")
+
     def __init__(self, world: ScriptedWorld, spec: RobotSpec) -> None:
         self.robot_id = spec.robot_id
         self.spec = spec
