@@ -540,7 +540,7 @@ class Volunteer:
         timeout = self.timing.call_timeout
         fresh = [(caller, msg) for caller, (msg, heard) in self._calls.items()
                  if now - heard < timeout and not self._stale(msg)]
-        fresh.sort()
+        fresh.sort(key=lambda pair: pair[0])
         return [msg for _caller, msg in fresh]
 
     def consider(self, call_msg: Message, now: float) -> bool:

@@ -4,6 +4,7 @@ reordering, duplicating radio, checking the safety invariant at every step."""
 
 from __future__ import annotations
 
+import copy
 from collections import Counter, defaultdict
 from dataclasses import dataclass, field
 
@@ -378,15 +379,16 @@ class Team:
                 self.partnered_steps += 1
 
 
-def make_team(seed: int, n: int, radio: RadioModel) -> Team:
+def make_team(seed: int, n: int, radio: RadioModel, *, caller: type[Caller] = Caller,
+              volunteer: type[Volunteer] = Volunteer) -> Team:
     rng = np.random.default_rng(seed)
     xy = rng.uniform(0.5, 9.5, size=(n, 2))
     specs = [RobotSpec(f"r{i:02d}", (float(x), float(y))) for i, (x, y) in enumerate(xy)]
     world = ScriptedWorld(arena=(10, 10), robots=specs, dt=0.05, seed=seed, radio=radio)
     n_callers = max(1, n // 3)
     ids = [s.robot_id for s in specs]
-    callers = {r: Caller(r, T) for r in ids[:n_callers]}
-    volunteers = {r: Volunteer(r, T) for r in ids[n_callers:]}
+    callers = {r: caller(r, T) for r in ids[:n_callers]}
+    volunteers = {r: volunteer(r, T) for r in ids[n_callers:]}
     return Team(world, callers, volunteers, rng)
 
 
@@ -409,6 +411,68 @@ def test_no_call_is_ever_confirmed_twice_or_supported_by_two(
         ids = [call_number(m.fields["call"]) for _, m in team.sent
                if m.kind == "help_call" and m.sender == c]
         assert ids == sorted(set(ids))  # type: ignore[type-var]
+
+
+def _fields(machine: Caller | Volunteer) -> dict[str, object]:
+    """Every field of the machine (the slots of its classes), copied."""
+    names = [name for cls in type(machine).__mro__ for name in getattr(cls, "__slots__", ())]
+    assert len(names) > 10
+    return {name: copy.deepcopy(getattr(machine, name)) for name in names}
+
+
+QUIET_POLLS: Counter[str] = Counter()
+
+
+class _CheckedCaller(Caller):
+    """A Caller whose every poll checks what ``quiet()`` promised."""
+
+    __slots__ = ()
+
+    def poll(self, now: float) -> list[Message]:
+        quiet, before = self.quiet(), _fields(self)
+        out = super().poll(now)
+        QUIET_POLLS["caller", quiet] += 1
+        if quiet:
+            assert out == [] and _fields(self) == before
+        return out
+
+
+class _CheckedVolunteer(Volunteer):
+    """A Volunteer whose every poll checks what ``quiet(now)`` promised."""
+
+    __slots__ = ()
+
+    def poll(self, now: float) -> list[Message]:
+        quiet, before = self.quiet(now), _fields(self)
+        out = super().poll(now)
+        QUIET_POLLS["volunteer", quiet] += 1
+        if quiet:
+            assert out == [] and _fields(self) == before
+        return out
+
+
+@settings(max_examples=25)
+@given(seed=st.integers(0, 2**31), n=st.integers(2, 10), loss=st.floats(0.0, 0.6),
+       reorder=st.booleans(), duplicate=st.floats(0.0, 0.5))
+def test_a_quiet_machine_polls_nothing_and_stays_as_it_was(
+        seed: int, n: int, loss: float, reorder: bool, duplicate: float) -> None:
+    """``quiet()`` lets the cooperative primitives skip polls: it must only
+    say so when the poll would send nothing and change nothing."""
+    radio = RadioModel(loss=loss, reorder=reorder, duplicate=duplicate)
+    team = make_team(seed, n, radio, caller=_CheckedCaller, volunteer=_CheckedVolunteer)
+    for _ in range(300):
+        team.step()
+
+
+def test_quiet_polls_were_seen_both_ways() -> None:
+    """The check above is not vacuous: both machines were quiet and not."""
+    QUIET_POLLS.clear()
+    team = make_team(7, 8, RadioModel(loss=0.2), caller=_CheckedCaller,
+                     volunteer=_CheckedVolunteer)
+    for _ in range(600):
+        team.step()
+    assert all(QUIET_POLLS[who, quiet] > 0 for who in ("caller", "volunteer")
+               for quiet in (True, False)), QUIET_POLLS
 
 
 def test_a_reliable_radio_forms_partnerships_and_many_calls() -> None:
