@@ -30,6 +30,8 @@ def test_report_shows_both_sections_with_their_verdicts(result: tick.TickBenchRe
         assert section.count(" ok") + section.count("MISSED") >= 2  # a verdict per size
         assert "status" in section and "identical" in section and "DIFFER" not in section
     assert "leaf work" in forage and "dilutes the ratio" in forage
+    assert "zero-cost-engine bound (stock / leaf)" in forage and "engine only" in forage
+    assert "twin's worlds DIFFER" not in forage
     assert "brain.tree.tick()" in forage
 
 
@@ -47,6 +49,11 @@ def test_foraging_traces_identical_and_figures_positive(result: tick.TickBenchRe
                       s.lean_first_us, s.stock_first_us):
             assert value > 0
         assert sum(s.decisions.values()) == (s.ticks_per_robot + 1) * s.robots
+        # The twin ran as the timed lean build did, and its leaves were timed:
+        # every tick calls at least the two decision guards it reaches.
+        assert s.probe_identical and s.leaf_us > 0 and s.leaf_calls >= 2
+        assert s.ceiling == s.stock_us / s.leaf_us
+        assert s.engine_ratio == (s.stock_us - s.leaf_us) / (s.lean_us - s.leaf_us)
     assert result.traces_identical and result.states_identical
     for e in result.sizes:
         assert e.lean_us > 0 and e.stock_us > 0 and e.ratio > 0
@@ -56,7 +63,8 @@ def test_figures_are_json(result: tick.TickBenchResult) -> None:
     figures: dict[str, Any] = json.loads(json.dumps(result.to_json()))
     assert figures["forage_nodes"] == result.forage_nodes
     assert figures["forage_traces_identical"] is True
-    assert {"lean_us", "stock_us", "ratio", "traces_identical"} <= set(figures["forage_sizes"][0])
+    assert {"lean_us", "stock_us", "ratio", "traces_identical", "leaf_us", "ceiling",
+            "engine_ratio", "probe_identical"} <= set(figures["forage_sizes"][0])
     assert len(figures["sizes"]) == len(figures["forage_sizes"]) == 2
 
 
@@ -90,3 +98,17 @@ def test_a_stock_tree_that_ticks_differently_is_caught(monkeypatch: pytest.Monke
     assert not r.forage_traces_identical
     assert r.forage_sizes[0].first_difference is not None
     assert "DIFFER" in tick.report(r)
+
+
+def test_a_twin_that_runs_differently_is_reported(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The leaf figures come from a twin run: if it does not replay the timed
+    run, the report says its figures are unreliable."""
+    probe = tick._probe_leaves
+
+    def diverging(*args: Any, traces: list[str], **kwargs: Any) -> Any:
+        return probe(*args, traces=["not the timed run's"] * len(traces), **kwargs)
+
+    monkeypatch.setattr(tick, "_probe_leaves", diverging)
+    r = tick.run(robots=(2,), repeats=1, seed=3, ticks_per_size=20, forage_max_steps=3)
+    assert not r.forage_sizes[0].probe_identical
+    assert "twin's worlds DIFFER" in tick.report(r)

@@ -555,7 +555,8 @@ class _LeafClock:
                 clock.calls += 1
         return timed
 
-    def overhead(self, samples: int = 20_000) -> float:
+    @staticmethod
+    def overhead(samples: int = 20_000) -> float:
         """What one wrapped call adds to ``seconds`` with nothing inside (the
         clock's own cost, subtracted from the figures)."""
         probe = _LeafClock()
@@ -592,7 +593,7 @@ def _probe_leaves(rules: RuleSet, n: int, *, seed: int, steps: int,
     py_trees.blackboard.Blackboard.clear()
     twin = _forage_build(rules, n, seed=seed, lean=True)
     clock = _instrument(twin)
-    per_call = clock.overhead()
+    per_call = _LeafClock.overhead()
     seconds, calls = 0.0, 0
     for step in range(steps + 1):
         twin.sense()

@@ -961,7 +961,7 @@ _GENERATED_GLOBALS = {"RUNNING": RUNNING, "SUCCESS": SUCCESS, "FAILURE": FAILURE
 # objects and functions are shared by all trees of one shape (compiled once,
 # hot in the caches when thousands of trees tick); a tree is one list, and a
 # tick touches the nodes it reads, not the whole tree. (Closures, a function
-# and a cell per name and tree, cost 1.2x more at 100 robots.)
+# and a cell per name and tree, measured 1.2x slower at 100 robots.)
 _REFERENCE = re.compile(r"\b[nl]\d+\b")
 _REACTION = {"_NOT_SUCCESS": "s is not SUCCESS", "_SELECTED": "s is RUNNING or s is SUCCESS",
              "_NOTHING": "False"}
