@@ -531,7 +531,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true",
                    help="team sizes 2-5, seeds 1-3, 600 s runs (minutes on 2 cores); "
                         "default: sizes 2-10, seeds 1-30, the scenario's time limit")
-    p.add_argument("--workers", type=int, default=None, help="default: one per core")
+    p.add_argument("--workers", type=_positive_int, default=None, metavar="N",
+                   help="runs at once (default: one per core)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_reproduce)
 

@@ -40,3 +40,12 @@ def test_missing_store_is_a_usage_error(tmp_path: Path,
                                         capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["report", str(tmp_path / "none.sqlite")]) == 2
     assert "no results store" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("command", "out"), [("experiment", "--db"), ("reproduce", "-o")])
+def test_a_worker_count_below_one_is_a_usage_error(
+        command: str, out: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exit_:
+        main([command, "scenarios/foraging.yaml", "--workers", "0", out, str(tmp_path / "x")])
+    assert exit_.value.code == 2
+    assert "--workers: must be >= 1: 0" in capsys.readouterr().err
