@@ -24,7 +24,7 @@ from typing import Any
 from unittest import mock
 
 import py_trees
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 from py_trees import common, composites, decorators
 from py_trees.common import Status
@@ -374,6 +374,12 @@ def edit(root: py_trees.behaviour.Behaviour, pick: int, how: str, journal: Journ
         leaf.parent = node
 
 
+# Found by hypothesis: removing the running child of a memory selector makes
+# py_trees' own Selector assert on the next tick; both builds must do so.
+@example(Example(Composite("n0", "selector", memory=True, children=(
+    Leaf("n1", "action", "n1"), Leaf("n2", "action", "n2"))),
+    {"n1": [Status.RUNNING], "n2": [Status.SUCCESS]}, [0.0, 0.0]),
+    0, "remove", [Status.INVALID], 1)
 @given(examples(), st.integers(0, 1000), st.sampled_from(EDITS), SCRIPT, st.integers(0, 12))
 def test_edited_trees_tick_as_stock(ex: Example, pick: int, how: str, script: list[Status],
                                     when: int) -> None:

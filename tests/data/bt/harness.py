@@ -83,7 +83,16 @@ def run(root: py_trees.behaviour.Behaviour, ticks: int, journal: Journal, mode: 
         if before_tick is not None:
             before_tick(i)
         start = len(journal.calls)
-        tick()
+        try:
+            tick()
+        except Exception as error:  # noqa: BLE001 - py_trees' own asserts are part of a trace
+            # Some edits leave a tree py_trees itself refuses to tick (a memory
+            # selector whose running child was removed asserts): the trace ends
+            # there, and the other build must end the same way.
+            records.append(TickRecord(statuses=f"raised {type(error).__name__}: {error}",
+                                      calls=journal.calls[start:], visits=None, tip="-",
+                                      feedback=[]))
+            break
         tip = root.tip()
         records.append(TickRecord(
             statuses=status_line(root), calls=journal.calls[start:],
