@@ -38,10 +38,22 @@ from mapfocus.errors import (
     RegistryError,
     UnknownTypeError,
 )
-from mapfocus.focus import FocusConfig
-from mapfocus.focusedmap import FocusedMap, FocusEvent
-from mapfocus.focuser import FocusStats, MapFocuser, algorithm1, brute_force_focus
-from mapfocus.gs import (
+from mapfocus.focus.config import FocusConfig
+from mapfocus.focus.focuser import FocusStats, MapFocuser, algorithm1, brute_force_focus
+from mapfocus.focus.metrics import (
+    DEFAULT_REGISTRY,
+    Metric,
+    MetricRegistry,
+    Param,
+    register_metric,
+)
+from mapfocus.lang.rules import RuleSet, check_rules, load_rules, load_rules_text
+from mapfocus.lang.validate import ValidationReport, validate_paths
+from mapfocus.model.focusedmap import FocusedMap, FocusEvent
+from mapfocus.model.modeler import Delete, Insert, Op, SensorProcessor, Update, Upsert, WorldModeler
+from mapfocus.model.objecttypes import AttributeSpec, MessageType, ObjectType, TypeRegistry
+from mapfocus.model.robotstate import RobotState
+from mapfocus.model.space import (
     EVERYWHERE,
     Everywhere,
     Location,
@@ -53,23 +65,11 @@ from mapfocus.gs import (
     is_everywhere,
     within,
 )
-from mapfocus.metrics import (
-    DEFAULT_REGISTRY,
-    Metric,
-    MetricRegistry,
-    Param,
-    register_metric,
-)
-from mapfocus.modeler import Delete, Insert, Op, SensorProcessor, Update, Upsert, WorldModeler
-from mapfocus.objecttypes import AttributeSpec, MessageType, ObjectType, TypeRegistry
-from mapfocus.robotstate import RobotState
-from mapfocus.rules import RuleSet, check_rules, load_rules, load_rules_text
+from mapfocus.model.worldmodel import Change, Snapshot, WorldModelView
+from mapfocus.model.worldobject import WorldObject
 from mapfocus.runtime import PeriodicEntity, RuntimeFaultError
 from mapfocus.runtime.simulated import SimulatedRuntime
 from mapfocus.runtime.threaded import ThreadedRuntime
-from mapfocus.validate import ValidationReport, validate_paths
-from mapfocus.worldmodel import Change, Snapshot, WorldModelView
-from mapfocus.worldobject import WorldObject
 
 try:
     __version__ = version("mapfocus")

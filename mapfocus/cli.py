@@ -19,7 +19,7 @@ EXIT_OK, EXIT_INVALID, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
-    from mapfocus.validate import UsageError, format_report, validate_paths
+    from mapfocus.lang.validate import UsageError, format_report, validate_paths
 
     try:
         report = validate_paths(args.paths)
@@ -34,7 +34,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    from mapfocus.demo import run_demo
+    from mapfocus.sim.demo import run_demo
 
     print(run_demo(rules_path=args.rules, seed=args.seed, duration=args.duration,
                    focus=args.focus, strength=args.strength))
@@ -64,7 +64,7 @@ def _cmd_bench_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from mapfocus.reproduce import reproduce
+    from mapfocus.experiments.reproduce import reproduce
 
     done = reproduce(args.scenario, args.output, quick=args.quick, workers=args.workers,
                      progress=not args.quiet)
@@ -90,7 +90,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_metrics(args: argparse.Namespace) -> int:
-    from mapfocus.metrics import DEFAULT_REGISTRY
+    from mapfocus.focus.metrics import DEFAULT_REGISTRY
 
     reg = DEFAULT_REGISTRY
     rows: list[dict[str, Any]] = []
@@ -116,19 +116,20 @@ def _jsonable(value: Any) -> Any:
 
 
 def _cmd_schema(args: argparse.Namespace) -> int:
-    from mapfocus.jsonschemas import SCHEMAS
+    from mapfocus.lang.jsonschemas import SCHEMAS
 
     print(json.dumps(SCHEMAS[args.kind], indent=2))
     return EXIT_OK
 
 
 def _cmd_graph(args: argparse.Namespace) -> int:
-    from mapfocus import draw, graphs
-    from mapfocus.rules import load_rules
+    from mapfocus.lang.rules import load_rules
+    from mapfocus.viz import graphdraw as draw
+    from mapfocus.viz import graphs
 
     rules = load_rules(args.file)
     if args.tree is not None:
-        from mapfocus.compiler import robot_spec
+        from mapfocus.robot.compiler import robot_spec
 
         if rules.selector is None:
             print(f"mapfocus graph: error: {args.file} has no selector to compile",
@@ -146,7 +147,7 @@ def _cmd_graph(args: argparse.Namespace) -> int:
 
 
 def _cmd_primitives(args: argparse.Namespace) -> int:
-    from mapfocus.primitives import DEFAULT_ACTIONS
+    from mapfocus.robot.actions import DEFAULT_ACTIONS
 
     reg = DEFAULT_ACTIONS
     rows: list[dict[str, Any]] = [{"name": n, "kind": "action", "doc": reg.doc(n),
@@ -169,7 +170,7 @@ def _cmd_primitives(args: argparse.Namespace) -> int:
 
 
 def _condition_functions() -> list[dict[str, Any]]:
-    from mapfocus.conditions import DEFAULT_FUNCTIONS
+    from mapfocus.lang.conditions import DEFAULT_FUNCTIONS
 
     rows = []
     for name in DEFAULT_FUNCTIONS.names():
@@ -181,8 +182,8 @@ def _condition_functions() -> list[dict[str, Any]]:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from mapfocus.run import format_summary, run_scenario
-    from mapfocus.scenario import load_scenario
+    from mapfocus.lang.scenario import load_scenario
+    from mapfocus.sim.run import format_summary, run_scenario
 
     scenario = load_scenario(args.scenario)
     try:
@@ -203,7 +204,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         result = run_scenario(scenario, out_dir=args.out, time_limit=args.time_limit,
                               progress=progress)
     if args.out:
-        from mapfocus.pictures import write_pictures
+        from mapfocus.viz.arena import write_pictures
 
         result.files += [str(p) for p in write_pictures(args.out, animation=args.animate)]
     if args.json:
@@ -243,9 +244,9 @@ def _param_json(p: Any) -> dict[str, Any]:
 
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
-    from mapfocus.bundle import bundle_scenario
-    from mapfocus.experiment import plan, sweep
-    from mapfocus.store import ResultStore
+    from mapfocus.experiments.bundle import bundle_scenario
+    from mapfocus.experiments.store import ResultStore
+    from mapfocus.experiments.sweep import plan, sweep
 
     extra = dict(args.set or [])
     if args.time_limit is not None:
@@ -279,7 +280,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 def _cmd_export(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from mapfocus.store import ResultStore, export
+    from mapfocus.experiments.store import ResultStore, export
 
     if not Path(args.db).is_file():
         print(f"mapfocus export: error: no results store at {args.db}", file=sys.stderr)
@@ -301,7 +302,7 @@ def _store_rows(db: str, command: str) -> list[dict[str, Any]] | None:
     too) if it holds no run."""
     from pathlib import Path
 
-    from mapfocus.store import ResultStore
+    from mapfocus.experiments.store import ResultStore
 
     if not Path(db).is_file():
         print(f"mapfocus {command}: error: no results store at {db}", file=sys.stderr)
@@ -314,7 +315,7 @@ def _store_rows(db: str, command: str) -> list[dict[str, Any]] | None:
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
-    from mapfocus.plots import plot_all
+    from mapfocus.viz.figures import plot_all
 
     rows = _store_rows(args.db, "plot")
     if not rows:
@@ -325,7 +326,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from mapfocus.report import report
+    from mapfocus.experiments.report import report
 
     rows = _store_rows(args.db, "report")
     if not rows:
@@ -341,7 +342,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _int_list(text: str) -> list[int]:
-    from mapfocus.experiment import parse_int_list
+    from mapfocus.experiments.sweep import parse_int_list
 
     try:
         values = parse_int_list(text)
@@ -353,7 +354,7 @@ def _int_list(text: str) -> list[int]:
 
 
 def _seed_list(text: str) -> list[int]:
-    from mapfocus.experiment import parse_seeds
+    from mapfocus.experiments.sweep import parse_seeds
 
     try:
         return parse_seeds(text)

@@ -31,7 +31,7 @@ class GeometryError(MapFocusError, ValueError):
 class ReadOnlyError(MapFocusError, TypeError):
     """A reader tried to modify the world model or a snapshot of it.
 
-    Only the :class:`~mapfocus.modeler.WorldModeler` writes the world model
+    Only the :class:`~mapfocus.model.modeler.WorldModeler` writes the world model
     (section 3.1 of the paper); every other module holds read-only views.
     """
 

@@ -10,7 +10,7 @@ from typing import Any
 import pytest
 
 from mapfocus.bench import tick
-from mapfocus.compiler import DecisionIs
+from mapfocus.robot.compiler import DecisionIs
 
 
 @pytest.fixture(scope="module")

@@ -21,7 +21,7 @@ from py_trees.common import Access, Status
 from mapfocus.bt import lean as bt_lean
 from mapfocus.bt.build import build_tree, status_line
 from mapfocus.bt.clock import SimClock
-from mapfocus.bt.spec import Composite, Leaf
+from mapfocus.lang.treespec import Composite, Leaf
 
 ROBOTS, ROUNDS = 50, 30
 

@@ -32,7 +32,7 @@ from py_trees.common import Status
 from mapfocus.bt import lean
 from mapfocus.bt.build import LEAN_CLASSES, STOCK_CLASSES, build_tree, walk
 from mapfocus.bt.clock import SimClock
-from mapfocus.bt.spec import COMPOSITES, DECORATORS, Composite, Decorator, Leaf, Node
+from mapfocus.lang.treespec import COMPOSITES, DECORATORS, Composite, Decorator, Leaf, Node
 
 sys.path.insert(0, str(Path(__file__).parent / "data" / "bt"))
 from harness import MODES, render, run

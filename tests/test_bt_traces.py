@@ -20,7 +20,7 @@ import pytest
 
 from mapfocus.bt.build import build_tree
 from mapfocus.bt.clock import SimClock
-from mapfocus.bt.spec import Composite, Decorator, Leaf, Node
+from mapfocus.lang.treespec import Composite, Decorator, Leaf, Node
 
 sys.path.insert(0, str(Path(__file__).parent / "data" / "bt"))
 from harness import MODES, render, run
@@ -195,7 +195,7 @@ def test_nested_interrupt_reaches_the_leaf_under_a_decorator_once() -> None:
 
 
 def test_every_kind_has_a_golden_case() -> None:
-    from mapfocus.bt.spec import COMPOSITES, DECORATORS
+    from mapfocus.lang.treespec import COMPOSITES, DECORATORS
     kinds = {n.kind for case in CASES.values() for n in case.spec.walk()
              if not isinstance(n, Leaf)}
     assert set(COMPOSITES) | set(DECORATORS) <= kinds

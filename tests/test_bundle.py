@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from mapfocus.bundle import Bundle, BundleError, bundle_scenario
-from mapfocus.scenario import Scenario, load_scenario
+from mapfocus.experiments.bundle import Bundle, BundleError, bundle_scenario
+from mapfocus.lang.scenario import Scenario, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "foraging.yaml"

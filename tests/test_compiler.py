@@ -10,12 +10,12 @@ import numpy as np
 import py_trees
 import pytest
 
-from mapfocus.backend.scripted import RobotSpec, ScriptedWorld
-from mapfocus.compiler import DECISION_KEY, compile_robot
-from mapfocus.focusedmap import FocusedMap
-from mapfocus.primitives import RobotContext
-from mapfocus.rules import RuleSet, load_rules
-from mapfocus.team import Team
+from mapfocus.lang.rules import RuleSet, load_rules
+from mapfocus.model.focusedmap import FocusedMap
+from mapfocus.robot.actions import RobotContext
+from mapfocus.robot.compiler import DECISION_KEY, compile_robot
+from mapfocus.robot.team import Team
+from mapfocus.sim.kinematic import RobotSpec, ScriptedWorld
 
 ROOT = Path(__file__).resolve().parents[1]
 

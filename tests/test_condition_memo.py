@@ -1,6 +1,6 @@
 """Condition leaves keep a state-free condition's result while its inputs stand.
 
-:class:`mapfocus.compiler.ConditionLeaf` computes a pure condition that reads
+:class:`mapfocus.robot.compiler.ConditionLeaf` computes a pure condition that reads
 nothing of the robot's state again only when the focused map's objects of
 the types it quantifies over changed (:meth:`FocusedMap.type_version`);
 these tests prove that it does compute again whenever they change, and
@@ -16,15 +16,15 @@ import numpy as np
 import pytest
 from py_trees.common import Status
 
-from mapfocus.backend.scripted import RobotSpec, ScriptedWorld
-from mapfocus.compiler import ConditionLeaf, RobotView
-from mapfocus.conditions import DEFAULT_FUNCTIONS, Condition, compile_condition
 from mapfocus.diagnostics import Diagnostics, Mark
-from mapfocus.focusedmap import FocusedMap
-from mapfocus.gs import Point
-from mapfocus.primitives import RobotContext
-from mapfocus.rules import RuleSet, load_rules
-from mapfocus.worldobject import WorldObject
+from mapfocus.lang.conditions import DEFAULT_FUNCTIONS, Condition, compile_condition
+from mapfocus.lang.rules import RuleSet, load_rules
+from mapfocus.model.focusedmap import FocusedMap
+from mapfocus.model.space import Point
+from mapfocus.model.worldobject import WorldObject
+from mapfocus.robot.actions import RobotContext
+from mapfocus.robot.compiler import ConditionLeaf, RobotView
+from mapfocus.sim.kinematic import RobotSpec, ScriptedWorld
 
 ROOT = Path(__file__).resolve().parents[1]
 

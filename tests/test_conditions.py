@@ -19,8 +19,10 @@ import pytest
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
-import mapfocus.conditions as conditions_module
-from mapfocus.conditions import (
+import mapfocus.lang.conditions as conditions_module
+from mapfocus.diagnostics import Diagnostic, Diagnostics, Mark
+from mapfocus.errors import MapFocusError, RegistryError
+from mapfocus.lang.conditions import (
     CODES,
     DEFAULT_FUNCTIONS,
     Condition,
@@ -32,13 +34,11 @@ from mapfocus.conditions import (
     compile_condition,
     parse,
 )
-from mapfocus.diagnostics import Diagnostic, Diagnostics, Mark
-from mapfocus.errors import MapFocusError, RegistryError
-from mapfocus.gs import EVERYWHERE, Location, Point
-from mapfocus.objecttypes import AttributeSpec, AttrKind, ObjectType, Placement, TypeRegistry
-from mapfocus.robotstate import RobotState
-from mapfocus.worldobject import WorldObject
-from mapfocus.yamlsource import MapNode, ScalarNode, SeqNode, load_yaml
+from mapfocus.lang.yamlsource import MapNode, ScalarNode, SeqNode, load_yaml
+from mapfocus.model.objecttypes import AttributeSpec, AttrKind, ObjectType, Placement, TypeRegistry
+from mapfocus.model.robotstate import RobotState
+from mapfocus.model.space import EVERYWHERE, Location, Point
+from mapfocus.model.worldobject import WorldObject
 
 CORPUS = Path(__file__).parent / "data" / "conditions"
 INVALID = CORPUS / "invalid.yaml"

@@ -33,9 +33,9 @@ def test_guide_commands_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> 
 def test_sentry_example_compiles_and_ticks() -> None:
     import numpy as np
 
-    from mapfocus.backend.scripted import RobotSpec, ScriptedWorld
-    from mapfocus.rules import load_rules
-    from mapfocus.team import Team
+    from mapfocus.lang.rules import load_rules
+    from mapfocus.robot.team import Team
+    from mapfocus.sim.kinematic import RobotSpec, ScriptedWorld
 
     rules = load_rules(ROOT / "docs" / "examples" / "sentry-rules.yaml")
     world = ScriptedWorld(robots=[RobotSpec("s1", (2, 2)), RobotSpec("s2", (3, 2))], seed=2)

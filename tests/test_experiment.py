@@ -15,10 +15,10 @@ from typing import Any
 
 import pytest
 
-from mapfocus.bundle import bundle_scenario
 from mapfocus.cli import main
-from mapfocus.experiment import RunTask, parse_int_list, parse_seeds, plan, run_task, sweep
-from mapfocus.store import ResultStore, comparable
+from mapfocus.experiments.bundle import bundle_scenario
+from mapfocus.experiments.store import ResultStore, comparable
+from mapfocus.experiments.sweep import RunTask, parse_int_list, parse_seeds, plan, run_task, sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "foraging.yaml"

@@ -15,10 +15,9 @@ from typing import Any
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mapfocus.focus import FocusConfig
-from mapfocus.focuser import MapFocuser, brute_force_focus
-from mapfocus.gs import EVERYWHERE, Point
-from mapfocus.metrics import (
+from mapfocus.focus.config import FocusConfig
+from mapfocus.focus.focuser import MapFocuser, brute_force_focus
+from mapfocus.focus.metrics import (
     AddressedToMe,
     All,
     AnyOf,
@@ -32,9 +31,10 @@ from mapfocus.metrics import (
     Radius,
     Ttl,
 )
-from mapfocus.modeler import Delete, Upsert, WorldModeler
-from mapfocus.robotstate import RobotState
-from mapfocus.worldobject import WorldObject
+from mapfocus.model.modeler import Delete, Upsert, WorldModeler
+from mapfocus.model.robotstate import RobotState
+from mapfocus.model.space import EVERYWHERE, Point
+from mapfocus.model.worldobject import WorldObject
 
 CONFIG = FocusConfig(
     {

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mapfocus.backend.scripted import HomeArea, RobotSpec, ScriptedWorld
-from mapfocus.rules import load_rules
-from mapfocus.team import Team
+from mapfocus.lang.rules import load_rules
+from mapfocus.robot.team import Team
+from mapfocus.sim.kinematic import HomeArea, RobotSpec, ScriptedWorld
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -1,4 +1,4 @@
-"""The mates game (mapfocus.game): hand-checked games, then properties -- the
+"""The mates game (mapfocus.lang.game): hand-checked games, then properties -- the
 greedy answer is a pure Nash equilibrium / stable matching, the unique one,
 independent of input order, and its work is counted as documented."""
 
@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from mapfocus.game import Assignment, blocking_pairs, solve, sort_charge
+from mapfocus.lang.game import Assignment, blocking_pairs, solve, sort_charge
 
 Table = Mapping[tuple[str, str], float]
 

@@ -19,13 +19,14 @@ import pytest
 from matplotlib.figure import Figure
 from matplotlib.text import Text
 
-from mapfocus import draw, graphs
-from mapfocus.behaviours import Expander
-from mapfocus.bt import spec
 from mapfocus.diagnostics import Diagnostics, Mark
 from mapfocus.errors import MapFocusError
-from mapfocus.rules import RuleSet, load_rules, load_rules_text
-from mapfocus.selector import Guard, Rule, SelectorSpec, State, Transition
+from mapfocus.lang import treespec as spec
+from mapfocus.lang.behaviourfiles import Expander
+from mapfocus.lang.rules import RuleSet, load_rules, load_rules_text
+from mapfocus.lang.selector import Guard, Rule, SelectorSpec, State, Transition
+from mapfocus.viz import graphdraw as draw
+from mapfocus.viz import graphs
 
 DATA = Path(__file__).parent / "data" / "graphs"
 RULES = DATA / "foraging-rules.yaml"
@@ -436,8 +437,8 @@ def test_empty_graphs_render(tmp_path: Path) -> None:
 @pytest.mark.parametrize("what", ["behaviours", "fsa", "tree"])
 def test_pictures_of_the_shipped_rules_are_readable(what: str) -> None:
     """The issue's bar: labels do not overlap on the shipped rules."""
-    from mapfocus.compiler import robot_spec
-    from mapfocus.rules import load_rules
+    from mapfocus.lang.rules import load_rules
+    from mapfocus.robot.compiler import robot_spec
 
     shipped = load_rules(Path(__file__).resolve().parents[1] / "rules" / "foraging.yaml")
     assert shipped.selector is not None

@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from mapfocus.errors import GeometryError, MapFocusError
-from mapfocus.gs import (
+from mapfocus.model.space import (
     EVERYWHERE,
     Everywhere,
     Point,

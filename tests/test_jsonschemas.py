@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from mapfocus.cli import main
-from mapfocus.jsonschemas import SCHEMAS
+from mapfocus.lang.jsonschemas import SCHEMAS
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = sorted([*ROOT.glob("rules/*.yaml"), *ROOT.glob("behaviours/*.yaml"),

@@ -13,9 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mapfocus.errors import RegistryError
-from mapfocus.focus import FocusConfig
-from mapfocus.gs import EVERYWHERE, Point, distance2d
-from mapfocus.metrics import (
+from mapfocus.focus.config import FocusConfig
+from mapfocus.focus.metrics import (
     NO_CONTEXT,
     AddressedToMe,
     All,
@@ -34,8 +33,9 @@ from mapfocus.metrics import (
     Radius,
     Ttl,
 )
-from mapfocus.robotstate import RobotState
-from mapfocus.worldobject import WorldObject
+from mapfocus.model.robotstate import RobotState
+from mapfocus.model.space import EVERYWHERE, Point, distance2d
+from mapfocus.model.worldobject import WorldObject
 
 METRICS: list[Metric] = [
     Radius(1.5), Radius(2.0, dims=2), FieldOfView(90.0, 3.0), FieldOfView(360.0, 1.0),
@@ -162,10 +162,10 @@ def test_user_metric_with_bound_from_parameter() -> None:
 
 
 def test_plugin_metrics_come_from_entry_points(monkeypatch: pytest.MonkeyPatch) -> None:
-    """A package declares `[project.entry-points."mapfocus.metrics"]`; the entry
+    """A package declares `[project.entry-points."mapfocus.focus.metrics"]`; the entry
     is a callable that receives the registry and registers its metrics."""
-    import mapfocus.metrics as metrics_module
-    from mapfocus.rules import load_rules_text
+    import mapfocus.focus.metrics as metrics_module
+    from mapfocus.lang.rules import load_rules_text
 
     def register(registry: MetricRegistry) -> None:
         @registry.function("north_of_me")
@@ -189,7 +189,7 @@ def test_plugin_metrics_come_from_entry_points(monkeypatch: pytest.MonkeyPatch) 
     reg = MetricRegistry.with_builtins()
     rules = load_rules_text("version: 1\nkind: rules\nfocus: {metrics: {item: north_of_me}}\n",
                             registry=reg)
-    assert groups == ["mapfocus.metrics"]
+    assert groups == ["mapfocus.focus.metrics"]
     cfg = rules.focus
     me = RobotState("r1", Point(0, 0))
     assert cfg.is_local(WorldObject("a", "item", Point(0, 1)), me)

@@ -1,4 +1,4 @@
-"""Pictures of a run (mapfocus.pictures), drawn from synthetic trace and focus files.
+"""Pictures of a run (mapfocus.viz.arena), drawn from synthetic trace and focus files.
 
 The files follow the format ``mapfocus run --out DIR`` writes: a header line,
 step records with decision records interleaved, a summary last; and a focus
@@ -19,9 +19,9 @@ from matplotlib.figure import Figure
 from matplotlib.text import Text
 from PIL import Image
 
-from mapfocus import pictures
 from mapfocus.errors import MapFocusError
-from mapfocus.pictures import Frame, PictureError, RobotState, TraceFormatError
+from mapfocus.viz import arena as pictures
+from mapfocus.viz.arena import Frame, PictureError, RobotState, TraceFormatError
 
 
 # -- synthetic runs ----------------------------------------------------------------------------

@@ -1,4 +1,4 @@
-"""mapfocus.plots writes readable PNG and SVG figures from rows."""
+"""mapfocus.viz.figures writes readable PNG and SVG figures from rows."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from mapfocus import plots
-from mapfocus.report import synthetic_rows
+from mapfocus.experiments.report import synthetic_rows
+from mapfocus.viz import figures as plots
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

@@ -1,4 +1,4 @@
-"""The CB handshake (mapfocus.protocol): unit tests of each transition, then a
+"""The CB handshake (mapfocus.robot.protocol): unit tests of each transition, then a
 team of callers and volunteers talking through the scripted backend's lossy,
 reordering, duplicating radio, checking the safety invariant at every step."""
 
@@ -13,13 +13,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mapfocus.backend.scripted import RadioModel, RobotSpec, ScriptedRobot, ScriptedWorld
-from mapfocus.game import solve
-from mapfocus.gs import Point, distance2d
-from mapfocus.messages import Message
-from mapfocus.modeler import WorldModeler
-from mapfocus.objecttypes import TypeRegistry
-from mapfocus.protocol import (
+from mapfocus.lang.game import solve
+from mapfocus.model.messages import Message
+from mapfocus.model.modeler import WorldModeler
+from mapfocus.model.objecttypes import TypeRegistry
+from mapfocus.model.space import Point, distance2d
+from mapfocus.robot.protocol import (
     Caller,
     CallerState,
     ProtocolError,
@@ -29,6 +28,7 @@ from mapfocus.protocol import (
     call_number,
     declare_messages,
 )
+from mapfocus.sim.kinematic import RadioModel, RobotSpec, ScriptedRobot, ScriptedWorld
 
 T = Timing(answer_window=0.3, call_timeout=1.0, confirm_timeout=1.0, mate_lost=1.0,
            heartbeat=0.25, recall_delay=0.2)
@@ -268,8 +268,8 @@ def test_timing_is_checked() -> None:
 
 
 def test_messages_become_valid_communication_objects() -> None:
-    from mapfocus.messages import as_world_object
-    from mapfocus.modeler import Upsert
+    from mapfocus.model.messages import as_world_object
+    from mapfocus.model.modeler import Upsert
 
     wm = WorldModeler(types=declare_messages(TypeRegistry.builtin()))
     c, v = Caller("r1", T), Volunteer("r2", T)

@@ -25,7 +25,7 @@ def test_library_example_prints_the_focused_map() -> None:
 
 
 def test_registering_a_metric_example_runs() -> None:
-    from mapfocus.metrics import DEFAULT_REGISTRY
+    from mapfocus.focus.metrics import DEFAULT_REGISTRY
 
     example = _python_blocks()[1]
     name = "heavier_than"

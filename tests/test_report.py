@@ -1,4 +1,4 @@
-"""mapfocus.report on synthetic rows with known answers."""
+"""mapfocus.experiments.report on synthetic rows with known answers."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import re
 
 import pytest
 
-from mapfocus.report import claims, report, settings, synthetic_rows
+from mapfocus.experiments.report import claims, report, settings, synthetic_rows
 
 
 def _verdicts(text: str) -> dict[int, str]:
@@ -79,7 +79,7 @@ def test_mixed_hashes_are_never_pooled() -> None:
     assert "different (content hash" not in one and "aaaa" in one
     with pytest.raises(ValueError, match="no runs"):
         report(a + b, content_hash="zzzz")
-    from mapfocus.plots import fig6
+    from mapfocus.viz.figures import fig6
     with pytest.raises(ValueError, match="never mixed"):
         fig6(a + b, "unused")
 

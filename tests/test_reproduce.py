@@ -8,15 +8,15 @@ import pytest
 
 from mapfocus.bench import sweep as bench_sweep
 from mapfocus.cli import main
-from mapfocus.reproduce import reproduce
-from mapfocus.store import ResultStore
+from mapfocus.experiments.reproduce import reproduce
+from mapfocus.experiments.store import ResultStore
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "foraging.yaml"
 
 
 def test_reproduce_runs_plots_reports_and_resumes(tmp_path: Path,
                                                    monkeypatch: pytest.MonkeyPatch) -> None:
-    import mapfocus.reproduce as rep
+    import mapfocus.experiments.reproduce as rep
 
     monkeypatch.setitem(rep.QUICK, "time_limit", 6.0)
     first = reproduce(SCENARIO, tmp_path, quick=True, team_sizes=[2, 3, 4], seeds=[1],
@@ -34,7 +34,7 @@ def test_reproduce_runs_plots_reports_and_resumes(tmp_path: Path,
 def test_cli_reproduce_prints_where_everything_went(tmp_path: Path,
                                                     capsys: pytest.CaptureFixture[str],
                                                     monkeypatch: pytest.MonkeyPatch) -> None:
-    import mapfocus.reproduce as rep
+    import mapfocus.experiments.reproduce as rep
 
     monkeypatch.setattr(rep, "QUICK", {"team_sizes": (2, 3), "seeds": (1,), "time_limit": 4.0})
     assert main(["reproduce", str(SCENARIO), "-o", str(tmp_path), "--quick", "--workers", "1",
@@ -60,9 +60,9 @@ def test_a_crashed_reproduction_resumes_to_the_same_store(
     import sys
     import time
 
-    from mapfocus.store import comparable
+    from mapfocus.experiments.store import comparable
 
-    code = ("import sys, mapfocus.reproduce as r; r.QUICK.update(time_limit=6.0, "
+    code = ("import sys, mapfocus.experiments.reproduce as r; r.QUICK.update(time_limit=6.0, "
             "team_sizes=(2, 3, 4), seeds=(1, 2)); r.reproduce(sys.argv[1], sys.argv[2], "
             "quick=True, workers=1, progress=False)")
     crashed = tmp_path / "crashed"
@@ -81,7 +81,7 @@ def test_a_crashed_reproduction_resumes_to_the_same_store(
     proc.wait(10)
     with ResultStore(db) as store:
         assert 2 <= len(store) < 12
-    import mapfocus.reproduce as rep
+    import mapfocus.experiments.reproduce as rep
 
     monkeypatch.setattr(rep, "QUICK", {"team_sizes": (2, 3, 4), "seeds": (1, 2),
                                        "time_limit": 6.0})

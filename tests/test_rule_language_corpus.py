@@ -32,8 +32,8 @@ import pytest
 
 from mapfocus.cli import main
 from mapfocus.diagnostics import Diagnostic, Diagnostics, Mark
-from mapfocus.rules import check_rules
-from mapfocus.validate import validate_paths
+from mapfocus.lang.rules import check_rules
+from mapfocus.lang.validate import validate_paths
 
 REPO = Path(__file__).resolve().parent.parent
 CORPUS = Path(__file__).parent / "data" / "language"

@@ -13,12 +13,11 @@ from pathlib import Path
 
 import pytest
 
-import mapfocus.metrics
+import mapfocus.focus.metrics
 from mapfocus.diagnostics import Diagnostic, Diagnostics
 from mapfocus.errors import ConfigError
-from mapfocus.focus import FocusConfig
-from mapfocus.gs import Point
-from mapfocus.metrics import (
+from mapfocus.focus.config import FocusConfig
+from mapfocus.focus.metrics import (
     NO_CONTEXT,
     BehaviourIn,
     ConcernsWithin,
@@ -28,11 +27,12 @@ from mapfocus.metrics import (
     Param,
     register_metric,
 )
-from mapfocus.objecttypes import AttributeSpec, TypeRegistry
-from mapfocus.robotstate import RobotState
-from mapfocus.rules import RuleSet, builtin_types, check_rules, load_rules, load_rules_text
-from mapfocus.validate import validate_paths
-from mapfocus.worldobject import WorldObject
+from mapfocus.lang.rules import RuleSet, builtin_types, check_rules, load_rules, load_rules_text
+from mapfocus.lang.validate import validate_paths
+from mapfocus.model.objecttypes import AttributeSpec, TypeRegistry
+from mapfocus.model.robotstate import RobotState
+from mapfocus.model.space import Point
+from mapfocus.model.worldobject import WorldObject
 
 REPO = Path(__file__).resolve().parent.parent
 CORPUS = Path(__file__).parent / "data" / "rules"
@@ -491,7 +491,7 @@ def test_user_metric_registered_in_python_is_usable_by_name(
     fresh = MetricRegistry.with_builtins()
     # register_metric adds to the module's DEFAULT_REGISTRY: point it at a fresh one
     # so no other test sees this metric.
-    monkeypatch.setattr(mapfocus.metrics, "DEFAULT_REGISTRY", fresh)
+    monkeypatch.setattr(mapfocus.focus.metrics, "DEFAULT_REGISTRY", fresh)
 
     @register_metric("heavy_near", params={
         "kg": Param("float", min=0.0, doc="minimum weight"),

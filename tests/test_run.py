@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 
 from mapfocus.cli import main
-from mapfocus.run import run_scenario
-from mapfocus.scenario import load_scenario, load_scenario_text
+from mapfocus.lang.scenario import load_scenario, load_scenario_text
+from mapfocus.sim.run import run_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "foraging.yaml"

@@ -14,10 +14,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mapfocus.modeler import Op, SensorProcessor, Upsert, WorldModeler
+from mapfocus.model.modeler import Op, SensorProcessor, Upsert, WorldModeler
+from mapfocus.model.worldmodel import Snapshot
+from mapfocus.model.worldobject import WorldObject
 from mapfocus.runtime import Event, PeriodicEntity, ScheduleError, SimulatedRuntime
-from mapfocus.worldmodel import Snapshot
-from mapfocus.worldobject import WorldObject
 
 NS = 1_000_000_000
 

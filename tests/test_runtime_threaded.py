@@ -15,10 +15,10 @@ from typing import Any
 
 import pytest
 
-from mapfocus.modeler import Op, Upsert, WorldModeler
+from mapfocus.model.modeler import Op, Upsert, WorldModeler
+from mapfocus.model.worldmodel import Snapshot
+from mapfocus.model.worldobject import WorldObject
 from mapfocus.runtime import RuntimeFaultError, ThreadedRuntime
-from mapfocus.worldmodel import Snapshot
-from mapfocus.worldobject import WorldObject
 
 TIMEOUT = 5.0
 

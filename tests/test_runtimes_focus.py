@@ -11,16 +11,16 @@ from typing import Any
 
 import numpy as np
 
-from mapfocus.focus import FocusConfig
-from mapfocus.focuser import MapFocuser, brute_force_focus
-from mapfocus.gs import EVERYWHERE, Point
-from mapfocus.metrics import All, Everywhere_, FieldOfView, Radius, Ttl
-from mapfocus.modeler import Delete, Op, Upsert, WorldModeler
-from mapfocus.robotstate import RobotState
+from mapfocus.focus.config import FocusConfig
+from mapfocus.focus.focuser import MapFocuser, brute_force_focus
+from mapfocus.focus.metrics import All, Everywhere_, FieldOfView, Radius, Ttl
+from mapfocus.model.modeler import Delete, Op, Upsert, WorldModeler
+from mapfocus.model.robotstate import RobotState
+from mapfocus.model.space import EVERYWHERE, Point
+from mapfocus.model.worldmodel import Snapshot
+from mapfocus.model.worldobject import WorldObject
 from mapfocus.runtime.simulated import SimulatedRuntime
 from mapfocus.runtime.threaded import ThreadedRuntime
-from mapfocus.worldmodel import Snapshot
-from mapfocus.worldobject import WorldObject
 
 CONFIG = FocusConfig({
     "item": Radius(2.0, dims=2),

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from mapfocus.diagnostics import Diagnostics, Mark
 from mapfocus.errors import ConfigError
-from mapfocus.scenario import (
+from mapfocus.lang.scenario import (
     ArenaSpec,
     CameraSpec,
     FocusSpec,

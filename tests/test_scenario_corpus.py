@@ -28,8 +28,8 @@ import pytest
 from mapfocus.cli import main
 from mapfocus.diagnostics import Diagnostics
 from mapfocus.errors import ConfigError
-from mapfocus.scenario import check_scenario, load_scenario
-from mapfocus.validate import validate_paths
+from mapfocus.lang.scenario import check_scenario, load_scenario
+from mapfocus.lang.validate import validate_paths
 
 REPO = Path(__file__).resolve().parent.parent
 CORPUS = Path(__file__).parent / "data" / "scenarios"
@@ -224,7 +224,7 @@ def test_load_scenario_refuses_a_rule_file() -> None:
     sink = Diagnostics()
     assert check_scenario(REPO / "rules" / "foraging.yaml", sink) is None
     assert [(d.code, d.hint) for d in sink.items] == [
-        ("wrong-kind", "load rule and behaviour files with mapfocus.rules.load_rules")
+        ("wrong-kind", "load rule and behaviour files with mapfocus.lang.rules.load_rules")
     ]
 
 

@@ -7,9 +7,9 @@ import typing
 
 import pytest
 
-from mapfocus import schema as s
 from mapfocus.diagnostics import Diagnostic, Diagnostics
-from mapfocus.yamlsource import Node, load_yaml_text
+from mapfocus.lang import schema as s
+from mapfocus.lang.yamlsource import Node, load_yaml_text
 
 
 def node(text: str) -> Node:

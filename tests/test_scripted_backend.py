@@ -8,8 +8,17 @@ import math
 
 import pytest
 
-from mapfocus.adapter import RobotAdapter
-from mapfocus.backend.scripted import (
+from mapfocus.focus.config import FocusConfig
+from mapfocus.focus.focuser import MapFocuser
+from mapfocus.focus.metrics import Everywhere_, Radius
+from mapfocus.model.messages import Message
+from mapfocus.model.modeler import Delete, SensorProcessor, Upsert, WorldModeler
+from mapfocus.model.objecttypes import TypeRegistry
+from mapfocus.model.space import EVERYWHERE, Point, distance2d
+from mapfocus.robot.adapter import RobotAdapter
+from mapfocus.robot.protocol import declare_messages
+from mapfocus.runtime.simulated import SimulatedRuntime
+from mapfocus.sim.kinematic import (
     HOME_ID,
     CameraSpec,
     HomeArea,
@@ -19,15 +28,6 @@ from mapfocus.backend.scripted import (
     ScriptedRobot,
     ScriptedWorld,
 )
-from mapfocus.focus import FocusConfig
-from mapfocus.focuser import MapFocuser
-from mapfocus.gs import EVERYWHERE, Point, distance2d
-from mapfocus.messages import Message
-from mapfocus.metrics import Everywhere_, Radius
-from mapfocus.modeler import Delete, SensorProcessor, Upsert, WorldModeler
-from mapfocus.objecttypes import TypeRegistry
-from mapfocus.protocol import declare_messages
-from mapfocus.runtime.simulated import SimulatedRuntime
 
 
 def world_of(*robots: RobotSpec, items: dict[str, tuple[float, float]] | None = None,

@@ -7,12 +7,12 @@ from pathlib import Path
 
 import pytest
 
-from mapfocus.conditions import MapView, WorkCounter
-from mapfocus.gs import EVERYWHERE, Point
-from mapfocus.robotstate import RobotState
-from mapfocus.rules import RuleSet, load_rules
-from mapfocus.selector import Selector
-from mapfocus.worldobject import WorldObject
+from mapfocus.lang.conditions import MapView, WorkCounter
+from mapfocus.lang.rules import RuleSet, load_rules
+from mapfocus.lang.selector import Selector
+from mapfocus.model.robotstate import RobotState
+from mapfocus.model.space import EVERYWHERE, Point
+from mapfocus.model.worldobject import WorldObject
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -89,7 +89,7 @@ def test_stale_calls_are_not_options(rules: RuleSet) -> None:
 ])
 def test_choose_is_checked(tmp_path: Path, choose: str, code: str, col: int) -> None:
     from mapfocus.diagnostics import Diagnostics
-    from mapfocus.rules import check_rules
+    from mapfocus.lang.rules import check_rules
 
     text = ("version: 1\nkind: rules\nimports: [b.yaml]\nselector:\n  initial: s\n  states:\n"
             f"    s:\n      rules:\n        - {{run: X, choose: {choose}}}\n      final: true\n")

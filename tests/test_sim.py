@@ -9,9 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mapfocus.messages import Message
-from mapfocus.modeler import WorldModeler
-from mapfocus.scenario import (
+from mapfocus.lang.scenario import (
     ArenaSpec,
     CameraSpec,
     GpsSpec,
@@ -24,6 +22,8 @@ from mapfocus.scenario import (
     TaskSpec,
     TeamSpec,
 )
+from mapfocus.model.messages import Message
+from mapfocus.model.modeler import WorldModeler
 from mapfocus.sim.radio import Radio
 from mapfocus.sim.sensors import Frame
 from mapfocus.sim.world import LayoutError, SimWorld

@@ -5,10 +5,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 
-from mapfocus.modeler import WorldModeler
-from mapfocus.run import load_team_rules
-from mapfocus.runtime.simulated import SimulatedRuntime
-from mapfocus.scenario import (
+from mapfocus.lang.scenario import (
     CameraSpec,
     ItemsSpec,
     RobotEntry,
@@ -17,8 +14,11 @@ from mapfocus.scenario import (
     TeamSpec,
     load_scenario,
 )
+from mapfocus.model.modeler import WorldModeler
+from mapfocus.robot.team import Team
+from mapfocus.runtime.simulated import SimulatedRuntime
+from mapfocus.sim.run import load_team_rules
 from mapfocus.sim.world import SimWorld
-from mapfocus.team import Team
 
 SCENARIO = "scenarios/foraging.yaml"
 

@@ -1,4 +1,4 @@
-"""mapfocus.stats against scipy and hand computations; censoring; Holm; isotonic residuals."""
+"""mapfocus.experiments.stats against scipy and by hand: censoring, Holm, isotonic residuals."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from scipy import stats as sps
 from scipy.optimize import isotonic_regression
 
-from mapfocus import stats
+from mapfocus.experiments import stats
 
 # --------------------------------------------------------------------------- Kaplan-Meier
 

@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 
-from mapfocus.store import (
+from mapfocus.experiments.store import (
     PROVENANCE_FIELDS,
     ResultStore,
     RunKey,
@@ -105,7 +105,7 @@ def test_code_hash_follows_the_sources(tmp_path: Path) -> None:
     shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
     before = sources_sha256(copy)
     assert before == sources_sha256(copy)
-    (copy / "run.py").write_text((copy / "run.py").read_text() + "\n# changed\n")
+    (copy / "sim" / "run.py").write_text((copy / "sim" / "run.py").read_text() + "\n# changed\n")
     assert sources_sha256(copy) != before
     ident = code_identity()
     assert set(ident) == {"version", "commit", "dirty", "sources_sha256"}
@@ -116,7 +116,7 @@ def test_code_hash_follows_the_sources(tmp_path: Path) -> None:
 
 
 def test_bundle_and_code_are_recorded_once(tmp_path: Path) -> None:
-    from mapfocus.bundle import bundle_scenario
+    from mapfocus.experiments.bundle import bundle_scenario
 
     b = bundle_scenario(PACKAGE.parent / "scenarios" / "foraging.yaml")
     k = RunKey(b.content_hash, code_hash(), key().params_key)

@@ -26,8 +26,8 @@ from pathlib import Path
 import pytest
 
 from mapfocus.cli import main
-from mapfocus.metrics import DEFAULT_REGISTRY
-from mapfocus.validate import UsageError, format_report, validate_paths
+from mapfocus.focus.metrics import DEFAULT_REGISTRY
+from mapfocus.lang.validate import UsageError, format_report, validate_paths
 
 REPO = Path(__file__).resolve().parent.parent
 CORPUS = Path(__file__).parent / "data" / "rules"

@@ -13,14 +13,14 @@ from mapfocus.errors import (
     ReadOnlyError,
     UnknownTypeError,
 )
-from mapfocus.focus import FocusConfig
-from mapfocus.focuser import MapFocuser, brute_force_focus
-from mapfocus.gs import EVERYWHERE, Point
-from mapfocus.metrics import Radius
-from mapfocus.modeler import Delete, Insert, Update, Upsert, WorldModeler
-from mapfocus.objecttypes import TypeRegistry
-from mapfocus.robotstate import RobotState
-from mapfocus.worldobject import WorldObject
+from mapfocus.focus.config import FocusConfig
+from mapfocus.focus.focuser import MapFocuser, brute_force_focus
+from mapfocus.focus.metrics import Radius
+from mapfocus.model.modeler import Delete, Insert, Update, Upsert, WorldModeler
+from mapfocus.model.objecttypes import TypeRegistry
+from mapfocus.model.robotstate import RobotState
+from mapfocus.model.space import EVERYWHERE, Point
+from mapfocus.model.worldobject import WorldObject
 
 
 def _item(i: int, x: float = 0.0) -> WorldObject:

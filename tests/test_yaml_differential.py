@@ -9,9 +9,9 @@ decorator kind with valid parameters, ``condition:`` leaves, inline
 ``action:`` leaves, and references to LLBs and to earlier HLBs (so never a
 cycle), bare or with arguments, literal or passed on as ``$param``.
 
-Each file goes the real way: :func:`mapfocus.rules.check_rules` (no
-diagnostics), :class:`mapfocus.behaviours.Expander` with the test's own
-:class:`~mapfocus.primitives.ActionRegistry`, then
+Each file goes the real way: :func:`mapfocus.lang.rules.check_rules` (no
+diagnostics), :class:`mapfocus.lang.behaviourfiles.Expander` with the test's own
+:class:`~mapfocus.robot.actions.ActionRegistry`, then
 :func:`mapfocus.bt.build.build_tree` with ``lean=True`` and ``lean=False``.
 Independently, the same tree is built by hand from the generated Python data
 (never from the spec): plain ``py_trees.composites`` and ``py_trees.decorators``
@@ -40,17 +40,17 @@ from py_trees import common, composites, decorators
 from py_trees.behaviour import Behaviour
 from py_trees.common import Status
 
-from mapfocus.behaviours import Expander
 from mapfocus.bt import lean as bt_lean
-from mapfocus.bt import spec
 from mapfocus.bt.build import build_tree, walk
 from mapfocus.bt.clock import SimClock
-from mapfocus.conditions import Condition, ConditionView, MapView, compile_condition
 from mapfocus.diagnostics import Diagnostics, Mark
-from mapfocus.metrics import Param
-from mapfocus.primitives import Action, ActionRegistry, RobotContext
-from mapfocus.robotstate import RobotState
-from mapfocus.rules import RuleSet, check_rules
+from mapfocus.focus.metrics import Param
+from mapfocus.lang import treespec as spec
+from mapfocus.lang.behaviourfiles import Expander
+from mapfocus.lang.conditions import Condition, ConditionView, MapView, compile_condition
+from mapfocus.lang.rules import RuleSet, check_rules
+from mapfocus.model.robotstate import RobotState
+from mapfocus.robot.actions import Action, ActionRegistry, RobotContext
 
 # -- leaves: the scripted primitive (YAML side) and its by-hand twin ------------------
 
@@ -908,7 +908,7 @@ def test_an_unknown_primitive_is_reported_once() -> None:
 def test_the_name_of_a_composite_is_not_a_reference() -> None:
     # 'name' is not a reserved behaviour name, so the false edge H0 -> name shows
     # in `mapfocus graph` whenever a behaviour is called that.
-    from mapfocus.graphs import behaviour_graph
+    from mapfocus.viz.graphs import behaviour_graph
 
     rules = check(to_yaml(Doc({"L0": Llb("S"), "name": Llb("R")}, {"H0": Hlb(Comp(
         "sequence", (Call("L0"),), memory=True, label="main"))})))

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 from mapfocus.diagnostics import Diagnostic, Diagnostics
 from mapfocus.errors import ConfigError
-from mapfocus.yamlsource import (
+from mapfocus.lang.yamlsource import (
     DEFAULT_LIMITS,
     Limits,
     MapNode,

@@ -6,10 +6,10 @@ Usage::
 
 ``RUN_DIR`` is an output folder of ``mapfocus run SCENARIO --out DIR`` (its
 ``trace.jsonl`` is read); without it the shipped foraging scenario is run for
-60 s into a temporary folder. The old path is ``mapfocus/pictures.py`` as it
+60 s into a temporary folder. The old path is ``mapfocus/viz/arena.py`` as it
 was at git revision ``REV`` (before frames were blitted), loaded from
 ``git show`` as a separate module; the new path is the installed
-``mapfocus.pictures``. Both write a GIF of the same ``N`` frames in this one
+``mapfocus.viz.arena``. Both write a GIF of the same ``N`` frames in this one
 process, one after the other; the script prints each one's seconds per frame
 and the ratio. Nothing here is asserted: wall-clock times belong in a
 benchmark, not in the tests.
@@ -33,14 +33,14 @@ OLD_REV = "d52de0c"
 
 
 def load_old(rev: str) -> ModuleType:
-    """``mapfocus/pictures.py`` at git revision ``rev``, as module ``_old_pictures``."""
-    source = subprocess.run(["git", "show", f"{rev}:mapfocus/pictures.py"], cwd=ROOT,
+    """``mapfocus/viz/arena.py`` at git revision ``rev``, as module ``_old_pictures``."""
+    source = subprocess.run(["git", "show", f"{rev}:mapfocus/viz/arena.py"], cwd=ROOT,
                             check=True, capture_output=True, text=True).stdout
     spec = importlib.util.spec_from_loader("_old_pictures", loader=None)
     assert spec is not None
     module = importlib.util.module_from_spec(spec)
     sys.modules[module.__name__] = module  # dataclasses look their module up
-    exec(compile(source, f"{rev}:mapfocus/pictures.py", "exec"), module.__dict__)
+    exec(compile(source, f"{rev}:mapfocus/viz/arena.py", "exec"), module.__dict__)
     return module
 
 
@@ -61,7 +61,7 @@ def main() -> int:
     parser.add_argument("--frames", type=int, default=100)
     parser.add_argument("--old-rev", default=OLD_REV)
     args = parser.parse_args()
-    from mapfocus import pictures
+    from mapfocus.viz import arena as pictures
     old = load_old(args.old_rev)
     with tempfile.TemporaryDirectory() as tmp:
         run_dir = args.run_dir

@@ -32,13 +32,13 @@ from typing import Any
 
 import numpy as np
 
-from mapfocus.focus import FocusConfig
-from mapfocus.focuser import MapFocuser
-from mapfocus.gs import EVERYWHERE, Point
-from mapfocus.metrics import Everywhere_, Radius
-from mapfocus.modeler import Insert, Upsert, WorldModeler
-from mapfocus.robotstate import RobotState
-from mapfocus.worldobject import WorldObject
+from mapfocus.focus.config import FocusConfig
+from mapfocus.focus.focuser import MapFocuser
+from mapfocus.focus.metrics import Everywhere_, Radius
+from mapfocus.model.modeler import Insert, Upsert, WorldModeler
+from mapfocus.model.robotstate import RobotState
+from mapfocus.model.space import EVERYWHERE, Point
+from mapfocus.model.worldobject import WorldObject
 
 RADIUS = 1.5
 N_EVERYWHERE = 100

@@ -3,7 +3,7 @@ the overhead per run of the store and the engine, in one run.
 
 The same small sweep (:data:`TEAM`-robot runs of :data:`TIME_LIMIT` simulated
 seconds, focus on and off, :data:`SEEDS`) is run twice into fresh stores,
-through the very :func:`~mapfocus.experiment.sweep` users call: with one
+through the very :func:`~mapfocus.experiments.sweep.sweep` users call: with one
 worker process, then with one per core. Both stores must hold the same
 results, provenance aside. The figures are runs per second and their ratio
 (target >= 1.8x on 2 cores).
@@ -25,9 +25,9 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from mapfocus.bundle import bundle_scenario
-from mapfocus.experiment import plan, sweep
-from mapfocus.store import PROVENANCE_FIELDS, ResultStore, comparable
+from mapfocus.experiments.bundle import bundle_scenario
+from mapfocus.experiments.store import PROVENANCE_FIELDS, ResultStore, comparable
+from mapfocus.experiments.sweep import plan, sweep
 
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "foraging.yaml"
 TEAM, TIME_LIMIT, SEEDS = 4, 200.0, (1, 2, 3, 4, 5, 6)

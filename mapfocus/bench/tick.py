@@ -33,9 +33,9 @@ the three sets, and for a few robots the tick-by-tick status traces of fresh
 lean and stock trees are compared.
 
 Foraging: for each robot count N, N robots' brains are compiled by
-:func:`~mapfocus.compiler.compile_robot` with ``lean=True`` and N more with
-``lean=False``, each set in its own teams (:class:`~mapfocus.team.Team`) over fresh
-scripted worlds (:class:`~mapfocus.backend.scripted.ScriptedWorld`) laid out alike
+:func:`~mapfocus.robot.compiler.compile_robot` with ``lean=True`` and N more with
+``lean=False``, each set in its own teams (:class:`~mapfocus.robot.team.Team`) over fresh
+scripted worlds (:class:`~mapfocus.sim.kinematic.ScriptedWorld`) laid out alike
 from ``seed`` (at most :data:`ROBOTS_PER_WORLD` robots a world, so that the
 worlds' O(robots^2) sensing keeps 1000 robots affordable; robots and items
 placed at random, :data:`AREA_PER_ROBOT` and :data:`ITEMS_PER_ROBOT` keeping
@@ -75,15 +75,15 @@ import numpy as np
 import py_trees
 from py_trees.common import Access, Status
 
-from mapfocus.backend.scripted import RobotSpec, ScriptedWorld
 from mapfocus.bt import lean as bt_lean
 from mapfocus.bt.build import build_tree, count_ticks, status_line, status_trace, walk
 from mapfocus.bt.clock import SimClock
-from mapfocus.bt.spec import Composite, Decorator, Leaf, Node, count_nodes
-from mapfocus.compiler import RobotBrain
-from mapfocus.rules import RuleSet, load_rules
-from mapfocus.selector import Decision
-from mapfocus.team import Team
+from mapfocus.lang.rules import RuleSet, load_rules
+from mapfocus.lang.selector import Decision
+from mapfocus.lang.treespec import Composite, Decorator, Leaf, Node, count_nodes
+from mapfocus.robot.compiler import RobotBrain
+from mapfocus.robot.team import Team
+from mapfocus.sim.kinematic import RobotSpec, ScriptedWorld
 
 # Module constants: on Python 3.11 ``Status.SUCCESS`` (member access through the
 # enum class) costs ~0.1 us, a module global a tenth of that.

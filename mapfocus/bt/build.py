@@ -1,7 +1,7 @@
 """Turn a tree spec into a genuine py_trees tree, lean or stock.
 
 >>> import py_trees
->>> from mapfocus.bt.spec import Composite, Decorator, Leaf
+>>> from mapfocus.lang.treespec import Composite, Decorator, Leaf
 >>> spec = Composite("GET-ITEM", "sequence", memory=True, children=(
 ...     Leaf("near?", "condition", "near"),
 ...     Decorator("3 tries", "retry", Leaf("catch", "action", "catch"), param=3)))
@@ -54,7 +54,7 @@ from py_trees import behaviour, common, composites, decorators
 
 from mapfocus.bt import lean as bt_lean
 from mapfocus.bt.clock import Clock, ClockTimeout
-from mapfocus.bt.spec import Composite, Decorator, Leaf, Node
+from mapfocus.lang.treespec import Composite, Decorator, Leaf, Node
 
 LeafFactory = Callable[[Leaf], behaviour.Behaviour]
 #: A py_trees class, called as ``cls(name, ...)``.

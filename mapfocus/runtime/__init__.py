@@ -11,8 +11,8 @@ give that parallelism to the *same* objects:
 * :class:`~mapfocus.runtime.threaded.ThreadedRuntime` runs them on the wall
   clock, one thread each: for real robots.
 
-Both drive :class:`~mapfocus.modeler.SensorProcessor` s, which write the
-world model through the :class:`~mapfocus.modeler.WorldModeler`, and
+Both drive :class:`~mapfocus.model.modeler.SensorProcessor` s, which write the
+world model through the :class:`~mapfocus.model.modeler.WorldModeler`, and
 :class:`PeriodicEntity` s (the Map Focuser, the Selector), which only read it.
 Either kind may carry an optional ``phase`` attribute (s, default 0): the
 offset of its first run, to stagger entities that share a period.

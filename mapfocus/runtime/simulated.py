@@ -16,8 +16,8 @@ What one acquisition does:
    modules see them. Until then the sensor is busy, and the acquisitions
    that fall due meanwhile are dropped, as a frame grabber drops frames.
 
->>> from mapfocus.modeler import Upsert, WorldModeler
->>> from mapfocus.worldobject import WorldObject
+>>> from mapfocus.model.modeler import Upsert, WorldModeler
+>>> from mapfocus.model.worldobject import WorldObject
 >>> class Beacon:
 ...     '''Senses one object per reading; interpreting takes ``latency`` s.'''
 ...     def __init__(self, name, period, latency):
@@ -57,7 +57,7 @@ from dataclasses import dataclass, field
 from functools import partial
 from typing import Literal, TypeAlias
 
-from mapfocus.modeler import Op, SensorProcessor, WorldModeler
+from mapfocus.model.modeler import Op, SensorProcessor, WorldModeler
 from mapfocus.runtime import PeriodicEntity, ScheduleError, _check_timing, _phase
 
 EventKind: TypeAlias = Literal["acquire", "apply", "drop", "step"]

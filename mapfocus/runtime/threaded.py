@@ -27,7 +27,7 @@ import time
 from collections.abc import Callable, Sequence
 from types import TracebackType
 
-from mapfocus.modeler import SensorProcessor, WorldModeler
+from mapfocus.model.modeler import SensorProcessor, WorldModeler
 from mapfocus.runtime import PeriodicEntity, RuntimeFaultError, _check_timing, _phase
 
 

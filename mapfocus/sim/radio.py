@@ -27,8 +27,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from mapfocus.messages import Message
-from mapfocus.scenario import RadioSpec
+from mapfocus.lang.scenario import RadioSpec
+from mapfocus.model.messages import Message
 
 
 class Radio:

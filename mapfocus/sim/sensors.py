@@ -1,6 +1,6 @@
 """The robots' sensors in the pymunk simulator, as the paper equips each robot.
 
-Every sensor is a :class:`~mapfocus.modeler.SensorProcessor`: ``read(t)``
+Every sensor is a :class:`~mapfocus.model.modeler.SensorProcessor`: ``read(t)``
 acquires (quickly), ``interpret(reading, snapshot, t)`` turns the reading
 into world-model changes; the runtime runs each sensor on its own period and
 charges its ``latency`` to the interpretation only, so a slow camera never
@@ -33,12 +33,12 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from mapfocus.backend.scripted import HOME_ID, Frame, Sighting
-from mapfocus.gs import EVERYWHERE, Point, angle_diff
-from mapfocus.messages import Message, as_world_object
-from mapfocus.modeler import Delete, Op, Upsert
-from mapfocus.worldmodel import Snapshot
-from mapfocus.worldobject import WorldObject
+from mapfocus.model.messages import Message, as_world_object
+from mapfocus.model.modeler import Delete, Op, Upsert
+from mapfocus.model.space import EVERYWHERE, Point, angle_diff
+from mapfocus.model.worldmodel import Snapshot
+from mapfocus.model.worldobject import WorldObject
+from mapfocus.sim.kinematic import HOME_ID, Frame, Sighting
 
 if TYPE_CHECKING:
     from mapfocus.sim.world import SimRobot
@@ -138,7 +138,7 @@ class RangeScanners:
         return ops
 
 
-#: What a message says its sender intends (the handshake of :mod:`mapfocus.protocol`).
+#: What a message says its sender intends (the handshake of :mod:`mapfocus.robot.protocol`).
 INTENTIONS = {"help_call": "carry", "answer_yes": "support", "confirm": "lead"}
 #: Messages that end the sender's declared intention.
 ENDS = ("release", "dismiss", "answer_no")

@@ -15,7 +15,7 @@ declarations off the air rather than trusting the robots:
 An item is *supported* when a robot with a standing declaration for it is
 within the support radius of it; :class:`SupportLedger` answers who.
 
->>> from mapfocus.messages import Message
+>>> from mapfocus.model.messages import Message
 >>> ledger = SupportLedger()
 >>> ledger.delivered("r1", Message("confirm", "r0", "r1", {"call": "r0/1", "concerns": "i3"}))
 >>> ledger.declared("i3")
@@ -32,7 +32,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from mapfocus.messages import Message
+from mapfocus.model.messages import Message
 
 CONFIRM, HEARTBEAT, RELEASE = "confirm", "heartbeat", "release"
 

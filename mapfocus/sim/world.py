@@ -1,12 +1,12 @@
 """The simulated arena of a scenario: ground truth, task rules and the robots' adapters.
 
-:class:`SimWorld` builds a :class:`~mapfocus.scenario.Scenario` on
+:class:`SimWorld` builds a :class:`~mapfocus.lang.scenario.Scenario` on
 :class:`~mapfocus.sim.physics.Physics` (pymunk, fixed step ``dt``): walls,
 the home area in a corner, the items and robots laid out from the seed, the
 radio (:class:`~mapfocus.sim.radio.Radio`). Each robot is a
-:class:`SimRobot`, a :class:`~mapfocus.adapter.RobotAdapter`, so the same
+:class:`SimRobot`, a :class:`~mapfocus.robot.adapter.RobotAdapter`, so the same
 team pipeline that runs on the scripted backend runs here
-(:class:`~mapfocus.team.Team`).
+(:class:`~mapfocus.robot.team.Team`).
 
 The task rules are the simulation's, not the robots' goodwill
 (:mod:`mapfocus.sim.support`): a robot may grasp an item alone, but while
@@ -22,7 +22,7 @@ Determinism: one seeded generator per purpose (layout, radio, and per robot
 GPS and range noise, keyed by the robot's rank in id order); every loop runs
 in id order; the trace's digest is over exact float reprs.
 
->>> from mapfocus.scenario import RobotType, Scenario, TeamSpec, ItemsSpec
+>>> from mapfocus.lang.scenario import RobotType, Scenario, TeamSpec, ItemsSpec
 >>> sc = Scenario("demo", robot_types={"bot": RobotType("bot")},
 ...               team=TeamSpec(size=2), items=ItemsSpec(count=3), seed=7)
 >>> world = SimWorld(sc)
@@ -46,11 +46,11 @@ from typing import Any
 
 import numpy as np
 
-from mapfocus.gs import Point
-from mapfocus.messages import Message
-from mapfocus.modeler import SensorProcessor
-from mapfocus.robotstate import RobotState
-from mapfocus.scenario import RobotEntry, RobotType, Scenario
+from mapfocus.lang.scenario import RobotEntry, RobotType, Scenario
+from mapfocus.model.messages import Message
+from mapfocus.model.modeler import SensorProcessor
+from mapfocus.model.robotstate import RobotState
+from mapfocus.model.space import Point
 from mapfocus.sim.physics import Physics
 from mapfocus.sim.radio import Radio
 from mapfocus.sim.sensors import Camera, RadioSensor, RangeScanners
@@ -280,7 +280,7 @@ class SimWorld:
 
 
 class SimRobot:
-    """One robot of a :class:`SimWorld`: its :class:`~mapfocus.adapter.RobotAdapter`."""
+    """One robot of a :class:`SimWorld`: its :class:`~mapfocus.robot.adapter.RobotAdapter`."""
 
     def __init__(self, world: SimWorld, entry: RobotEntry, kind: RobotType, heading: float,
                  rank: int) -> None:

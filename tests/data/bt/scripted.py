@@ -25,7 +25,7 @@ import py_trees
 from py_trees.common import Status
 
 from mapfocus.bt.lean import LeanBehaviour
-from mapfocus.bt.spec import Leaf
+from mapfocus.lang.treespec import Leaf
 
 
 class Journal:

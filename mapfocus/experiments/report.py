@@ -1,0 +1,660 @@
+"""The Markdown report of a sweep: tables behind the figures, the paper's claims tested.
+
+:func:`report` takes plain rows (one flat dict per simulated run, the fields of
+``mapfocus run --json`` plus the sweep's parameters, see ``docs/experiments.md``)
+and returns Markdown. The tests and the rule for calling each claim
+REPRODUCED are fixed in advance in ``docs/experiments.md`` (section
+"Statistics, fixed in advance") and implemented here without options beyond
+``alpha``:
+
+1. *Focus on brings the first item home sooner*: per team size, Gehan's
+   one-sided test (on faster than off) of the time to first delivery, Holm
+   across team sizes, and the stratified Gehan test pooled over sizes.
+   REPRODUCED when the pooled test rejects and the Holm-adjusted per-size
+   tests reject for more than half of the team sizes.
+2. *That advantage grows with team size*: the linear-trend contrast of the
+   per-size advantage (Kaplan-Meier restricted mean off minus on) is positive
+   (one-sided z-test with the restricted means' variances), and the fitted
+   advantage at the largest team is positive.
+3. *Completion time falls as the team grows* (focus on): the censoring-aware
+   trend test :func:`mapfocus.experiments.stats.trend_test`, one-sided.
+4. *Even teams do better than odd* (focus on): :func:`mapfocus.experiments.stats.parity_test`
+   on residuals of a non-increasing isotonic fit of completion time against
+   team size, one-sided.
+
+Rows are never pooled across ``(content_hash, code_hash)``: each group gets
+its own section (or pass ``content_hash``/``code_hash`` to pick one). Within a
+group, runs are split by *setting*: ablation label, compute rate and focus
+strength; the claims are evaluated at every setting of the un-ablated rows
+(``ablation == ""``), each reported on its own, none chosen after the fact.
+
+:func:`synthetic_rows` makes seeded rows with known effects (for tests and for
+trying the report without running a sweep).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, TypeAlias
+
+import numpy as np
+
+from mapfocus.experiments import stats
+
+__all__ = [
+    "Row",
+    "Setting",
+    "claims",
+    "group_rows",
+    "report",
+    "settings",
+    "switches_per_robot_minute",
+    "synthetic_rows",
+    "times",
+]
+
+Row: TypeAlias = Mapping[str, Any]
+GroupKey: TypeAlias = tuple[str, str]
+
+FIRST = "first_delivery_s"
+COMPLETION = "completion_s"
+MEASURES = {FIRST: "time to first item home", COMPLETION: "mission completion time"}
+
+
+# --------------------------------------------------------------------------- rows
+
+def group_rows(rows: Iterable[Row]) -> dict[GroupKey, list[Row]]:
+    """Rows by ``(content_hash, code_hash)``, in order of first appearance."""
+    out: dict[GroupKey, list[Row]] = {}
+    for row in rows:
+        out.setdefault((str(row["content_hash"]), str(row["code_hash"])), []).append(row)
+    return out
+
+
+def single_group(rows: Sequence[Row], what: str) -> list[Row]:
+    """The rows, if they all share one ``(content_hash, code_hash)``; else a clear error."""
+    groups = group_rows(rows)
+    if len(groups) > 1:
+        listed = ", ".join(f"{c[:12]}/{k[:12]}" for c, k in groups)
+        raise ValueError(
+            f"{what}: the rows come from {len(groups)} different (content hash, code hash) "
+            f"groups ({listed}); results of different scenario/rule files or code are never "
+            "mixed -- select one group's rows (see mapfocus.experiments.report.group_rows)")
+    return list(rows)
+
+
+def times(rows: Sequence[Row], field: str) -> tuple[np.ndarray[Any, np.dtype[np.float64]],
+                                                  np.ndarray[Any, np.dtype[np.bool_]]]:
+    """Times of ``field`` and event flags: a missing time is censored at ``time_limit_s``."""
+    t = np.array([float(r[field]) if r.get(field) is not None else float(r["time_limit_s"])
+                  for r in rows], dtype=np.float64)
+    e = np.array([r.get(field) is not None for r in rows], dtype=np.bool_)
+    return t, e
+
+
+def tau_of(rows: Sequence[Row]) -> float:
+    """The horizon of the restricted means: the smallest time limit among the rows."""
+    return min(float(r["time_limit_s"]) for r in rows)
+
+
+def switches_per_robot_minute(row: Row) -> float:
+    """Behaviour switches of all robots per robot per simulated minute."""
+    minutes = float(row["sim_time_s"]) / 60.0
+    return float(row["behaviour_switches"]) / (int(row["robots"]) * minutes) if minutes else 0.0
+
+
+def by_size(rows: Iterable[Row]) -> dict[int, list[Row]]:
+    out: dict[int, list[Row]] = {}
+    for r in rows:
+        out.setdefault(int(r["robots"]), []).append(r)
+    return dict(sorted(out.items()))
+
+
+@dataclass(frozen=True)
+class Setting:
+    """The runs of one condition: focus-on and focus-off rows that are compared."""
+
+    ablation: str
+    compute_rate: float | None
+    strength: float | None
+    on: tuple[Row, ...]
+    off: tuple[Row, ...]
+
+    @property
+    def label(self) -> str:
+        parts = [f"compute rate {rate_label(self.compute_rate)}"]
+        if self.strength is not None:
+            parts.append(f"strength {self.strength:g}")
+        if self.ablation:
+            parts.append(f"ablation {self.ablation!r}")
+        return ", ".join(parts)
+
+    @property
+    def slug(self) -> str:
+        rate = "free" if self.compute_rate is None else f"{self.compute_rate:g}"
+        out = f"rate-{rate}"
+        if self.strength is not None:
+            out += f"_strength-{self.strength:g}"
+        if self.ablation:
+            out += "_" + "".join(c if c.isalnum() or c in "-." else "-" for c in self.ablation)
+        return out
+
+
+def rate_label(rate: float | None) -> str:
+    return "free" if rate is None else f"{rate:g} units/s"
+
+
+def _sort_key(v: float | None) -> tuple[int, float]:
+    return (0, 0.0) if v is None else (1, float(v))
+
+
+def settings(rows: Iterable[Row], *, ablation: str | None = "") -> list[Setting]:
+    """The settings present, ``(ablation, compute_rate, strength)`` of the focus-on runs.
+
+    Each setting's focus-off runs are those of the same ablation and compute
+    rate with the same strength if any are stored, else those with no
+    strength, else all of that rate (one per seed, team size and trace). An
+    ablation run only with focus on is compared with the plain focus-off runs:
+    with focus off every object is local, so exempting types changes nothing.
+    With ``ablation=None`` every label is included.
+    """
+    rows = list(rows)
+    keys: set[tuple[str, float | None, float | None]] = set()
+    for r in rows:
+        if ablation is not None and str(r.get("ablation") or "") != ablation:
+            continue
+        lab = str(r.get("ablation") or "")
+        if r["focus"] == "on":
+            keys.add((lab, r.get("compute_rate"), r.get("strength")))
+    off_keys = {(str(r.get("ablation") or ""), r.get("compute_rate")) for r in rows
+                if r["focus"] == "off" and (ablation is None
+                                            or str(r.get("ablation") or "") == ablation)}
+    for lab, rate in off_keys:
+        if not any(k[0] == lab and k[1] == rate for k in keys):
+            keys.add((lab, rate, None))
+    out = []
+    for lab, rate, strength in sorted(keys, key=lambda k: (k[0], _sort_key(k[1]),
+                                                            _sort_key(k[2]))):
+        on = tuple(r for r in rows if r["focus"] == "on" and str(r.get("ablation") or "") == lab
+                   and r.get("compute_rate") == rate and r.get("strength") == strength)
+        off_all = [r for r in rows if r["focus"] == "off" and str(r.get("ablation") or "") == lab
+                   and r.get("compute_rate") == rate]
+        if not off_all and lab:
+            # Focus off makes every object local: exempting types from focus
+            # changes nothing there, so an ablation's off runs are the plain ones.
+            off_all = [r for r in rows if r["focus"] == "off" and not r.get("ablation")
+                       and r.get("compute_rate") == rate]
+        off = [r for r in off_all if r.get("strength") == strength and strength is not None]
+        if not off:
+            off = [r for r in off_all if r.get("strength") is None]
+        if not off:
+            seen: set[tuple[int, int, str]] = set()
+            for r in off_all:
+                key = (int(r["robots"]), int(r["seed"]), str(r.get("trace_sha256")))
+                if key not in seen:
+                    seen.add(key)
+                    off.append(r)
+        out.append(Setting(lab, rate, strength, on, tuple(off)))
+    return out
+
+
+# --------------------------------------------------------------------------- formatting
+
+def _f(x: float | None, nd: int = 1) -> str:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "—"
+    if math.isinf(x):
+        return "∞" if x > 0 else "−∞"
+    return f"{x:.{nd}f}"
+
+
+def _p(p: float) -> str:
+    return "<0.0001" if p < 1e-4 else f"{p:.4f}"
+
+
+def _ci(m: float, lo: float, hi: float, nd: int = 1) -> str:
+    if math.isnan(lo):
+        return _f(m, nd)
+    return f"{_f(m, nd)} [{_f(lo, nd)}, {_f(hi, nd)}]"
+
+
+def _median(t: np.ndarray[Any, Any], e: np.ndarray[Any, Any], tau: float) -> str:
+    m = stats.km_median(t, e)
+    return f"> {tau:g}" if m is None else _f(m)
+
+
+def _table(header: Sequence[str], body: Iterable[Sequence[str]]) -> list[str]:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(row) + " |" for row in body]
+    return [*lines, ""]
+
+
+def _verdict(ok: bool) -> str:
+    return "**REPRODUCED**" if ok else "**NOT REPRODUCED**"
+
+
+# --------------------------------------------------------------------------- tables
+
+def _time_table(setting: Setting, field: str, tau: float) -> list[str]:
+    body = []
+    for focus, rows in (("on", setting.on), ("off", setting.off)):
+        for size, rs in by_size(rows).items():
+            t, e = times(rs, field)
+            rm = stats.km_restricted_mean(t, e, tau=tau)
+            body.append([str(size), focus, str(len(rs)), str(int((~e).sum())),
+                         _ci(*stats.mean_ci(np.minimum(t, tau))), _median(t, e, tau),
+                         _ci(rm.estimate, rm.low, rm.high)])
+    body.sort(key=lambda b: (int(b[0]), b[1]))
+    return _table(["robots", "focus", "n", "censored", "mean, censored at limit [95% CI]",
+                   "KM median", "KM restricted mean [95% CI]"], body)
+
+
+def _switch_table(setting: Setting) -> list[str]:
+    body = []
+    for focus, rows in (("on", setting.on), ("off", setting.off)):
+        for size, rs in by_size(rows).items():
+            v = [switches_per_robot_minute(r) for r in rs]
+            body.append([str(size), focus, str(len(rs)), _ci(*stats.mean_ci(v), nd=2)])
+    body.sort(key=lambda b: (int(b[0]), b[1]))
+    return _table(["robots", "focus", "n", "switches per robot-minute [95% CI]"], body)
+
+
+# --------------------------------------------------------------------------- claims
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim's verdict and the Markdown lines with its numbers."""
+
+    number: int
+    title: str
+    reproduced: bool
+    lines: tuple[str, ...]
+
+
+def _advantage(on: Sequence[Row], off: Sequence[Row], field: str, tau: float
+               ) -> dict[int, tuple[float, float]]:
+    """Per team size: restricted mean off minus on (s; > 0 focus faster) and its variance."""
+    on_s, off_s = by_size(on), by_size(off)
+    out = {}
+    for size in sorted(set(on_s) & set(off_s)):
+        a = stats.km_restricted_mean(*times(on_s[size], field), tau=tau)
+        b = stats.km_restricted_mean(*times(off_s[size], field), tau=tau)
+        var = sum(0.0 if math.isnan(x.se) else x.se ** 2 for x in (a, b))
+        out[size] = (b.estimate - a.estimate, var)
+    return out
+
+
+def _claim1(s: Setting, tau: float, alpha: float) -> Claim:
+    title = "Focus on brings the first item home sooner than focus off"
+    on_s, off_s = by_size(s.on), by_size(s.off)
+    sizes = sorted(set(on_s) & set(off_s))
+    if not sizes:
+        return Claim(1, title, False, ("Not testable: no team size has runs with focus on "
+                                       "and with focus off.",))
+    tests = [stats.gehan_test(*times(on_s[k], FIRST), *times(off_s[k], FIRST),
+                              alternative="less") for k in sizes]
+    adjusted = stats.holm([t.p_value for t in tests])
+    adv = _advantage(s.on, s.off, FIRST, tau)
+    body = []
+    for k, t, padj in zip(sizes, tests, adjusted, strict=True):
+        ton, eon = times(on_s[k], FIRST)
+        toff, eoff = times(off_s[k], FIRST)
+        body.append([str(k), f"{t.n[0]}/{t.n[1]}", _median(ton, eon, tau),
+                     _median(toff, eoff, tau), _f(adv[k][0]), _f(t.z, 2), _p(t.p_value),
+                     _p(padj), "yes" if padj < alpha else "no"])
+    on_t, on_e = times(s.on, FIRST)
+    off_t, off_e = times(s.off, FIRST)
+    pooled = stats.gehan_test(
+        on_t, on_e, off_t, off_e, alternative="less",
+        x_strata=[int(r["robots"]) for r in s.on], y_strata=[int(r["robots"]) for r in s.off])
+    n_rej = sum(p < alpha for p in adjusted)
+    ok = pooled.p_value < alpha and n_rej > len(sizes) / 2
+    lines = _table(["robots", "n on/off", "KM median on (s)", "KM median off (s)",
+                    "advantage off−on (s, KM restricted mean)", "z", "p one-sided",
+                    "p Holm", f"rejects at α={alpha:g}"], body)
+    lines.append(f"Pooled stratified Gehan test (strata: team size): z = {_f(pooled.z, 2)}, "
+                 f"p = {_p(pooled.p_value)}; Holm-adjusted per-size tests reject at "
+                 f"{n_rej} of {len(sizes)} team sizes (rule: pooled p < {alpha:g} and more "
+                 "than half of the sizes).")
+    return Claim(1, title, ok, tuple(lines))
+
+
+def _claim2(s: Setting, tau: float, alpha: float) -> Claim:
+    title = "The focus advantage (first item home) grows with team size"
+    adv = _advantage(s.on, s.off, FIRST, tau)
+    if len(adv) < 3:
+        return Claim(2, title, False, (f"Not testable: {len(adv)} team size(s) with both "
+                                       "conditions; the trend needs at least 3.",))
+    sizes = list(adv)
+    d = [adv[k][0] for k in sizes]
+    r = stats.contrast_trend(sizes, d, [adv[k][1] for k in sizes], alternative="greater")
+    at_max = float(np.mean(d)) + r.slope * (max(sizes) - float(np.mean(sizes)))
+    ok = r.p_value < alpha and at_max > 0
+    lines = ("Per-size advantage (KM restricted mean off − on, s): "
+             + ", ".join(f"{k}: {_f(v)}" for k, v in zip(sizes, d, strict=True)) + ".",
+             "",
+             f"Linear-trend contrast: slope = {_f(r.slope, 2)} s per robot "
+             f"(SE {_f(r.se, 2)}), z = {_f(r.z, 2)}, p one-sided = {_p(r.p_value)}; fitted "
+             f"advantage at {max(sizes)} robots = {_f(at_max)} s; Spearman ρ (descriptive) = "
+             f"{_f(r.spearman, 2)}. Rule: p < {alpha:g} and fitted advantage at the largest "
+             "team > 0.")
+    return Claim(2, title, ok, lines)
+
+
+def _claim3(s: Setting, tau: float, alpha: float) -> Claim:
+    title = "Mission completion time falls as the team grows (focus on)"
+    lines = []
+    ok = False
+    for focus, rows in (("on", s.on), ("off", s.off)):
+        if len(by_size(rows)) < 2:
+            lines.append(f"Focus {focus}: not testable (fewer than 2 team sizes).")
+            continue
+        t, e = times(rows, COMPLETION)
+        r = stats.trend_test([int(x["robots"]) for x in rows], t, e, alternative="less")
+        role = "the claim's test" if focus == "on" else "secondary, not part of the verdict"
+        lines.append(f"Focus {focus} ({role}): censored trend test z = {_f(r.z, 2)}, "
+                     f"p one-sided = {_p(r.p_value)}, {int((~e).sum())} of {len(rows)} "
+                     "runs censored.")
+        if focus == "on":
+            ok = r.p_value < alpha
+    lines.append(f"\nRule: focus-on p < {alpha:g}.")
+    return Claim(3, title, ok, tuple(lines))
+
+
+def _claim4(s: Setting, tau: float, alpha: float) -> Claim:
+    title = "Even-sized teams complete faster than odd-sized ones (focus on)"
+    lines = []
+    ok = False
+    for focus, rows in (("on", s.on), ("off", s.off)):
+        sizes = list(by_size(rows))
+        n_even = sum(k % 2 == 0 for k in sizes)
+        if n_even < 2 or len(sizes) - n_even < 2:
+            lines.append(f"Focus {focus}: not testable (needs at least 2 even and 2 odd "
+                         "team sizes).")
+            continue
+        t, e = times(rows, COMPLETION)
+        r = stats.parity_test([int(x["robots"]) for x in rows], t, e, tau=tau)
+        role = "the claim's test" if focus == "on" else "secondary, not part of the verdict"
+        fit = ", ".join(f"{k}: {_f(lv)}→{_f(ft)}"
+                        for k, lv, ft in zip(r.sizes, r.level, r.fit, strict=True))
+        lines.append(f"Focus {focus} ({role}): monotone fit (KM restricted mean → fit, s) "
+                     f"{fit}; mean residual even {_f(r.mean_residual_even)} s, odd "
+                     f"{_f(r.mean_residual_odd)} s; Gehan test on residuals (even lower) "
+                     f"z = {_f(r.test.z, 2)}, p one-sided = {_p(r.test.p_value)}.")
+        if focus == "on":
+            ok = r.test.p_value < alpha
+    lines.append(f"\nRule: focus-on p < {alpha:g}.")
+    return Claim(4, title, ok, tuple(lines))
+
+
+def claims(setting: Setting, *, alpha: float = 0.05) -> list[Claim]:
+    """The four claims of section 4.5 evaluated on one setting's runs."""
+    rows = list(setting.on) + list(setting.off)
+    if not rows:
+        raise ValueError("a setting with no runs")
+    tau = tau_of(rows)
+    return [f(setting, tau, alpha) for f in (_claim1, _claim2, _claim3, _claim4)]
+
+
+# --------------------------------------------------------------------------- map and ablations
+
+def _map_section(rows: Sequence[Row], alpha: float, h: str) -> list[str]:
+    sets = [s for s in settings(rows) if s.on and s.off]
+    if not sets:
+        return []
+    out = [f"{h}# Focus advantage map", "",
+           "Cell: KM restricted mean off − on (s; positive = focus faster), with **helps** / "
+           "**hurts** where Gehan's one-sided test in that direction rejects after Holm "
+           f"across all cells of the map (α = {alpha:g}); · = no detectable difference. A few "
+           "censored runs weigh heavily in a mean and only once in a rank test, so the sign of "
+           "the number and the test's verdict can disagree.", ""]
+    summary = []
+    for field in (COMPLETION, FIRST):
+        cells: list[tuple[Setting, int, float, float, float]] = []
+        for s in sets:
+            tau = tau_of(list(s.on) + list(s.off))
+            on_s, off_s = by_size(s.on), by_size(s.off)
+            adv = _advantage(s.on, s.off, field, tau)
+            for k in adv:
+                a, b = times(on_s[k], field), times(off_s[k], field)
+                helps = stats.gehan_test(*a, *b, alternative="less").p_value
+                hurts = stats.gehan_test(*a, *b, alternative="greater").p_value
+                cells.append((s, k, adv[k][0], helps, hurts))
+        h_adj = stats.holm([c[3] for c in cells])
+        x_adj = stats.holm([c[4] for c in cells])
+        sizes = sorted({c[1] for c in cells})
+        body = []
+        verdicts: dict[str, dict[str, list[int]]] = {}
+        for s in sets:
+            row = [rate_label(s.compute_rate), "—" if s.strength is None else f"{s.strength:g}"]
+            for k in sizes:
+                hit = [(c, ha, xa) for c, ha, xa in zip(cells, h_adj, x_adj, strict=True)
+                       if c[0] is s and c[1] == k]
+                if not hit:
+                    row.append("")
+                    continue
+                c, ha, xa = hit[0]
+                tag = "helps" if ha < alpha else "hurts" if xa < alpha else "·"
+                row.append(f"{_f(c[2])} {'**' + tag + '**' if tag != '·' else tag}")
+                verdicts.setdefault(s.label, {}).setdefault(tag, []).append(k)
+            body.append(row)
+        out.append(f"{h}## {MEASURES[field].capitalize()}")
+        out.append("")
+        out += _table(["compute rate", "strength"] + [f"{k} robots" for k in sizes], body)
+        for label, v in verdicts.items():
+            parts = []
+            if v.get("helps"):
+                parts.append(f"focus helps at {_sizes(v['helps'])} robots")
+            if v.get("hurts"):
+                parts.append(f"focus hurts at {_sizes(v['hurts'])} robots")
+            if not parts:
+                parts.append("no detectable difference at any team size")
+            elif v.get("·"):
+                parts.append(f"no detectable difference at {_sizes(v['·'])}")
+            summary.append(f"- {MEASURES[field].capitalize()}, {label}: " + "; ".join(parts)
+                           + ".")
+    return [*out, "Where focus helps and where it hurts, in plain words:", "", *summary, ""]
+
+
+def _sizes(ks: Sequence[int]) -> str:
+    return ", ".join(str(k) for k in ks)
+
+
+def _mean_advantage(s: Setting, field: str, sizes: Sequence[int]) -> tuple[float, float]:
+    tau = tau_of(list(s.on) + list(s.off))
+    adv = _advantage(s.on, s.off, field, tau)
+    d = [adv[k] for k in sizes if k in adv]
+    if not d:
+        return math.nan, math.nan
+    return (float(np.mean([x for x, _ in d])), math.sqrt(sum(v for _, v in d)) / len(d))
+
+
+def _ablation_section(rows: Sequence[Row], h: str) -> list[str]:
+    labels = sorted({str(r.get("ablation") or "") for r in rows} - {""})
+    if not labels:
+        return []
+    base = {(s.compute_rate, s.strength): s for s in settings(rows) if s.on and s.off}
+    out = [f"{h}# Ablations", "",
+           "Each label switches one mechanism off (exempting its object type from focus; "
+           "with focus off every object is local already, so the plain focus-off runs are "
+           "the comparison); both sides use the ablated runs' seeds only. Advantage: KM "
+           "restricted mean off − on, averaged over the team sizes both runs share (s, "
+           "positive = focus faster). Contribution of the mechanism = advantage with it "
+           "(no ablation) − advantage without it; 95% intervals from the restricted means' "
+           "variances (normal).", ""]
+    body = []
+    for lab in labels:
+        for s in settings(rows, ablation=lab):
+            if not (s.on and s.off):
+                continue
+            b = base.get((s.compute_rate, s.strength))
+            if b is not None:  # the same seeds on both sides: the seeds' luck cancels
+                seeds = {r["seed"] for r in s.on}
+                b = dataclasses.replace(b, on=tuple(r for r in b.on if r["seed"] in seeds),
+                                        off=tuple(r for r in b.off if r["seed"] in seeds))
+            seeds_off = {r["seed"] for r in s.on}
+            s = dataclasses.replace(s, off=tuple(r for r in s.off if r["seed"] in seeds_off))
+            shared = sorted(set(by_size(s.on)) & set(by_size(s.off)))
+            if b is not None:
+                shared = [k for k in shared if k in by_size(b.on) and k in by_size(b.off)]
+            row = [lab, rate_label(s.compute_rate),
+                   "—" if s.strength is None else f"{s.strength:g}", _sizes(shared)]
+            for field in (COMPLETION, FIRST):
+                a, ase = _mean_advantage(s, field, shared)
+                row.append(_ci(a, a - 1.96 * ase, a + 1.96 * ase))
+                if b is None:
+                    row.append("no un-ablated runs")
+                else:
+                    m, mse = _mean_advantage(b, field, shared)
+                    c, cse = m - a, math.hypot(mse, ase)
+                    row.append(_ci(c, c - 1.96 * cse, c + 1.96 * cse))
+            body.append(row)
+    return out + _table(["ablation", "compute rate", "strength", "team sizes",
+                         "advantage, completion (s)", "contribution, completion (s)",
+                         "advantage, first home (s)", "contribution, first home (s)"], body)
+
+
+# --------------------------------------------------------------------------- report
+
+def _group_report(rows: Sequence[Row], alpha: float, level: int) -> list[str]:
+    h = "#" * level
+    scen = sorted({str(r["scenario"]) for r in rows})
+    sizes = sorted({int(r["robots"]) for r in rows})
+    seeds = sorted({int(r["seed"]) for r in rows})
+    out = [f"{h} Results: content {rows[0]['content_hash']}, code {rows[0]['code_hash']}", "",
+           f"Scenario(s): {', '.join(scen)}; {len(rows)} runs; team sizes {_sizes(sizes)}; "
+           f"{len(seeds)} seeds; time limit(s) "
+           f"{', '.join(f'{v:g}' for v in sorted({float(r['time_limit_s']) for r in rows}))} s.",
+           ""]
+    base = settings(rows)
+    if not base:
+        out += ["No un-ablated runs (ablation label \"\"): the claims are evaluated only on "
+                "un-ablated runs.", ""]
+    verdicts = []
+    for s in base:
+        tau = tau_of(list(s.on) + list(s.off))
+        out += [f"{h}# Setting: {s.label}", "",
+                f"Censored runs count at the limit in the plain mean (a lower bound of the true "
+                f"mean); the Kaplan-Meier restricted mean estimates E[min(T, {tau:g} s)] and is "
+                "what the figures show. When every censored run stopped at the limit the two "
+                "coincide.", ""]
+        out += [f"{h}## Fig. 6 table: time to first item home (s)", ""]
+        out += _time_table(s, FIRST, tau)
+        out += [f"{h}## Fig. 7 table: mission completion time (s)", ""]
+        out += _time_table(s, COMPLETION, tau)
+        out += [f"{h}## Behaviour switches per robot-minute", ""]
+        out += _switch_table(s)
+        out += [f"{h}## The paper's claims (tests fixed in advance, α = {alpha:g})", ""]
+        for c in claims(s, alpha=alpha):
+            out += [f"**Claim {c.number}: {c.title}** — {_verdict(c.reproduced)}", ""]
+            out += [*list(c.lines), ""]
+            verdicts.append((s.label, c))
+    if len(base) > 1:
+        out += [f"{h}# Claims over all settings", ""]
+        out += _table(["setting"] + [f"claim {i}" for i in range(1, 5)],
+                      [[lab] + ["REPRODUCED" if c.reproduced else "NOT REPRODUCED"
+                                for c in [c for lb, c in verdicts if lb == lab]]
+                       for lab in dict.fromkeys(lb for lb, _ in verdicts)])
+    out += _map_section(rows, alpha, h) + _ablation_section(rows, h)
+    return out
+
+
+def report(rows: Iterable[Row], *, alpha: float = 0.05, content_hash: str | None = None,
+           code_hash: str | None = None) -> str:
+    """The Markdown report of ``rows`` (one flat dict per run).
+
+    Rows of different ``(content_hash, code_hash)`` are never pooled: each group
+    is reported in its own section, or pass ``content_hash`` (a prefix is
+    enough) and/or ``code_hash`` to report one.
+    """
+    rows = [r for r in rows
+            if (content_hash is None or str(r["content_hash"]).startswith(content_hash))
+            and (code_hash is None or str(r["code_hash"]).startswith(code_hash))]
+    if not rows:
+        raise ValueError("no runs to report" + (" for the selected hashes"
+                                                if content_hash or code_hash else ""))
+    groups = group_rows(rows)
+    out = ["# Map Focus experiments: report", "",
+           f"Tests, directions and rules fixed in advance in docs/experiments.md; α = {alpha:g}, "
+           "one-sided, Holm across team sizes. Runs that hit the time limit are right-censored "
+           "at it, never dropped.", ""]
+    if len(groups) > 1:
+        out += [f"**These rows come from {len(groups)} different (content hash, code hash) "
+                "groups. Results of different scenario/rule/behaviour files or of different "
+                "code are never mixed: each group is reported separately below.**", ""]
+        for i, g in enumerate(groups.values(), 1):
+            out += [f"## Group {i} of {len(groups)}", "", *_group_report(g, alpha, 3)]
+    else:
+        out += _group_report(rows, alpha, 2)
+    return "\n".join(out).rstrip() + "\n"
+
+
+# --------------------------------------------------------------------------- synthetic rows
+
+def synthetic_rows(*, seed: int = 0, sizes: Iterable[int] = range(2, 11), seeds: int = 10,
+                   focus_gain: float | Mapping[float | None, float] = 0.5,
+                   trend: bool = True, parity: float = 0.0, noise: float = 0.12,
+                   time_limit_s: float = 1500.0, fail_rate: float = 0.01,
+                   compute_rates: Sequence[float | None] = (None,),
+                   strengths: Sequence[float] = (1.0,),
+                   ablations: Mapping[str, float] | None = None,
+                   content_hash: str = "c0ffee" * 4, code_hash: str = "decade" * 4,
+                   scenario: str = "foraging") -> list[dict[str, Any]]:
+    """Seeded rows of a made-up sweep with known effects, for tests and trials.
+
+    Focus on multiplies times by ``1 - gain * strength * (robots - 1) / 10``: an
+    advantage that grows with the team (``focus_gain`` a number, or one per
+    compute rate; negative: focus hurts). ``trend``: completion ``2400/robots +
+    300`` s (else 900 s at every size); ``parity``: odd teams take ``1 + parity``
+    times as long. Times are log-normal (``noise``); a time beyond
+    ``time_limit_s``, and a fraction ``fail_rate`` of runs, are censored (None).
+    ``ablations`` maps a label to the fraction of the gain left with that
+    mechanism off.
+
+    >>> rows = synthetic_rows(seeds=2, sizes=[2, 3])
+    >>> len(rows), sorted(rows[0])[:4]
+    (8, ['ablation', 'behaviour_switches', 'code_hash', 'completion_s'])
+    """
+    rng = np.random.default_rng(seed)
+    out: list[dict[str, Any]] = []
+    labels: dict[str, float] = {"": 1.0, **(ablations or {})}
+    gain_of: Callable[[float | None], float] = (
+        (lambda _r: float(focus_gain)) if not isinstance(focus_gain, Mapping)
+        else (lambda r: float(focus_gain.get(r, 0.0))))
+    for lab, keep in labels.items():
+        for rate in compute_rates:
+            for n in sizes:
+                for sd in range(seeds):
+                    for focus, strength in [("off", None)] + [("on", s) for s in strengths]:
+                        g = gain_of(rate) * keep * (strength or 0.0) if focus == "on" else 0.0
+                        factor = max(0.05, 1.0 - g * (n - 1) / 10.0)
+                        first = (60.0 + 240.0 / n) * factor * rng.lognormal(0, noise)
+                        comp = (2400.0 / n + 300.0 if trend else 900.0) * factor
+                        comp *= (1.0 + parity if n % 2 else 1.0) * rng.lognormal(0, noise)
+                        failed = rng.random() < fail_rate
+                        first_s = None if failed or first > time_limit_s else round(first, 2)
+                        comp_s = None if failed or comp > time_limit_s else round(comp, 2)
+                        sim = comp_s if comp_s is not None else time_limit_s
+                        rate_pm = (2.0 + 0.2 * n) if focus == "on" else (4.0 + 0.5 * n)
+                        rate_pm *= 1.0 - 0.3 * (strength or 0.0) if focus == "on" else 1.0
+                        switches = int(rng.poisson(rate_pm * n * sim / 60.0))
+                        pucks = 10
+                        delivered = pucks if comp_s is not None else int(
+                            rng.integers(0 if first_s is None else 1, pucks))
+                        key = f"{lab}|{rate}|{n}|{sd}|{focus}|{strength}|{seed}"
+                        out.append({
+                            "content_hash": content_hash, "code_hash": code_hash,
+                            "scenario": scenario, "seed": sd, "robots": n, "focus": focus,
+                            "strength": strength, "compute_rate": rate, "ablation": lab,
+                            "pucks": pucks, "delivered": delivered,
+                            "first_delivery_s": first_s, "completion_s": comp_s,
+                            "time_limit_s": time_limit_s, "sim_time_s": sim,
+                            "timed_out": comp_s is None, "messages": int(rng.poisson(40 * n)),
+                            "behaviour_switches": switches, "violations": 0,
+                            "trace_sha256": hashlib.sha256(key.encode()).hexdigest(),
+                            "wall_s": round(float(rng.uniform(0.5, 2.0)), 3)})
+    return out

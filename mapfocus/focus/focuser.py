@@ -1,0 +1,300 @@
+"""The Map Focuser: Algorithm 1 of the paper, as an active entity.
+
+The focuser only reads the world model. For each pass it holds the model
+still (:meth:`~mapfocus.model.worldmodel.WorldModelView.reading`: the writer
+waits, so the pass sees one consistent version, the paper's SerialCopy)
+and reads its columns -- coordinates and timestamps in numpy arrays, one
+table per object type, with a spatial grid -- then calls Insert, Update and
+Delete on the :class:`~mapfocus.model.focusedmap.FocusedMap` exactly as
+Algorithm 1 does, after releasing the model. After any pass the focused map
+is exactly ``{o in world model : IsLocal(o, state)}``.
+
+Two ways to run a pass, with the same result:
+
+* :meth:`MapFocuser.full_pass` evaluates every object of every type: the
+  metric's vectorised mask over the whole mirror (Algorithm 1's loop, in
+  numpy);
+* :meth:`MapFocuser.refocus` (what :meth:`~MapFocuser.step` runs) is
+  incremental: for a type whose metric has a distance
+  :meth:`~mapfocus.focus.metrics.Metric.bound` it evaluates only the objects in
+  the grid cells around the robot (and those it had in focus), since no
+  object farther away can be local; its cost depends on the size of the
+  neighbourhood and of the focused map, not on the size of the model.
+  Types without a bound (everywhere, intentions, TTL alone, ``not``) are
+  evaluated in full every pass, so time-, heading- and state-dependent
+  locality is always current.
+
+Update events are emitted for objects that stay local and whose value
+changed since the last pass (Algorithm 1 calls Update on every local object;
+updating an unchanged one is a no-op, so no event is sent for it). Within a
+pass, deletes come first, then updates, then inserts.
+
+:func:`algorithm1` is the reference semantics in plain Python, used by the
+tests as an oracle and by ``mapfocus bench focus`` as the baseline.
+
+>>> from mapfocus.model.space import Point, EVERYWHERE
+>>> from mapfocus.focus.metrics import Radius, Everywhere_
+>>> from mapfocus.focus.config import FocusConfig
+>>> from mapfocus.model.modeler import WorldModeler, Insert
+>>> from mapfocus.model.robotstate import RobotState
+>>> from mapfocus.model.worldobject import WorldObject
+>>> wm = WorldModeler()
+>>> _ = wm.apply([Insert(WorldObject("near", "item", Point(1, 0))),
+...               Insert(WorldObject("far", "item", Point(5, 0))),
+...               Insert(WorldObject("help", "communication", EVERYWHERE))])
+>>> cfg = FocusConfig({"item": Radius(1.5), "communication": Everywhere_()})
+>>> focuser = MapFocuser(wm.view, cfg, RobotState("r1", Point(0, 0)))
+>>> stats = focuser.refocus()
+>>> sorted(focuser.focused_map.ids())
+['help', 'near']
+>>> stats = focuser.refocus(RobotState("r1", Point(4.5, 0)))   # the robot moved
+>>> sorted(focuser.focused_map.ids())
+['far', 'help']
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mapfocus.focus.config import FocusConfig
+from mapfocus.focus.metrics import FocusContext
+from mapfocus.model.focusedmap import FocusedMap
+from mapfocus.model.robotstate import RobotState
+from mapfocus.model.worldmodel import BoolArray, IntArray, TypeTable, WorldModelView
+from mapfocus.model.worldobject import WorldObject
+
+StateSource = RobotState | Callable[[], RobotState]
+
+#: Grid queries are padded so that float rounding at the boundary can only
+#: add candidates (the metric then decides exactly).
+_PAD = 1e-9
+
+
+@dataclass(frozen=True)
+class FocusStats:
+    """What one pass did: how many objects it evaluated and the events it sent."""
+
+    version: int
+    evaluated: int
+    inserted: int
+    updated: int
+    deleted: int
+    full: bool
+
+
+@dataclass
+class _Events:
+    deletes: list[str] = field(default_factory=list)
+    updates: list[WorldObject] = field(default_factory=list)
+    inserts: list[WorldObject] = field(default_factory=list)
+
+
+class _Focused:
+    """What the focused map holds from one type table: row -> object, and the
+    same rows as a mask for the vectorised full pass."""
+
+    __slots__ = ("mask", "objs", "ver")
+
+    def __init__(self) -> None:
+        self.mask = np.zeros(64, dtype=np.bool_)
+        self.ver = np.zeros(64, dtype=np.int64)  # version of the object held, per row
+        self.objs: dict[int, WorldObject] = {}
+
+    def fit(self, n: int) -> BoolArray:
+        if len(self.mask) < n:
+            size = max(n, 2 * len(self.mask))
+            grown = np.zeros(size, dtype=np.bool_)
+            grown[: len(self.mask)] = self.mask
+            self.mask = grown
+            ver = np.zeros(size, dtype=np.int64)
+            ver[: len(self.ver)] = self.ver
+            self.ver = ver
+        return self.mask[:n]
+
+
+class MapFocuser(FocusContext):
+    """Filters a world model into a focused map (section 4.2, Algorithm 1).
+
+    ``state`` is the robot's current state, or a callable returning it (the
+    robot controller owns the state; the focuser only reads it). As a
+    periodic entity of a runtime it refocuses every ``period`` seconds, with
+    the runtime's clock as the state's time.
+    """
+
+    def __init__(
+        self,
+        world: WorldModelView,
+        focus: FocusConfig,
+        state: StateSource,
+        *,
+        focused_map: FocusedMap | None = None,
+        period: float = 0.05,
+        name: str = "map-focuser",
+        incremental: bool = True,
+    ) -> None:
+        self.world = world
+        self.name = name
+        self.period = period
+        self.incremental = incremental
+        self.focus = focus
+        self._state = state
+        self._fm = FocusedMap() if focused_map is None else focused_map
+        self._focused: dict[str, _Focused] = {}
+
+    # -- public ------------------------------------------------------------------
+    @property
+    def focused_map(self) -> FocusedMap:
+        return self._fm
+
+    def current_state(self) -> RobotState:
+        return self._state() if callable(self._state) else self._state
+
+    def lookup(self, object_id: str) -> WorldObject | None:
+        return self.world.get(object_id)
+
+    def step(self, t: float) -> None:
+        """One period of the active entity: refocus with the runtime's time."""
+        state = self.current_state()
+        if state.time != t:
+            state = state.advanced(t)
+        self.refocus(state)
+
+    def refocus(self, state: RobotState | None = None) -> FocusStats:
+        """Bring the focused map up to date: incremental unless disabled."""
+        return self._pass(state, full=not self.incremental)
+
+    def full_pass(self, state: RobotState | None = None) -> FocusStats:
+        """Algorithm 1 over every object of the serial copy."""
+        return self._pass(state, full=True)
+
+    # -- the pass --------------------------------------------------------------------
+    def _pass(self, state: RobotState | None, *, full: bool) -> FocusStats:
+        if state is None:
+            state = self.current_state()
+        elif not callable(self._state):
+            self._state = state
+        events = _Events()
+        evaluated = 0
+        with self.world.reading() as model:
+            version = model.version
+            for table in model.tables():
+                focused = self._focused.get(table.type)
+                if focused is None:
+                    focused = self._focused[table.type] = _Focused()
+                evaluated += self._focus_table(table, focused, state, full, events)
+        # The focused map's listeners run after the world model is released.
+        fm = self._fm
+        for oid in events.deletes:
+            fm._delete(oid)
+        for obj in events.updates:
+            fm._update(obj)
+        for obj in events.inserts:
+            fm._insert(obj)
+        return FocusStats(version, evaluated, len(events.inserts), len(events.updates),
+                          len(events.deletes), full)
+
+    def _focus_table(self, table: TypeTable, focused: _Focused, state: RobotState, full: bool,
+                     events: _Events) -> int:
+        metric = self.focus.metric_for(table.type)
+        bound = metric.bound()
+        old_mask = focused.fit(table.n)
+        if full or bound is None:
+            mask = metric.mask(table.batch(), state, self)
+            mask &= table.alive()
+            flips = np.flatnonzero(mask ^ old_mask)  # few rows: only what changed
+            now_in = mask[flips]
+            entered = flips[now_in].tolist()
+            left = flips[~now_in].tolist()
+            # Of the rows that stay, only those written since we took them can change.
+            both = np.flatnonzero(mask & old_mask)
+            stayed: Iterable[int] = both[table.versions()[both] != focused.ver[both]].tolist()
+            old_mask[:] = mask
+            evaluated = table.n
+        else:
+            pose = state.pose
+            rows: IntArray = table.rows_near(pose.x, pose.y, bound * (1 + _PAD) + _PAD)
+            evaluated = len(rows)
+            if evaluated:
+                rows = rows[metric.mask(table.batch(rows), state, self)]
+            local = set(rows.tolist())
+            held = focused.objs.keys()
+            left = sorted(held - local)
+            entered = sorted(local - held)
+            stayed = sorted(held & local)
+            old_mask[left] = False
+            old_mask[entered] = True
+        self._diff(table, focused, left, stayed, entered, events)
+        return evaluated
+
+    @staticmethod
+    def _diff(table: TypeTable, focused: _Focused, left: Iterable[int], stayed: Iterable[int],
+              entered: Iterable[int], events: _Events) -> None:
+        objs, ver, versions = focused.objs, focused.ver, table.versions()
+        for r in left:
+            events.deletes.append(objs.pop(r).id)
+        for r in stayed:
+            cur = table.object(r)
+            prev = objs[r]
+            ver[r] = versions[r]
+            if cur is prev or cur is None:
+                continue
+            if cur.id == prev.id:
+                events.updates.append(cur)
+            else:  # the row was reused by another object since the last pass
+                events.deletes.append(prev.id)
+                events.inserts.append(cur)
+            objs[r] = cur
+        for r in entered:
+            obj = table.object(r)
+            if obj is not None:
+                events.inserts.append(obj)
+                objs[r] = obj
+                ver[r] = versions[r]
+
+
+def algorithm1(
+    map_copy: Iterable[WorldObject],
+    focused: dict[str, WorldObject],
+    is_local: Callable[[WorldObject], bool],
+) -> None:
+    """One iteration of Algorithm 1's loop, in plain Python (reference semantics).
+
+    ``map_copy`` is SerialCopy(Map); ``focused`` is the focused map, updated
+    in place. Objects that have left the world model are deleted too, so that
+    afterwards ``focused`` holds exactly the local objects of ``map_copy``.
+
+    >>> from mapfocus.model.space import Point
+    >>> objs = [WorldObject("a", "item", Point(0, 0)), WorldObject("b", "item", Point(9, 9))]
+    >>> fm = {"gone": WorldObject("gone", "item", Point(0, 0))}
+    >>> algorithm1(objs, fm, lambda o: o.location.x < 1)
+    >>> sorted(fm)
+    ['a']
+    """
+    seen: set[str] = set()
+    for obj in map_copy:
+        seen.add(obj.id)
+        local = is_local(obj)
+        if obj.id in focused and local:
+            focused[obj.id] = obj  # Update
+        elif obj.id in focused:
+            del focused[obj.id]  # Delete
+        elif local:
+            focused[obj.id] = obj  # Insert
+    for gone in [k for k in focused if k not in seen]:
+        del focused[gone]
+
+
+def brute_force_focus(
+    snapshot: Mapping[str, WorldObject], focus: FocusConfig, state: RobotState
+) -> set[str]:
+    """``{o in snapshot : IsLocal(o, state)}`` by the scalar metrics: the oracle."""
+
+    class _Ctx:
+        def lookup(self, object_id: str) -> WorldObject | None:
+            return snapshot.get(object_id)
+
+    ctx = _Ctx()
+    return {oid for oid, o in snapshot.items() if focus.is_local(o, state, ctx)}

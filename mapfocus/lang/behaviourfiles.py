@@ -1,0 +1,850 @@
+"""Behaviour files: LLBs, HLBs and CBs in YAML (section 3.4 of the paper).
+
+::
+
+    version: 1
+    kind: behaviours
+    imports: [../rules/types.yaml]      # rule files (types, messages) or behaviour files
+    llb:                                 # low level: one registered action, bound
+      GoToItem:
+        doc: move toward the nearest recognised item
+        params: {speed: {kind: float, default: 0.4}}
+        action: move_to_nearest
+        with: {type: item, speed: $speed, tolerance: 0.25}
+    hlb:                                 # high level: a tree of LLBs, HLBs, conditions
+      GET-ITEM:
+        tree:
+          sequence:
+            memory: true
+            children:
+              - selector:
+                  memory: false
+                  children:
+                    - condition: "any item where distance < 0.3"
+                    - GoToItem: {speed: 0.5}
+              - CatchItem
+    cb:                                  # cooperative: roles, recruitment, abort, completion
+      BRING-ITEM-TO-HOME:
+        roles:
+          leader: {runs: LeadHome}
+          supporter: {runs: SupportMate}
+        recruit: {by: leader, call: help_call, call_timeout: 10, confirm_timeout: 5}
+        abort: {mate_lost: 5, timeout: 120}
+        complete: "me.holding == none"
+
+Tree nodes: a behaviour name (``CatchItem``), a reference with arguments
+(``{GoToItem: {speed: 0.5}}``), a condition (``{condition: EXPR}``), an
+inline action (``{action: wait, with: {seconds: 1}}``), a composite
+(``sequence``, ``selector`` or ``fallback``, ``parallel``) with
+``children``, or a decorator (``inverter``, ``retry: {attempts, child}``,
+``repeat: {times, child}``, ``timeout: {seconds, child}``, ``one_shot``,
+``failure_is_success``, ... see :data:`mapfocus.lang.treespec.DECORATORS`).
+Sequences and selectors must say ``memory: true|false``: py_trees needs it
+and the two differ in behaviour, so it is never guessed.
+
+Parameters (``params``) make behaviours reusable: ``$name`` in ``with``
+values and references is replaced by the argument, and conditions read it
+as ``$name``. Everything is checked against the registries, the declared
+types and messages, and the other behaviours before any tree is built;
+references are expanded into a :mod:`mapfocus.lang.treespec` tree, and cycles in
+composition are errors.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from mapfocus.diagnostics import Diagnostics, Mark, did_you_mean
+from mapfocus.focus.metrics import Param
+from mapfocus.lang import treespec as spec
+from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, SeqNode
+from mapfocus.model.objecttypes import TypeRegistry
+from mapfocus.robot.actions import DEFAULT_ACTIONS, ActionRegistry
+
+Layer = Literal["llb", "hlb", "cb"]
+LAYERS: tuple[Layer, ...] = ("llb", "hlb", "cb")
+PARAM_KINDS = ("float", "int", "bool", "str", "type", "message")
+COMPOSITE_ALIASES = {"sequence": "sequence", "selector": "selector", "fallback": "selector",
+                     "parallel": "parallel"}
+_REQUIRED: Any = object()
+
+
+@dataclass(frozen=True)
+class Placeholder:
+    """Stands for an argument of kind ``kind`` while a definition is checked alone."""
+
+    kind: str
+
+
+@dataclass(frozen=True)
+class ParamDecl:
+    """A declared behaviour parameter."""
+
+    name: str
+    kind: str
+    default: Any = _REQUIRED
+    mark: Mark | None = None
+
+    @property
+    def required(self) -> bool:
+        return self.default is _REQUIRED
+
+
+@dataclass
+class RoleDef:
+    name: str
+    runs: Node | None
+    mark: Mark
+    complete: ScalarNode | None = None
+
+
+@dataclass
+class BehaviourDef:
+    """One LLB, HLB or CB as written, before expansion."""
+
+    name: str
+    layer: Layer
+    path: str
+    mark: Mark
+    doc: str = ""
+    params: dict[str, ParamDecl] = field(default_factory=dict)
+    action: str | None = None            # llb
+    action_mark: Mark | None = None
+    with_: MapNode | None = None         # llb
+    tree: Node | None = None             # hlb
+    roles: dict[str, RoleDef] = field(default_factory=dict)   # cb
+    recruit: dict[str, Any] = field(default_factory=dict)    # cb
+    abort: dict[str, float] = field(default_factory=dict)     # cb
+    complete: ScalarNode | None = None   # cb
+    misspelt: bool = False  # had unknown keys: what they meant may be missing
+
+    def uses(self) -> list[str]:
+        """Names of the behaviours this one refers to (for graphs and cycles)."""
+        out: list[str] = []
+        if self.tree is not None:
+            _collect_refs(self.tree, out)
+        for role in self.roles.values():
+            if role.runs is not None:
+                _collect_refs(role.runs, out)
+        return out
+
+
+def _collect_refs(node: Node, out: list[str]) -> None:
+    if isinstance(node, ScalarNode) and isinstance(node.value, str):
+        if node.value not in out:
+            out.append(node.value)
+    elif isinstance(node, MapNode):
+        for key, value in node.items():
+            if key in ("condition", "action", "with", "memory", "policy", "synchronise",
+                       "attempts", "times", "seconds", "name"):
+                continue
+            if key in COMPOSITE_ALIASES or key in spec.DECORATORS or key in ("children", "child"):
+                _collect_refs(value, out)
+            elif key not in out:
+                out.append(key)
+    elif isinstance(node, SeqNode):
+        for item in node.items:
+            _collect_refs(item, out)
+
+
+@dataclass
+class BehaviourSet:
+    """All behaviours known to a robot's rules, with what they can refer to."""
+
+    defs: dict[str, BehaviourDef] = field(default_factory=dict)
+    types: TypeRegistry = field(default_factory=TypeRegistry)
+    files: list[str] = field(default_factory=list)
+
+    def layer_of(self, name: str) -> Layer | None:
+        d = self.defs.get(name)
+        return None if d is None else d.layer
+
+
+# -- parsing one file's sections --------------------------------------------------------
+def parse_behaviour_sections(root: MapNode, path: str, into: BehaviourSet,
+                             sink: Diagnostics) -> None:
+    """Read the ``llb``, ``hlb`` and ``cb`` sections of ``root`` into ``into``."""
+    for layer in LAYERS:
+        section = root.get(layer)
+        if section is None:
+            continue
+        if not isinstance(section, MapNode):
+            sink.error(section.mark, "type", f"'{layer}' is a mapping of behaviour names",
+                       key_path=layer)
+            continue
+        for name, body in section.items():
+            key = section.key_node(name)
+            mark = key.mark if key else section.mark
+            where = f"{layer}.{name}"
+            if name in into.defs:
+                other = into.defs[name]
+                sink.error(mark, "duplicate-behaviour",
+                           f"behaviour '{name}' is already defined at {other.mark}",
+                           key_path=where)
+                continue
+            if name in COMPOSITE_ALIASES or name in spec.DECORATORS or name in (
+                    "condition", "action"):
+                sink.error(mark, "reserved-name", f"'{name}' is a keyword of the tree language",
+                           key_path=where)
+                continue
+            parsed = _parse_def(name, layer, body, path, mark, where, sink)
+            if parsed is not None:
+                into.defs[name] = parsed
+
+
+_DEF_KEYS: Mapping[Layer, tuple[str, ...]] = {
+    "llb": ("doc", "params", "action", "with"),
+    "hlb": ("doc", "params", "tree"),
+    "cb": ("doc", "params", "roles", "recruit", "abort", "complete"),
+}
+
+
+def _parse_def(name: str, layer: Layer, body: Node, path: str, mark: Mark, where: str,
+               sink: Diagnostics) -> BehaviourDef | None:
+    if not isinstance(body, MapNode):
+        sink.error(body.mark, "type", f"{layer.upper()} '{name}' is a mapping", key_path=where)
+        return None
+    misspelt = _unknown_keys(body, _DEF_KEYS[layer], where, sink)
+    d = BehaviourDef(name, layer, path, mark, misspelt=misspelt)
+    doc = body.get("doc")
+    if isinstance(doc, ScalarNode) and isinstance(doc.value, str):
+        d.doc = doc.value
+    params = body.get("params")
+    if params is not None:
+        d.params = _parse_params(params, f"{where}.params", sink)
+    if layer == "llb":
+        _parse_llb(d, body, where, sink)
+    elif layer == "hlb":
+        d.tree = body.get("tree")
+        if d.tree is None and not misspelt:  # else the misspelt key was the tree
+            sink.error(body.mark, "missing-key", f"HLB '{name}' needs a 'tree'",
+                       key_path=f"{where}.tree")
+    else:
+        _parse_cb(d, body, where, sink)
+    return d
+
+
+def _parse_llb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) -> None:
+    action = body.get("action")
+    if action is None and d.misspelt:
+        pass  # the misspelt key was probably 'action': reported already
+    elif not (isinstance(action, ScalarNode) and isinstance(action.value, str)):
+        sink.error(_at(action, body), "missing-key" if action is None else "type",
+                   f"LLB '{d.name}' needs 'action: <primitive name>'",
+                   key_path=f"{where}.action")
+    else:
+        d.action, d.action_mark = action.value, action.mark
+    with_ = body.get("with")
+    if with_ is not None and not isinstance(with_, MapNode):
+        sink.error(with_.mark, "type", "'with' is a mapping of parameters",
+                   key_path=f"{where}.with")
+    elif isinstance(with_, MapNode):
+        d.with_ = with_
+
+
+def _parse_cb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) -> None:
+    roles = body.get("roles")
+    if not isinstance(roles, MapNode) or len(roles) < 2:
+        sink.error(_at(roles, body), "cb-roles",
+                   f"CB '{d.name}' needs 'roles' with two or more roles (e.g. leader, "
+                   "supporter): a cooperative behaviour is run by several robots",
+                   key_path=f"{where}.roles")
+    else:
+        for role, spec_node in roles.items():
+            role_key = roles.key_node(role)
+            rmark = role_key.mark if role_key else roles.mark
+            runs = spec_node.get("runs") if isinstance(spec_node, MapNode) else None
+            done = spec_node.get("complete") if isinstance(spec_node, MapNode) else None
+            if isinstance(spec_node, MapNode):
+                _unknown_keys(spec_node, ("runs", "doc", "complete"), f"{where}.roles.{role}",
+                              sink)
+            if runs is None:
+                sink.error(rmark, "cb-role-without-behaviour",
+                           f"role '{role}' of CB '{d.name}' runs no behaviour",
+                           hint="add 'runs: <behaviour name>'", key_path=f"{where}.roles.{role}")
+            role_done = done if isinstance(done, ScalarNode) and isinstance(done.value, str) \
+                else None
+            if done is not None and role_done is None:
+                sink.error(done.mark, "type", "'complete' is a condition (a string)",
+                           key_path=f"{where}.roles.{role}.complete")
+            d.roles[role] = RoleDef(role, runs, rmark, role_done)
+    recruit = body.get("recruit")
+    if not isinstance(recruit, MapNode):
+        sink.error(_at(recruit, body), "missing-key" if recruit is None else "type",
+                   f"CB '{d.name}' needs 'recruit:' (how mates are called and commit)",
+                   key_path=f"{where}.recruit")
+    else:
+        _parse_recruit(d, recruit, f"{where}.recruit", sink)
+    abort = body.get("abort")
+    if isinstance(abort, MapNode):
+        _unknown_keys(abort, ("mate_lost", "timeout"), f"{where}.abort", sink)
+        for key, value in abort.items():
+            if key in ("mate_lost", "timeout"):
+                num = _number(value, f"{where}.abort.{key}", sink, positive=True)
+                if num is not None:
+                    d.abort[key] = num
+    elif abort is not None:
+        sink.error(abort.mark, "type", "'abort' is a mapping", key_path=f"{where}.abort")
+    if "mate_lost" not in d.abort and not (isinstance(abort, MapNode) and "mate_lost" in abort):
+        sink.error(_at(abort, body), "cb-no-abort",
+                   f"CB '{d.name}' must say when a lost mate aborts it ('abort: {{mate_lost: "
+                   "SECONDS}'): nobody waits forever", key_path=f"{where}.abort.mate_lost")
+    complete = body.get("complete")
+    if isinstance(complete, ScalarNode) and isinstance(complete.value, str):
+        d.complete = complete
+    elif complete is not None:
+        sink.error(complete.mark, "type", "'complete' is a condition (a string)",
+                   key_path=f"{where}.complete")
+
+
+_RECRUIT_KEYS = {"by": "str", "call": "message", "accept": "message", "refuse": "message",
+                 "confirm": "message", "dismiss": "message", "call_timeout": "float",
+                 "confirm_timeout": "float", "answer_window": "float"}
+_RECRUIT_DEFAULTS = {"call": "help_call", "accept": "answer_yes", "refuse": "answer_no",
+                     "confirm": "confirm", "dismiss": "dismiss", "call_timeout": 10.0,
+                     "confirm_timeout": 5.0, "answer_window": 1.0}
+
+
+def _parse_recruit(d: BehaviourDef, node: MapNode, where: str, sink: Diagnostics) -> None:
+    _unknown_keys(node, tuple(_RECRUIT_KEYS), where, sink)
+    out: dict[str, Any] = dict(_RECRUIT_DEFAULTS)
+    for key, value in node.items():
+        kind = _RECRUIT_KEYS.get(key)
+        if kind == "float":
+            num = _number(value, f"{where}.{key}", sink, positive=True)
+            if num is not None:
+                out[key] = num
+        elif kind is not None:
+            if isinstance(value, ScalarNode) and isinstance(value.value, str):
+                out[key] = value.value
+                out[f"{key}@mark"] = value.mark
+            else:
+                sink.error(value.mark, "type", f"expected a name, got {_describe(value)}",
+                           key_path=f"{where}.{key}")
+    if "by" not in out:
+        sink.error(node.mark, "missing-key", "say which role calls for mates: 'by: <role>'",
+                   key_path=f"{where}.by")
+    elif d.roles and out["by"] not in d.roles:
+        sink.error(out["by@mark"], "unknown-role", f"unknown role '{out['by']}'",
+                   hint=did_you_mean(out["by"], d.roles), key_path=f"{where}.by")
+    d.recruit = out
+
+
+def _parse_params(node: Node, where: str, sink: Diagnostics) -> dict[str, ParamDecl]:
+    out: dict[str, ParamDecl] = {}
+    if not isinstance(node, MapNode):
+        sink.error(node.mark, "type", "'params' is a mapping of parameter names", key_path=where)
+        return out
+    for name, decl in node.items():
+        key = node.key_node(name)
+        mark = key.mark if key else node.mark
+        kind_node = decl if isinstance(decl, ScalarNode) else (
+            decl.get("kind") if isinstance(decl, MapNode) else None)
+        kind = getattr(kind_node, "value", None)
+        if kind not in PARAM_KINDS:
+            out[name] = ParamDecl(name, "any", _REQUIRED, mark)  # declared, if badly
+            sink.error(_at(kind_node, decl), "param-kind",
+                       f"parameter '{name}' needs a kind: one of {', '.join(PARAM_KINDS)}",
+                       hint=did_you_mean(str(kind), PARAM_KINDS), key_path=f"{where}.{name}")
+            continue
+        default: Any = _REQUIRED
+        if isinstance(decl, MapNode):
+            _unknown_keys(decl, ("kind", "default", "doc"), f"{where}.{name}", sink)
+            dnode = decl.get("default")
+            if dnode is not None:
+                default = _param_value(Param(kind), dnode, f"{where}.{name}.default", sink)
+        out[name] = ParamDecl(name, str(kind), default, mark)
+    return out
+
+
+# -- small helpers ----------------------------------------------------------------------
+def _unknown_keys(node: MapNode, allowed: tuple[str, ...], where: str,
+                  sink: Diagnostics) -> bool:
+    """Report keys outside ``allowed``; True if there were any."""
+    found = False
+    for key, _ in node.items():
+        if key not in allowed:
+            found = True
+            kn = node.key_node(key)
+            sink.error(kn.mark if kn else node.mark, "unknown-key", f"unknown key '{key}'",
+                       hint=did_you_mean(key, allowed) or "allowed keys: " + ", ".join(allowed),
+                       key_path=f"{where}.{key}")
+    return found
+
+
+def _describe(node: Node) -> str:
+    if isinstance(node, ScalarNode):
+        return f"{type(node.value).__name__} {node.value!r}"
+    return "a list" if isinstance(node, SeqNode) else "a mapping"
+
+
+def _number(node: Node, where: str, sink: Diagnostics, *, positive: bool = False) -> float | None:
+    v = getattr(node, "value", None)
+    if not isinstance(node, ScalarNode) or isinstance(v, bool) or not isinstance(v, int | float):
+        sink.error(node.mark, "param-type", f"expected a number, got {_describe(node)}",
+                   key_path=where)
+        return None
+    if positive and not v > 0:
+        sink.error(node.mark, "param-range", f"expected a number > 0, got {v!r}", key_path=where)
+        return None
+    return float(v)
+
+
+_KIND_WORDS = {"type": "an object type name (a string)",
+               "message": "a message type name (a string)", "float": "a number",
+               "int": "a whole number", "bool": "true or false", "str": "a string"}
+
+
+def _param_value(param: Param, node: Node, where: str, sink: Diagnostics) -> Any:
+    """A literal value for a parameter of ``param.kind`` (None after an error)."""
+    if not isinstance(node, ScalarNode):
+        if param.kind == "strs" and isinstance(node, SeqNode):
+            vals = [getattr(n, "value", None) for n in node.items]
+            if all(isinstance(v, str) for v in vals):
+                return vals
+        sink.error(node.mark, "param-type", f"expected {param.kind}, got {_describe(node)}",
+                   key_path=where)
+        return None
+    v = node.value
+    ok = {
+        "float": isinstance(v, int | float) and not isinstance(v, bool),
+        "int": isinstance(v, int) and not isinstance(v, bool),
+        "bool": isinstance(v, bool),
+    }.get(param.kind, isinstance(v, str))
+    if not ok:
+        sink.error(node.mark, "param-type",
+                   f"expected {_KIND_WORDS.get(param.kind, param.kind)}, got {_describe(node)}",
+                   key_path=where)
+        return None
+    if param.kind == "float":
+        v = float(v)  # type: ignore[arg-type]
+        if v != v or (param.min is not None and v < param.min) or (
+                param.max is not None and v > param.max):
+            sink.error(node.mark, "param-range", f"{v!r} is out of range for {where}",
+                       key_path=where)
+            return None
+    return v
+
+
+# -- expansion into tree specs -------------------------------------------------------------
+@dataclass
+class _Scope:
+    """Where expansion is: the behaviour being expanded and its bound parameters."""
+
+    behaviour: BehaviourDef
+    bindings: dict[str, Any]
+    stack: tuple[str, ...]
+
+
+class Expander:
+    """Turns behaviour definitions into :mod:`mapfocus.lang.treespec` trees, checking
+    references, parameters, composition cycles and composite arities."""
+
+    def __init__(self, behaviours: BehaviourSet, sink: Diagnostics, *,
+                 actions: ActionRegistry = DEFAULT_ACTIONS) -> None:
+        self.b, self.sink, self.actions = behaviours, sink, actions
+        self.conditions: list[tuple[str, ScalarNode, _Scope]] = []
+        self._cycles: set[frozenset[str]] = set()
+        self._recruit_checked: set[str] = set()
+
+    def expand(self, name: str, args: Mapping[str, Any] | None = None, *,
+               at: Mark | None = None, stack: tuple[str, ...] = (),
+               placeholders: bool = False) -> spec.Node | None:
+        """The spec of behaviour ``name`` called with ``args``.
+
+        With ``placeholders``, required parameters that ``args`` lacks are bound
+        to :class:`Placeholder` s, so that a definition is checked on its own.
+        """
+        d = self.b.defs.get(name)
+        if d is None:
+            return None
+        if name in stack:
+            cycle = stack[stack.index(name):]
+            if frozenset(cycle) not in self._cycles:  # one report per cycle
+                self._cycles.add(frozenset(cycle))
+                chain = " -> ".join([*cycle, name])
+                self.sink.error(at or d.mark, "behaviour-cycle", f"behaviour cycle: {chain}",
+                                key_path=f"{d.layer}.{d.name}")
+            return None
+        bindings = self._bind(d, args or {}, at or d.mark, placeholders=placeholders)
+        if bindings is None:
+            return None
+        scope = _Scope(d, bindings, (*stack, name))
+        if d.layer == "llb":
+            return self._llb(d, scope)
+        if d.layer == "hlb":
+            if d.tree is None:  # reported where it was parsed
+                return None
+            inner = self._node(d.tree, scope, f"hlb.{d.name}.tree")
+            return None if inner is None else _named(inner, d.name)
+        return self._cb_role_tree(d, scope)
+
+    def _bind(self, d: BehaviourDef, args: Mapping[str, Any], at: Mark, *,
+              placeholders: bool = False) -> dict[str, Any] | None:
+        out: dict[str, Any] = {}
+        ok = True
+        where = f"{d.layer}.{d.name}"
+        for key, value in args.items():
+            if key not in d.params:
+                self.sink.error(at, "unknown-param", f"behaviour '{d.name}' has no parameter "
+                                f"'{key}'", hint=did_you_mean(key, d.params),
+                                key_path=f"{where}.params")
+                ok = False
+            else:
+                out[key] = value
+        for key, decl in d.params.items():
+            if key in out:
+                continue
+            if not decl.required:
+                out[key] = decl.default
+            elif placeholders:  # checking the definition on its own, before any call
+                out[key] = Placeholder(decl.kind)
+            else:
+                self.sink.error(at, "missing-param",
+                                f"behaviour '{d.name}' needs parameter '{key}' ({decl.kind})",
+                                key_path=f"{where}.params.{key}")
+                ok = False
+        return out if ok else None
+
+    def _llb(self, d: BehaviourDef, scope: _Scope) -> spec.Node | None:
+        if d.action is None:
+            return None
+        params = self._action_params(d.action, d.action_mark or d.mark, d.with_, scope,
+                                     f"llb.{d.name}", report_missing=not d.misspelt)
+        return None if params is None else spec.Leaf(d.name, "action", d.action, params,
+                                                     d.action_mark)
+
+    def _action_params(self, action: str, mark: Mark, with_: MapNode | None, scope: _Scope,
+                       where: str, *, report_missing: bool = True) -> dict[str, Any] | None:
+        pspec = self.actions.spec(action)
+        if pspec is None:
+            self.sink.error(mark, "unknown-primitive", f"unknown action primitive '{action}'",
+                            hint=did_you_mean(action, self.actions.names()),
+                            key_path=f"{where}.action")
+            return None
+        out: dict[str, Any] = {}
+        ok = True
+        given = dict(with_.items()) if with_ is not None else {}
+        for key, node in given.items():
+            param = pspec.get(key)
+            path = f"{where}.with.{key}"
+            if param is None:
+                kn = with_.key_node(key) if with_ is not None else None
+                self.sink.error(kn.mark if kn else node.mark, "unknown-param",
+                                f"action '{action}' has no parameter '{key}'",
+                                hint=did_you_mean(key, pspec), key_path=path)
+                ok = False
+                continue
+            value = self._value(param, node, scope, path)
+            ok = ok and value is not None
+            out[key] = value
+        for key, param in pspec.items():
+            if param.required and key not in given:
+                ok = False
+                if not report_missing:
+                    continue
+                self.sink.error(with_.mark if with_ is not None else mark, "missing-param",
+                                f"action '{action}' needs parameter '{key}' ({param.kind})",
+                                key_path=f"{where}.with.{key}")
+                ok = False
+        return out if ok else None
+
+    def _value(self, param: Param, node: Node, scope: _Scope, where: str) -> Any:
+        if isinstance(node, ScalarNode) and isinstance(node.value, str) and \
+                node.value.startswith("$"):
+            pname = node.value[1:]
+            decl = scope.behaviour.params.get(pname)
+            if decl is None:
+                self.sink.error(node.mark, "unknown-param",
+                                f"behaviour '{scope.behaviour.name}' declares no parameter "
+                                f"'{pname}'", hint=did_you_mean(pname, scope.behaviour.params),
+                                key_path=where)
+                return None
+            if decl.kind not in (param.kind, "any") and not (
+                    decl.kind == "int" and param.kind == "float"):
+                self.sink.error(node.mark, "param-type",
+                                f"'${pname}' is a {decl.kind} parameter; this value must be "
+                                f"{_KIND_WORDS.get(param.kind, param.kind)}", key_path=where)
+                return None
+            value = scope.bindings.get(pname)
+            if isinstance(value, Placeholder):
+                return value  # checked on its own: any value of the declared kind
+        else:
+            value = _param_value(param, node, where, self.sink)
+            if value is None:
+                return None
+        return self._check_named(param, value, node, where)
+
+    def _check_named(self, param: Param, value: Any, node: Node, where: str) -> Any:
+        types = self.b.types
+        if param.kind == "type" and value not in types.object_types:
+            self.sink.error(node.mark, "unknown-type", f"unknown object type '{value}'",
+                            hint=did_you_mean(str(value), types.object_types), key_path=where)
+            return None
+        if param.kind == "message" and value not in types.message_types:
+            self.sink.error(node.mark, "unknown-message", f"unknown message type '{value}'",
+                            hint=did_you_mean(str(value), types.message_types),
+                            key_path=where)
+            return None
+        return value
+
+    # -- tree nodes ---------------------------------------------------------------------
+    def _node(self, node: Node, scope: _Scope, where: str) -> spec.Node | None:
+        if isinstance(node, ScalarNode) and isinstance(node.value, str):
+            return self._reference(node.value, {}, node, node.mark, scope, where)
+        if not isinstance(node, MapNode) or len(node) == 0:
+            self.sink.error(node.mark, "tree-node",
+                            "a tree node is a behaviour name or a one-key mapping (sequence, "
+                            "selector, parallel, a decorator, condition, action, or a "
+                            "behaviour with arguments)", key_path=where)
+            return None
+        keys = node.keys()
+        if "action" in keys:
+            return self._inline_action(node, scope, where)
+        if len(keys) != 1:
+            self.sink.error(node.mark, "tree-node", "a tree node mapping has exactly one key, "
+                            f"got {', '.join(keys)}", key_path=where)
+            return None
+        (key, body), = node.items()
+        kmark = node.key_node(key).mark  # type: ignore[union-attr]
+        path = f"{where}.{key}"
+        if key == "condition":
+            return self._condition(body, scope, path)
+        if key in COMPOSITE_ALIASES:
+            return self._composite(COMPOSITE_ALIASES[key], body, kmark, scope, path)
+        if key in spec.DECORATORS:
+            return self._decorator(key, body, kmark, scope, path)
+        return self._reference(key, body, node, kmark, scope, path)
+
+    def _reference(self, name: str, args_node: Node | dict[str, Any], node: Node, mark: Mark,
+                   scope: _Scope, where: str) -> spec.Node | None:
+        d = self.b.defs.get(name)
+        if d is None:
+            candidates = [*self.b.defs, *COMPOSITE_ALIASES, *spec.DECORATORS, "condition",
+                          "action"]
+            self.sink.error(mark, "unknown-behaviour", f"unknown behaviour '{name}'",
+                            hint=did_you_mean(name, candidates), key_path=where)
+            return None
+        if d.layer == "cb":
+            self.sink.error(mark, "cb-in-tree", f"'{name}' is a CB: the Selector runs "
+                            "cooperative behaviours, trees cannot call them", key_path=where)
+            return None
+        args: dict[str, Any] = {}
+        if isinstance(args_node, MapNode):
+            for key, value in args_node.items():
+                decl = d.params.get(key)
+                if decl is None:
+                    kn = args_node.key_node(key)
+                    self.sink.error(kn.mark if kn else args_node.mark, "unknown-param",
+                                    f"behaviour '{name}' has no parameter '{key}'",
+                                    hint=did_you_mean(key, d.params), key_path=f"{where}.{key}")
+                    return None
+                v = self._value(Param(decl.kind), value, scope, f"{where}.{key}")  # type: ignore[arg-type]
+                if v is None:
+                    return None
+                args[key] = v
+        elif isinstance(args_node, Node) and not (
+                isinstance(args_node, ScalarNode) and args_node.value is None):
+            self.sink.error(args_node.mark, "type", f"arguments of '{name}' are a mapping",
+                            key_path=where)
+            return None
+        return self.expand(name, args, at=mark, stack=scope.stack)
+
+    def _inline_action(self, node: MapNode, scope: _Scope, where: str) -> spec.Node | None:
+        _unknown_keys(node, ("action", "with", "name"), where, self.sink)
+        action = node.get("action")
+        if not (isinstance(action, ScalarNode) and isinstance(action.value, str)):
+            self.sink.error(node.mark, "type", "'action' names a primitive", key_path=where)
+            return None
+        with_ = node.get("with")
+        if with_ is not None and not isinstance(with_, MapNode):
+            self.sink.error(with_.mark, "type", "'with' is a mapping", key_path=f"{where}.with")
+            return None
+        params = self._action_params(action.value, action.mark, with_, scope, where)
+        label = node.get("name")
+        name = label.value if isinstance(label, ScalarNode) and isinstance(label.value, str) \
+            else action.value
+        return None if params is None else spec.Leaf(name, "action", action.value, params,
+                                                     action.mark)
+
+    def _condition(self, body: Node, scope: _Scope, where: str) -> spec.Node | None:
+        if not (isinstance(body, ScalarNode) and isinstance(body.value, str)):
+            self.sink.error(body.mark, "type", "a condition is an expression (a string)",
+                            key_path=where)
+            return None
+        self.conditions.append((where, body, scope))
+        return spec.Leaf(_short(body.value), "condition", body.value, dict(scope.bindings),
+                         body.mark)
+
+    def _composite(self, kind: str, body: Node, mark: Mark, scope: _Scope,
+                   where: str) -> spec.Node | None:
+        if not isinstance(body, MapNode):
+            self.sink.error(body.mark, "type", f"'{kind}' takes a mapping with 'children'",
+                            key_path=where)
+            return None
+        allowed = ("children", "memory", "name") if kind != "parallel" else (
+            "children", "policy", "synchronise", "name")
+        _unknown_keys(body, allowed, where, self.sink)
+        children = body.get("children")
+        if not isinstance(children, SeqNode) or not children.items:
+            self.sink.error(_at(children, body), "children-count",
+                            f"a {kind} needs a non-empty list of 'children'",
+                            key_path=f"{where}.children")
+            return None
+        kwargs: dict[str, Any] = {}
+        if kind == "parallel":
+            policy = getattr(body.get("policy"), "value", "success_on_all")
+            if policy not in ("success_on_all", "success_on_one"):
+                self.sink.error(body.get("policy").mark, "enum",  # type: ignore[union-attr]
+                                "policy is success_on_all or success_on_one",
+                                hint=did_you_mean(str(policy), ("success_on_all",
+                                                                "success_on_one")),
+                                key_path=f"{where}.policy")
+                return None
+            sync = getattr(body.get("synchronise"), "value", True)
+            kwargs.update(policy=policy, synchronise=bool(sync))
+        else:
+            memory = body.get("memory")
+            if not (isinstance(memory, ScalarNode) and isinstance(memory.value, bool)):
+                self.sink.error(_at(memory, body), "memory",
+                                f"a {kind} must say 'memory: true' or 'memory: false'",
+                                hint="with memory a RUNNING child is resumed; without, "
+                                     "every tick starts again from the first child",
+                                key_path=f"{where}.memory")
+                return None
+            kwargs["memory"] = memory.value
+        built = [self._node(c, scope, f"{where}.children[{i}]")
+                 for i, c in enumerate(children.items)]
+        if any(b is None for b in built):
+            return None
+        label = getattr(body.get("name"), "value", None) or kind
+        return spec.Composite(str(label), kind, tuple(b for b in built if b is not None),  # type: ignore[arg-type]
+                              mark=mark, **kwargs)
+
+    def _decorator(self, kind: spec.DecoratorKind, body: Node, mark: Mark, scope: _Scope,
+                   where: str) -> spec.Node | None:
+        pname = spec.DECORATOR_PARAMS.get(kind)
+        param: float | int | None = None
+        if pname is None:
+            child_node: Node = body
+            if isinstance(body, SeqNode):
+                self.sink.error(body.mark, "children-count",
+                                f"'{kind}' decorates exactly one child, got a list",
+                                key_path=where)
+                return None
+        else:
+            if not isinstance(body, MapNode):
+                self.sink.error(body.mark, "type", f"'{kind}' takes {{{pname}: ..., child: ...}}",
+                                key_path=where)
+                return None
+            _unknown_keys(body, (pname, "child"), where, self.sink)
+            pnode = body.get(pname)
+            if pnode is None:
+                self.sink.error(body.mark, "missing-param", f"'{kind}' needs '{pname}'",
+                                key_path=f"{where}.{pname}")
+                return None
+            num = _number(pnode, f"{where}.{pname}", self.sink, positive=True)
+            if num is None:
+                return None
+            if kind in ("retry", "repeat"):
+                if num != int(num):
+                    self.sink.error(pnode.mark, "param-type", f"'{pname}' is a whole number",
+                                    key_path=f"{where}.{pname}")
+                    return None
+                param = int(num)
+            else:
+                param = num
+            found = body.get("child")
+            if found is None:
+                self.sink.error(body.mark, "children-count", f"'{kind}' needs a 'child'",
+                                key_path=f"{where}.child")
+                return None
+            child_node = found
+        child = self._node(child_node, scope, f"{where}.child" if pname else where)
+        return None if child is None else spec.Decorator(kind, kind, child, param, mark)
+
+    # -- cooperative behaviours ---------------------------------------------------------------
+    def _cb_role_tree(self, d: BehaviourDef, scope: _Scope) -> spec.Node | None:
+        """A CB expands, for each role, into recruitment then the role's behaviour
+        guarded by the abort conditions; :meth:`role_spec` picks one role."""
+        return self.role_spec(d, next(iter(d.roles)), scope) if d.roles else None
+
+    def _check_recruit(self, d: BehaviourDef) -> None:
+        """The handshake's message types must be declared (once per CB)."""
+        if d.name in self._recruit_checked:
+            return
+        self._recruit_checked.add(d.name)
+        declared = self.b.types.message_types
+        for key in ("call", "accept", "refuse", "confirm", "dismiss"):
+            name, mark = d.recruit.get(key), d.recruit.get(f"{key}@mark")
+            # Only names the author wrote: the defaults are the protocol's own kinds.
+            if mark is not None and isinstance(name, str) and name not in declared:
+                self.sink.error(mark, "unknown-message",
+                                f"unknown message type '{name}'",
+                                hint=did_you_mean(name, declared) or
+                                "declare it under 'messages:' in a rule file",
+                                key_path=f"cb.{d.name}.recruit.{key}")
+
+    def role_spec(self, d: BehaviourDef, role: str, scope: _Scope | None = None
+                  ) -> spec.Node | None:
+        """The tree a robot runs in ``role`` of CB ``d``.
+
+        ``Selector(complete?, Parallel(mate present?, <role behaviour>))``,
+        under a clock timeout when ``abort.timeout`` is set (impatience). The
+        role behaviour holds the explicit handshake (call, answer, confirm);
+        ``cb_watch_mate`` fails when the confirmed mate has been silent for
+        ``abort.mate_lost`` seconds, which aborts the CB for this robot.
+        """
+        scope = scope or _Scope(d, {k: p.default for k, p in d.params.items()}, (d.name,))
+        self._check_recruit(d)
+        r = d.roles.get(role)
+        if r is None or r.runs is None:
+            return None
+        body = self._node(r.runs, scope, f"cb.{d.name}.roles.{role}.runs")
+        if body is None:
+            return None
+        timing: dict[str, Any] = {k: d.recruit[k] for k in (
+            "answer_window", "call_timeout", "confirm_timeout") if k in d.recruit}
+        watch = spec.Leaf("mate present?", "action", "cb_watch_mate",
+                          {"mate_lost": d.abort.get("mate_lost", 5.0), "cb": d.name,
+                           "role": role, "leader": role == d.recruit.get("by"), **timing},
+                          r.mark)
+        run = spec.Composite(f"{d.name}/{role}", "parallel", (watch, body),
+                             policy="success_on_one", synchronise=False, mark=r.mark)
+        children: tuple[spec.Node, ...] = (run,)
+        complete = r.complete or d.complete
+        if complete is not None:
+            where = f"cb.{d.name}.roles.{role}.complete" if r.complete else f"cb.{d.name}.complete"
+            self.conditions.append((where, complete, scope))
+            done = spec.Leaf("complete?", "condition", str(complete.value),
+                             dict(scope.bindings), complete.mark)
+            children = (done, run)
+        tree: spec.Node = spec.Composite(f"{d.name} as {role}", "selector", children,
+                                         memory=False, mark=r.mark)
+        if "timeout" in d.abort:
+            tree = spec.Decorator(f"impatience {d.abort['timeout']:g}s", "timeout", tree,
+                                  d.abort["timeout"], r.mark)
+        return tree
+
+
+def _named(node: spec.Node, name: str) -> spec.Node:
+    if isinstance(node, spec.Composite):
+        return spec.Composite(name, node.kind, node.children, node.memory, node.policy,
+                              node.synchronise, node.mark)
+    if isinstance(node, spec.Decorator):
+        return spec.Decorator(name, node.kind, node.child, node.param, node.mark)
+    if isinstance(node, spec.Leaf):
+        return spec.Leaf(name, node.kind, node.key, node.params, node.mark)
+    return node
+
+
+def _short(text: str, limit: int = 40) -> str:
+    text = " ".join(text.split())
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def _at(node: Node | None, fallback: Node) -> Mark:
+    """Where to report: ``node`` when it exists (even an empty mapping), else ``fallback``."""
+    return fallback.mark if node is None else node.mark

@@ -1,0 +1,925 @@
+"""Scenario files: the arena, the items, the team and its sensors, in YAML.
+
+A scenario (``kind: scenario``) says everything the simulator needs that is
+not coordination: the 10 x 10 m arena with the home area in a corner, the
+items scattered at random from the seed, the robot types (size, speed,
+sensor suite and noise, rule set) and the team, the radio, the task rule's
+support radius, the time limit, and whether focus is on. The coordination
+itself lives in the rule files the scenario names.
+
+This module holds the data model (frozen dataclasses, what
+:func:`load_scenario` returns and what :mod:`mapfocus.sim` consumes) and
+the loader with its diagnostics.
+
+>>> sc = Scenario(name="tiny", robot_types={"bot": RobotType("bot")},
+...               team=TeamSpec(size=3, mix=("bot",)))
+>>> [r.id for r in sc.robots()]
+['r0', 'r1', 'r2']
+>>> sc.with_overrides(robots=12).robots()[-1].id
+'r11'
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from typing import Any, Literal, get_args
+
+from mapfocus.diagnostics import Diagnostic, Diagnostics, Mark, did_you_mean
+from mapfocus.errors import ConfigError
+from mapfocus.focus.metrics import DEFAULT_REGISTRY, MetricRegistry
+from mapfocus.lang.rules import RuleSet, check_rules
+from mapfocus.lang.schema import (
+    INVALID,
+    Bool,
+    Custom,
+    Field,
+    Float,
+    Int,
+    Invalid,
+    List,
+    Map,
+    MapOf,
+    Null,
+    OneOf,
+    Str,
+    describe_node,
+)
+from mapfocus.lang.schema import Any as AnyValue
+from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, SeqNode, load_yaml
+from mapfocus.robot.actions import DEFAULT_ACTIONS, ActionRegistry
+
+Corner = Literal["sw", "se", "nw", "ne"]
+#: The corners the home area can be in.
+CORNERS: tuple[str, ...] = get_args(Corner)
+
+
+@dataclass(frozen=True)
+class ArenaSpec:
+    """A rectangular walled arena (m) with the home area in a corner."""
+
+    width: float = 10.0
+    height: float = 10.0
+    home_corner: Corner = "sw"
+    home_size: float = 2.0  # side of the square home area (m)
+    wall_thickness: float = 0.1
+
+
+@dataclass(frozen=True)
+class ItemsSpec:
+    """The pucks: ``count`` scattered at random (from the seed) outside the
+    home area at least ``margin`` m from the walls, or at ``positions``."""
+
+    count: int = 10
+    radius: float = 0.1
+    mass: float = 0.5
+    margin: float = 0.5
+    positions: tuple[tuple[float, float], ...] | None = None
+
+
+@dataclass(frozen=True)
+class GpsSpec:
+    """GPS-like device: position in room coordinates, Gaussian ``noise`` (m, sd)."""
+
+    period: float = 0.1
+    noise: float = 0.0
+
+
+@dataclass(frozen=True)
+class GripperSpec:
+    """Gripper with its caught-something sensor: grasps an item whose centre
+    is within ``reach`` m of the robot's edge."""
+
+    reach: float = 0.15
+
+
+@dataclass(frozen=True)
+class RangeSpec:
+    """``count`` range scanners evenly on the perimeter: distance to other
+    robots (not walls, not items) up to ``range`` m, Gaussian ``noise`` (m, sd)."""
+
+    count: int = 12
+    range: float = 1.0
+    period: float = 0.05
+    noise: float = 0.0
+
+
+@dataclass(frozen=True)
+class CameraSpec:
+    """Camera and frame grabber: recognises items, the home area and robots
+    within ``range`` m and ``fov`` degrees (full angle around the heading);
+    interpreting a frame takes ``latency`` s (in parallel with the other sensors)."""
+
+    period: float = 0.2
+    latency: float = 0.2
+    range: float = 3.0
+    fov: float = 120.0
+    forget: tuple[str, ...] = ("item",)
+
+
+@dataclass(frozen=True)
+class RadioSpec:
+    """Communication device: broadcast and unicast within ``range`` m (None:
+    the whole arena), delivered after ``latency`` s, each delivery lost with
+    probability ``loss``; at most ``bandwidth`` messages per second sent per
+    robot (None: unlimited; the excess waits in the device's queue). With
+    ``beacon`` every message carries its sender's GPS fix (``position``), so
+    robots learn where their partners are even out of camera view."""
+
+    range: float | None = None
+    latency: float = 0.05
+    loss: float = 0.0
+    bandwidth: float | None = None
+    beacon: bool = True
+
+
+@dataclass(frozen=True)
+class RobotType:
+    """One kind of robot: body, drive, sensors and the rule set it runs
+    (``rules`` None: the scenario's). ``avoidance`` is the clearance (m) under
+    which every drive command bends away from robots the range scanners see
+    (0: no avoidance)."""
+
+    name: str
+    radius: float = 0.15
+    mass: float = 5.0
+    max_speed: float = 0.5
+    rules: str | None = None
+    avoidance: float = 0.15
+    gps: GpsSpec = field(default_factory=GpsSpec)
+    gripper: GripperSpec = field(default_factory=GripperSpec)
+    range: RangeSpec = field(default_factory=RangeSpec)
+    camera: CameraSpec = field(default_factory=CameraSpec)
+
+
+@dataclass(frozen=True)
+class RobotEntry:
+    """One robot of the team; ``position``/``heading`` None: drawn from the seed."""
+
+    id: str
+    type: str
+    position: tuple[float, float] | None = None
+    heading: float | None = None
+
+
+@dataclass(frozen=True)
+class TeamSpec:
+    """The team: ``size`` robots whose types cycle through ``mix`` (robot k is
+    of type ``mix[k % len(mix)]``, id ``r<k>``), or an explicit ``members``
+    list (then ``size`` is its length)."""
+
+    size: int = 4
+    mix: tuple[str, ...] = ()
+    members: tuple[RobotEntry, ...] | None = None
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    """The task rule the simulation enforces: an item moves only while a mate
+    that declared support by message is within ``support_radius`` m of it."""
+
+    support_radius: float = 1.2
+
+
+@dataclass(frozen=True)
+class FocusSpec:
+    """Focus on or off (off: IsLocal always true) and its strength in [0, 1]
+    (None: the rule set's)."""
+
+    enabled: bool = True
+    strength: float | None = None
+
+
+@dataclass(frozen=True)
+class ComputeSpec:
+    """Bounded on-board computing for the Selector: ``rate`` work units (the
+    conditions, objects and joint choices a decision counts) per simulated
+    second; a decision is committed only once its work is done, the current
+    behaviour running meanwhile. None: decisions take no time."""
+
+    rate: float | None = None
+
+
+@dataclass(frozen=True)
+class AblationSpec:
+    """Switches for taking focus apart: objects of the types in
+    ``focus_exempt`` are never filtered (IsLocal always true for them, focus
+    otherwise on), so that each mechanism's share of the focus effect can be
+    measured; ``label`` names the variant in summaries and reports."""
+
+    label: str = ""
+    focus_exempt: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A whole scenario, paths resolved (``rules`` absolute or as given)."""
+
+    name: str
+    path: str = "<scenario>"
+    rules: str = "rules/foraging.yaml"
+    seed: int = 0
+    time_limit: float = 1200.0
+    dt: float = 0.05
+    arena: ArenaSpec = field(default_factory=ArenaSpec)
+    items: ItemsSpec = field(default_factory=ItemsSpec)
+    robot_types: dict[str, RobotType] = field(default_factory=dict)
+    team: TeamSpec = field(default_factory=TeamSpec)
+    radio: RadioSpec = field(default_factory=RadioSpec)
+    task: TaskSpec = field(default_factory=TaskSpec)
+    focus: FocusSpec = field(default_factory=FocusSpec)
+    compute: ComputeSpec = field(default_factory=ComputeSpec)
+    ablation: AblationSpec = field(default_factory=AblationSpec)
+
+    def robots(self) -> tuple[RobotEntry, ...]:
+        """Every robot of the team, sorted by id."""
+        if self.team.members is not None:
+            return tuple(sorted(self.team.members, key=lambda r: r.id))
+        mix = self.team.mix or tuple(sorted(self.robot_types))
+        width = len(str(max(self.team.size - 1, 0)))
+        entries = [RobotEntry(f"r{k:0{width}d}", mix[k % len(mix)])
+                   for k in range(self.team.size)]
+        return tuple(sorted(entries, key=lambda r: r.id))
+
+    def rules_for(self, robot_type: str) -> str:
+        """The rule file robots of ``robot_type`` run."""
+        return self.robot_types[robot_type].rules or self.rules
+
+    def with_overrides(self, *, robots: int | None = None, items: int | None = None,
+                       seed: int | None = None, focus: bool | None = None,
+                       strength: float | None = None, time_limit: float | None = None,
+                       compute_rate: float | None = None, ablation: str | None = None,
+                       focus_exempt: tuple[str, ...] | list[str] | None = None) -> Scenario:
+        """A copy with the command line's (or a sweep's) overrides applied.
+
+        Raises :class:`ValueError` for ``robots`` on a team given as an explicit
+        member list, and for out-of-range values.
+        """
+        sc = self
+        if robots is not None:
+            if robots < 1:
+                raise ValueError(f"--robots must be >= 1, not {robots}")
+            if sc.team.members is not None:
+                raise ValueError(f"{sc.path}: the team is an explicit member list; "
+                                 "--robots needs a team given by size and mix")
+            sc = dataclasses.replace(sc, team=dataclasses.replace(sc.team, size=robots))
+        if items is not None:
+            if items < 0:
+                raise ValueError(f"--items must be >= 0, not {items}")
+            sc = dataclasses.replace(sc, items=dataclasses.replace(
+                sc.items, count=items, positions=None))
+        if seed is not None:
+            sc = dataclasses.replace(sc, seed=seed)
+        if focus is not None:
+            sc = dataclasses.replace(sc, focus=dataclasses.replace(sc.focus, enabled=focus))
+        if strength is not None:
+            if not 0.0 <= strength <= 1.0:
+                raise ValueError(f"--strength must be in [0, 1], not {strength}")
+            sc = dataclasses.replace(sc, focus=dataclasses.replace(sc.focus, strength=strength))
+        if time_limit is not None:
+            if not time_limit > 0:
+                raise ValueError(f"--time-limit must be > 0, not {time_limit}")
+            sc = dataclasses.replace(sc, time_limit=float(time_limit))
+        if compute_rate is not None:
+            if not compute_rate > 0:
+                raise ValueError(f"--compute-rate must be > 0, not {compute_rate}")
+            sc = dataclasses.replace(sc, compute=ComputeSpec(float(compute_rate)))
+        if ablation is not None or focus_exempt is not None:
+            ab = sc.ablation
+            sc = dataclasses.replace(sc, ablation=AblationSpec(
+                ab.label if ablation is None else ablation,
+                ab.focus_exempt if focus_exempt is None else tuple(sorted(focus_exempt))))
+        return sc
+
+
+# -- the loader ---------------------------------------------------------------
+
+#: Format versions of scenario files this release reads.
+SCENARIO_VERSIONS = (1,)
+
+_NAME_PATTERN = r"[A-Za-z_][A-Za-z0-9_-]*"
+# Items are named i<k> by the simulator, the home area "home": robots may not be.
+_RESERVED_ID = re.compile(r"home|i[0-9]+")
+
+
+def _bounds_text(gt: float | None, ge: float | None, le: float | None) -> str:
+    low = gt if gt is not None else ge
+    if low is not None and le is not None:
+        return f"in {'(' if gt is not None else '['}{low:g}, {le:g}]"
+    if low is not None:
+        return f"{'>' if gt is not None else '>='} {low:g}"
+    return f"<= {le:g}" if le is not None else ""
+
+
+def _number(*, gt: float | None = None, ge: float | None = None,
+            le: float | None = None) -> Custom[float]:
+    """A finite number (an int is accepted as a float) with open or closed bounds:
+    :class:`~mapfocus.lang.schema.Float` has closed ones only, and lets ``.inf`` through."""
+    bounds = _bounds_text(gt, ge, le)
+
+    def check(node: Node, sink: Diagnostics, key_path: str) -> float | Invalid:
+        value = Float().check(node, sink, key_path)
+        if value is INVALID:
+            return INVALID
+        if not math.isfinite(value):
+            message = f"expected a finite number{' ' + bounds if bounds else ''}, got {value}"
+        elif (gt is not None and value <= gt) or (ge is not None and value < ge) or (
+                le is not None and value > le):
+            shown = getattr(node, "value", value)
+            message = f"expected a number {bounds}, got {shown}"
+        else:
+            return value
+        sink.error(node.mark, "range", message, key_path=key_path or None)
+        return INVALID
+
+    json: dict[str, Any] = {"type": "number"}
+    if gt is not None:
+        json["exclusiveMinimum"] = gt
+    if ge is not None:
+        json["minimum"] = ge
+    if le is not None:
+        json["maximum"] = le
+    return Custom(check, name="float", json=json)
+
+
+_A, _I, _RT, _T = ArenaSpec(), ItemsSpec(), RobotType(""), TeamSpec()
+_G, _GR, _RG, _C = GpsSpec(), GripperSpec(), RangeSpec(), CameraSpec()
+_RD, _TK, _FC, _SC = RadioSpec(), TaskSpec(), FocusSpec(), Scenario("")
+
+_NAME = Str(pattern=_NAME_PATTERN)
+_POINT = List(_number(), min_len=2, max_len=2)
+_POSITIVE, _NON_NEGATIVE = _number(gt=0), _number(ge=0)
+
+_HOME = Map({
+    "corner": Field(Str(enum=CORNERS), default=_A.home_corner,
+                    doc="the arena corner the home area is in"),
+    "size": Field(_POSITIVE, default=_A.home_size,
+                  doc="side of the square home area (m), smaller than the arena"),
+}, name="home area")
+_ARENA = Map({
+    "size": Field(List(_POSITIVE, min_len=2, max_len=2), default=[_A.width, _A.height],
+                  doc="[width, height] of the walled arena (m); the origin is its "
+                      "south-west corner"),
+    "home": Field(_HOME, doc="the home area, a square in a corner"),
+    "wall_thickness": Field(_POSITIVE, default=_A.wall_thickness, doc="m"),
+}, name="arena")
+_ITEMS = Map({
+    "count": Field(Int(min=0), doc=f"how many items (default {_I.count}); with 'positions' "
+                                   "it may be omitted, else it must be their number"),
+    "radius": Field(_POSITIVE, default=_I.radius, doc="m"),
+    "mass": Field(_POSITIVE, default=_I.mass, doc="kg"),
+    "margin": Field(_NON_NEGATIVE, default=_I.margin,
+                    doc="distance (m) from the walls of items scattered at random"),
+    "positions": Field(List(_POINT), doc="[[x, y], ...] (m); omitted: scattered from the seed"),
+}, name="items")
+_TASK = Map({
+    "support_radius": Field(_POSITIVE, default=_TK.support_radius,
+                            doc="a mate that declared support must stay this close (m) for "
+                                "the item to move"),
+}, name="task")
+_FOCUS = Map({
+    "enabled": Field(Bool(), default=_FC.enabled, doc="false: IsLocal always true"),
+    "strength": Field(OneOf(Null, _number(ge=0, le=1)), default=_FC.strength,
+                      doc="in [0, 1]; null: the rule set's"),
+}, name="focus")
+_COMPUTE = Map({
+    "rate": Field(OneOf(Null, _POSITIVE), default=None,
+                  doc="Selector work units per simulated second; null: decisions are free"),
+}, name="compute")
+_ABLATION = Map({
+    "label": Field(Str(), default="", doc="the variant's name in summaries and reports"),
+    "focus_exempt": Field(List(Str()), default=[],
+                          doc="object types focus never filters (one mechanism off)"),
+}, name="ablation")
+_RADIO = Map({
+    "range": Field(OneOf(Null, _POSITIVE), default=_RD.range, doc="m; null: the whole arena"),
+    "latency": Field(_NON_NEGATIVE, default=_RD.latency, doc="s"),
+    "loss": Field(_number(ge=0, le=1), default=_RD.loss,
+                  doc="probability that a delivery is lost"),
+    "bandwidth": Field(OneOf(Null, _POSITIVE), default=_RD.bandwidth,
+                       doc="messages per second sent per robot; null: unlimited"),
+    "beacon": Field(Bool(), default=_RD.beacon,
+                    doc="every message carries its sender's GPS fix"),
+}, name="radio")
+_GPS = Map({
+    "period": Field(_POSITIVE, default=_G.period, doc="s"),
+    "noise": Field(_NON_NEGATIVE, default=_G.noise, doc="Gaussian sd (m)"),
+}, name="gps")
+_GRIPPER = Map({
+    "reach": Field(_POSITIVE, default=_GR.reach,
+                   doc="grasps an item whose centre is this close (m) to the robot's edge"),
+}, name="gripper")
+_RANGE = Map({
+    "count": Field(Int(min=1), default=_RG.count, doc="scanners evenly on the perimeter"),
+    "range": Field(_POSITIVE, default=_RG.range, doc="m"),
+    "period": Field(_POSITIVE, default=_RG.period, doc="s"),
+    "noise": Field(_NON_NEGATIVE, default=_RG.noise, doc="Gaussian sd (m)"),
+}, name="range scanners")
+_CAMERA = Map({
+    "fov": Field(_number(gt=0, le=360), default=_C.fov,
+                 doc="full field of view around the heading (degrees)"),
+    "range": Field(_POSITIVE, default=_C.range, doc="m"),
+    "period": Field(_POSITIVE, default=_C.period, doc="s"),
+    "latency": Field(_NON_NEGATIVE, default=_C.latency, doc="interpretation time (s)"),
+    "forget": Field(List(Str()), default=list(_C.forget),
+                    doc="object types of the rule set that the world model forgets when "
+                        "the camera should see them and does not"),
+}, name="camera")
+_SENSORS = Map({"gps": Field(_GPS), "gripper": Field(_GRIPPER), "range": Field(_RANGE),
+                "camera": Field(_CAMERA)}, name="sensors")
+_ROBOT_TYPE = Map({
+    "radius": Field(_POSITIVE, default=_RT.radius, doc="m"),
+    "mass": Field(_POSITIVE, default=_RT.mass, doc="kg"),
+    "max_speed": Field(_POSITIVE, default=_RT.max_speed, doc="m/s"),
+    "avoidance": Field(_NON_NEGATIVE, default=_RT.avoidance,
+                       doc="clearance (m) under which drives bend away from robots the range "
+                           "scanners see; 0: no avoidance"),
+    "rules": Field(Str(), doc="the rule file robots of this type run, relative to the "
+                              "scenario file; omitted: the scenario's"),
+    "sensors": Field(_SENSORS),
+}, name="robot type")
+_MEMBER = Map({
+    "id": Field(_NAME, required=True, doc="unique; not 'home' nor an item id (i<k>)"),
+    "type": Field(Str(), required=True, doc="a key of robot_types"),
+    "position": Field(_POINT, doc="[x, y] (m); omitted: drawn from the seed"),
+    "heading": Field(_number(), doc="radians; omitted: drawn from the seed"),
+}, name="team member")
+_TEAM_FIELDS = {
+    "size": Field(Int(min=1), default=_T.size, doc="robots r<k>, of type mix[k % len(mix)]"),
+    "mix": Field(List(Str(), min_len=1), doc="robot types; omitted: every type, sorted"),
+    "members": Field(List(_MEMBER, min_len=1), doc="an explicit list of robots"),
+}
+_TEAM_ANY = Map(_TEAM_FIELDS, name="team")
+_TEAM_FORMS = OneOf(
+    Map({k: _TEAM_FIELDS[k] for k in ("size", "mix")}, name="team by size and mix"),
+    Map({"members": Field(_TEAM_FIELDS["members"].schema, required=True,
+                          doc=_TEAM_FIELDS["members"].doc)}, name="team by members"),
+)
+
+
+def _check_team(node: Node, sink: Diagnostics, key_path: str) -> dict[str, Any] | Invalid:
+    value = _TEAM_ANY.check(node, sink, key_path)
+    if isinstance(node, MapNode) and "members" in node:
+        for key in ("size", "mix"):
+            key_node = node.key_node(key)
+            if key_node is not None:
+                sink.error(key_node.mark, "team-form", "a team is given either by 'size' and "
+                           "'mix' or by 'members', not both", key_path=f"{key_path}.{key}",
+                           hint=f"drop '{key}': with 'members' the team is that list")
+                return INVALID
+    return value
+
+
+#: The shape of a scenario file (``version`` and ``kind`` are checked apart,
+#: with the same messages as in rule files); also exported as JSON Schema.
+SCENARIO_SCHEMA = Map({
+    "version": Field(AnyValue, doc="format version"),
+    "kind": Field(AnyValue),
+    "name": Field(Str(), required=True, doc="the scenario's name, in summaries"),
+    "rules": Field(Str(), required=True, doc="the rule file, relative to this file"),
+    "seed": Field(Int(min=0), default=_SC.seed,
+                  doc="seeds item scattering, start poses, noise and radio loss"),
+    "time_limit": Field(_POSITIVE, default=_SC.time_limit, doc="simulated seconds"),
+    "dt": Field(_number(gt=0, le=0.2), default=_SC.dt, doc="physics time step (s)"),
+    "arena": Field(_ARENA),
+    "items": Field(_ITEMS),
+    "task": Field(_TASK),
+    "focus": Field(_FOCUS),
+    "compute": Field(_COMPUTE),
+    "ablation": Field(_ABLATION),
+    "radio": Field(_RADIO),
+    "robot_types": Field(MapOf(_ROBOT_TYPE, key=_NAME), required=True,
+                         doc="robot type name -> body, drive, sensors, rule set"),
+    "team": Field(Custom(_check_team, name="team", json=_TEAM_FORMS.to_json_schema()),
+                  doc="either size and mix, or members"),
+}, name="mapfocus scenario file")
+
+
+def _check_header(root: Node, sink: Diagnostics) -> bool:
+    """``version`` and ``kind: scenario``; False if this is no scenario file at all."""
+    if not isinstance(root, MapNode):
+        sink.error(root.mark, "type", "a scenario file is a mapping with 'version' and "
+                   "'kind: scenario'")
+        return False
+    kind_node, version_node = root.get("kind"), root.get("version")
+    if kind_node is None:
+        sink.error(root.mark, "missing-key", "missing required key 'kind'",
+                   hint="add 'kind: scenario'", key_path="kind")
+        return False
+    kind = getattr(kind_node, "value", None)
+    if not isinstance(kind_node, ScalarNode) or not isinstance(kind, str):
+        sink.error(kind_node.mark, "type", f"expected a file kind (a string), got "
+                   f"{describe_node(kind_node)}", hint="write 'kind: scenario'",
+                   key_path="kind")
+        return False
+    if kind != "scenario":
+        sink.error(kind_node.mark, "wrong-kind", f"expected a scenario file, got kind {kind!r}",
+                   hint=did_you_mean(kind, ["scenario"])
+                   or "load rule and behaviour files with mapfocus.lang.rules.load_rules",
+                   key_path="kind")
+        return False
+    version = getattr(version_node, "value", None)
+    known = ", ".join(map(str, SCENARIO_VERSIONS))
+    if version_node is None:
+        sink.error(root.mark, "missing-key", "missing required key 'version'",
+                   hint="add 'version: 1'", key_path="version")
+    elif not isinstance(version_node, ScalarNode) or type(version) is not int:
+        sink.error(version_node.mark, "type", "expected the format version as an integer, "
+                   f"got {describe_node(version_node)}", hint="write 'version: 1'",
+                   key_path="version")
+    elif version not in SCENARIO_VERSIONS:
+        sink.error(version_node.mark, "unknown-version",
+                   f"unknown scenario format version {version!r}",
+                   hint=f"this release reads {known}", key_path="version")
+    return True
+
+
+def _node_at(root: Node, *steps: str | int) -> Node | None:
+    node: Node | None = root
+    for step in steps:
+        if isinstance(step, int):
+            node = node.items[step] if isinstance(node, SeqNode) and step < len(
+                node.items) else None
+        else:
+            node = node.get(step) if isinstance(node, MapNode) else None
+        if node is None:
+            return None
+    return node
+
+
+def _mark_at(root: Node, *steps: str | int) -> Mark:
+    """The mark of the deepest node along ``steps`` that the file has."""
+    for depth in range(len(steps), -1, -1):
+        node = _node_at(root, *steps[:depth])
+        if node is not None:
+            return node.mark
+    return root.mark
+
+
+def _path_text(*steps: str | int) -> str:
+    out = ""
+    for step in steps:
+        out += f"[{step}]" if isinstance(step, int) else (f".{step}" if out else step)
+    return out
+
+
+def _get(value: Any, *keys: str) -> Any:
+    """``value[k1][k2]...``; INVALID if a step is missing or failed."""
+    for key in keys:
+        if not isinstance(value, dict) or key not in value or value[key] is INVALID:
+            return INVALID
+        value = value[key]
+    return value
+
+
+_Box = tuple[float, float, float, float]
+
+
+class _Checker:
+    """The checks that need the whole document, on the values that validated."""
+
+    def __init__(self, root: MapNode, path: str, value: dict[str, Any], sink: Diagnostics,
+                 registry: MetricRegistry, actions: ActionRegistry) -> None:
+        self.root, self.path, self.v, self.sink = root, path, value, sink
+        self.registry, self.actions = registry, actions
+        self.rule_sets: dict[str, RuleSet | None] = {}
+
+    def error(self, steps: tuple[str | int, ...], code: str, message: str,
+              hint: str | None = None) -> None:
+        self.sink.error(_mark_at(self.root, *steps), code, message, hint=hint,
+                        key_path=_path_text(*steps))
+
+    def run(self) -> None:
+        arena = self.arena()
+        if arena is not None:
+            self.items(*arena)
+        types = _get(self.v, "robot_types")
+        if isinstance(types, dict):
+            if not types:
+                self.error(("robot_types",), "no-robot-types",
+                           "a scenario declares at least one robot type")
+            self.team({k: t for k, t in types.items() if t is not INVALID}, set(types),
+                      arena[:2] if arena is not None else None)
+        self.rules()
+
+    # -- arena and items ------------------------------------------------------
+
+    def arena(self) -> tuple[float, float, _Box | None] | None:
+        """Width, height and the home square (x0, y0, x1, y1) of what validated."""
+        arena = self.v.get("arena", {})
+        size = _get(arena, "size") if "size" in arena else [_A.width, _A.height]
+        if size is INVALID or INVALID in size:
+            return None
+        width, height = size
+        home = arena.get("home", {})
+        if home is INVALID:
+            return width, height, None
+        corner, side = home.get("corner", _A.home_corner), home.get("size", _A.home_size)
+        if side is not INVALID and side >= min(width, height):
+            self.error(("arena", "home", "size"), "home-too-large",
+                       f"the home area ({side:g} m square) must be smaller than the arena "
+                       f"({width:g} x {height:g} m)")
+            return width, height, None
+        if corner is INVALID or side is INVALID:
+            return width, height, None
+        x0 = 0.0 if corner in ("sw", "nw") else width - side
+        y0 = 0.0 if corner in ("sw", "se") else height - side
+        return width, height, (x0, y0, x0 + side, y0 + side)
+
+    def items(self, width: float, height: float, home: _Box | None) -> None:
+        items = self.v.get("items", {})
+        if items is INVALID:
+            return
+        radius = items.get("radius", _I.radius)
+        positions, count = items.get("positions"), items.get("count")
+        if positions is not None and positions is not INVALID and isinstance(count, int) and (
+                count != len(positions)):
+            self.error(("items", "count"), "items-count",
+                       f"items.count is {count} but {len(positions)} positions are given",
+                       hint="omit 'count' when the positions are listed")
+        if radius is INVALID:
+            return
+        if isinstance(positions, list):
+            for k, point in enumerate(positions):
+                if point is INVALID or INVALID in point:
+                    continue
+                steps: tuple[str | int, ...] = ("items", "positions", k)
+                x, y = point
+                if not (radius <= x <= width - radius and radius <= y <= height - radius):
+                    self.error(steps, "outside-arena",
+                               f"item i{k} at ({x:g}, {y:g}) is not inside the "
+                               f"{width:g} x {height:g} m arena (item radius {radius:g} m)")
+                elif home is not None and home[0] <= x <= home[2] and home[1] <= y <= home[3]:
+                    self.error(steps, "item-in-home",
+                               f"item i{k} at ({x:g}, {y:g}) starts inside the home area")
+        elif positions is None and count is not INVALID and home is not None and (
+                items.get("margin") is not INVALID):
+            self.scatter(width, height, home, count if count is not None else _I.count,
+                         radius, items.get("margin", _I.margin))
+
+    def scatter(self, width: float, height: float, home: _Box,
+                count: int, radius: float, margin: float) -> None:
+        """Items scattered at random must fit: their squares (side 2r) may cover at most
+        half the free area (centres ``margin + radius`` from the walls, outside home)."""
+        if count == 0:
+            return
+        inset = margin + radius
+        x0, y0, x1, y1 = inset, inset, width - inset, height - inset
+        if x1 <= x0 or y1 <= y0:
+            self.error(("items", "margin"), "items-do-not-fit",
+                       f"no room for items: a margin of {margin:g} m and a radius of "
+                       f"{radius:g} m leave no free area in the {width:g} x {height:g} m arena")
+            return
+        hx0, hy0, hx1, hy1 = (home[0] - radius, home[1] - radius, home[2] + radius,
+                              home[3] + radius)
+        overlap = max(0.0, min(x1, hx1) - max(x0, hx0)) * max(0.0, min(y1, hy1) - max(y0, hy0))
+        free = (x1 - x0) * (y1 - y0) - overlap
+        most = int(free / 2 / (2 * radius) ** 2)
+        if count > most:
+            self.error(("items", "count"), "items-do-not-fit",
+                       f"{count} items of radius {radius:g} m do not fit in the free "
+                       f"{free:.3g} m^2 of the arena (at most {most})",
+                       hint="scattered items may cover at most half the free area")
+
+    # -- team -----------------------------------------------------------------
+
+    def unknown_type(self, name: Any, declared: set[str], steps: tuple[str | int, ...]) -> bool:
+        if not isinstance(name, str) or name in declared:
+            return False
+        hint = did_you_mean(name, declared) or (
+            "declared: " + ", ".join(sorted(declared)) if declared else None)
+        self.error(steps, "unknown-robot-type", f"unknown robot type '{name}'", hint=hint)
+        return True
+
+    def team(self, types: dict[str, Any], declared: set[str],
+             arena: tuple[float, float] | None) -> None:
+        team = self.v.get("team", {})
+        if team is INVALID:
+            return
+        mix = team.get("mix")
+        if isinstance(mix, list):
+            for i, name in enumerate(mix):
+                self.unknown_type(name, declared, ("team", "mix", i))
+        members = team.get("members")
+        if not isinstance(members, list):
+            return
+        first: dict[str, int] = {}
+        placed: list[tuple[int, float, float, float]] = []
+        for i, member in enumerate(members):
+            if member is INVALID:
+                continue
+            rid, rtype, pos = member.get("id"), member.get("type"), member.get("position")
+            if isinstance(rid, str):
+                self.member_id(rid, i, first)
+            if self.unknown_type(rtype, declared, ("team", "members", i, "type")):
+                continue
+            radius = _get(types, rtype, "radius") if isinstance(rtype, str) else INVALID
+            if arena is None or radius is INVALID or not isinstance(pos, list) or (
+                    INVALID in pos):
+                continue
+            x, y = pos
+            width, height = arena
+            steps: tuple[str | int, ...] = ("team", "members", i, "position")
+            if not (radius <= x <= width - radius and radius <= y <= height - radius):
+                self.error(steps, "outside-arena",
+                           f"robot '{rid}' at ({x:g}, {y:g}) is not inside the {width:g} x "
+                           f"{height:g} m arena (robot radius {radius:g} m)")
+                continue
+            for j, ox, oy, other_radius in placed:
+                if math.hypot(x - ox, y - oy) < radius + other_radius:
+                    self.error(steps, "robots-overlap",
+                               f"robot '{rid}' at ({x:g}, {y:g}) overlaps robot "
+                               f"'{members[j]['id']}' (team.members[{j}])")
+                    break
+            placed.append((i, x, y, radius))
+
+    def member_id(self, rid: str, i: int, first: dict[str, int]) -> None:
+        steps = ("team", "members", i, "id")
+        if rid in first:
+            line = _mark_at(self.root, "team", "members", first[rid], "id").line
+            self.error(steps, "duplicate-robot-id",
+                       f"robot id '{rid}' is already used on line {line}")
+        else:
+            first[rid] = i
+        if _RESERVED_ID.fullmatch(rid):
+            what = "the home area" if rid == "home" else "an item (items are named i<k>)"
+            self.error(steps, "reserved-robot-id", f"robot id '{rid}' is the id of {what}")
+
+    # -- rule files -----------------------------------------------------------
+
+    def rules(self) -> None:
+        top = self.rule_file(("rules",), self.v.get("rules"))
+        exempt = _get(self.v, "ablation", "focus_exempt")
+        if top is not None and isinstance(exempt, list):
+            known = top.types.object_types
+            for i, tname in enumerate(exempt):
+                if isinstance(tname, str) and tname not in known:
+                    self.error(("ablation", "focus_exempt", i), "unknown-type",
+                               f"unknown object type '{tname}'", hint=did_you_mean(tname, known))
+        types = _get(self.v, "robot_types")
+        if not isinstance(types, dict):
+            return
+        for name, rtype in types.items():
+            if rtype is INVALID:
+                continue
+            steps = ("robot_types", name, "rules")
+            rules = self.rule_file(steps, rtype["rules"]) if "rules" in rtype else top
+            forget = _get(rtype, "sensors", "camera", "forget")
+            if rules is None or not isinstance(forget, list):
+                continue  # a rule file that failed is reported in that file
+            known = rules.types.object_types
+            for i, tname in enumerate(forget):
+                if isinstance(tname, str) and tname not in known:
+                    self.error(("robot_types", name, "sensors", "camera", "forget", i),
+                               "unknown-type", f"unknown object type '{tname}'",
+                               hint=did_you_mean(tname, known))
+
+    def rule_file(self, steps: tuple[str | int, ...], name: Any) -> RuleSet | None:
+        if not isinstance(name, str):
+            return None
+        target = resolve_path(self.path, name)
+        if not os.path.isfile(target):
+            self.error(steps, "rules-missing", f"rule file not found: {name}")
+            return None
+        if target not in self.rule_sets:
+            self.rule_sets[target] = check_rules(target, self.sink, registry=self.registry,
+                                                 actions=self.actions)
+            rules = self.rule_sets[target]
+            if rules is not None and rules.kind != "rules":
+                self.error(steps, "rules-kind", f"{name} is a {rules.kind} file; a scenario "
+                           "runs a rule file (kind: rules)")
+                self.rule_sets[target] = None
+        return self.rule_sets[target]
+
+
+def resolve_path(scenario_path: str, name: str) -> str:
+    """A path written in a scenario file, relative to that file (normalised,
+    not made absolute, so that diagnostics keep the user's relative paths).
+
+    >>> resolve_path("scenarios/foraging.yaml", "../rules/foraging.yaml")
+    'rules/foraging.yaml'
+    """
+    return os.path.normpath(os.path.join(os.path.dirname(scenario_path), name))
+
+
+def _build(path: str, v: dict[str, Any]) -> Scenario:
+    arena = v.get("arena", {})
+    width, height = arena.get("size", (_A.width, _A.height))
+    home = arena.get("home", {})
+    items = v.get("items", {})
+    positions = items.get("positions")
+    points = None if positions is None else tuple((float(x), float(y)) for x, y in positions)
+    types: dict[str, RobotType] = {}
+    for name in sorted(v["robot_types"]):
+        t = v["robot_types"][name]
+        sensors = t.get("sensors", {})
+        camera = dict(sensors.get("camera", {}))
+        if "forget" in camera:
+            camera["forget"] = tuple(camera["forget"])
+        types[name] = RobotType(
+            name, radius=t["radius"], mass=t["mass"], max_speed=t["max_speed"],
+            avoidance=t["avoidance"],
+            rules=os.path.abspath(resolve_path(path, t["rules"])) if "rules" in t else None,
+            gps=GpsSpec(**sensors.get("gps", {})), gripper=GripperSpec(**sensors.get(
+                "gripper", {})), range=RangeSpec(**sensors.get("range", {})),
+            camera=CameraSpec(**camera))
+    team_v = v.get("team", {})
+    if team_v.get("members") is not None:
+        members = tuple(RobotEntry(m["id"], m["type"],
+                                   None if "position" not in m else (
+                                       float(m["position"][0]), float(m["position"][1])),
+                                   m.get("heading")) for m in team_v["members"])
+        team = TeamSpec(size=len(members), mix=(), members=members)
+    else:
+        mix = tuple(team_v.get("mix") or sorted(types))
+        team = TeamSpec(size=team_v.get("size", _T.size), mix=mix)
+    return Scenario(
+        name=v["name"], path=path, rules=os.path.abspath(resolve_path(path, v["rules"])),
+        seed=v["seed"], time_limit=v["time_limit"], dt=v["dt"],
+        arena=ArenaSpec(width=width, height=height,
+                        home_corner=home.get("corner", _A.home_corner),
+                        home_size=home.get("size", _A.home_size),
+                        wall_thickness=arena.get("wall_thickness", _A.wall_thickness)),
+        items=ItemsSpec(count=items.get("count", len(points) if points is not None
+                                        else _I.count),
+                        radius=items.get("radius", _I.radius), mass=items.get("mass", _I.mass),
+                        margin=items.get("margin", _I.margin), positions=points),
+        robot_types=types, team=team,
+        radio=RadioSpec(**v.get("radio", {})), task=TaskSpec(**v.get("task", {})),
+        focus=FocusSpec(**v.get("focus", {})),
+        compute=ComputeSpec(**v.get("compute", {})),
+        ablation=AblationSpec(v.get("ablation", {}).get("label", ""), tuple(sorted(
+            v.get("ablation", {}).get("focus_exempt", [])))),
+    )
+
+
+def check_scenario(path: str | os.PathLike[str], sink: Diagnostics, *,
+                   text: str | bytes | None = None,
+                   registry: MetricRegistry = DEFAULT_REGISTRY,
+                   actions: ActionRegistry = DEFAULT_ACTIONS) -> Scenario | None:
+    """Load and check a scenario file; None (diagnostics in ``sink``) if invalid.
+
+    Every problem is recorded at once: the YAML, the shape (with did-you-mean
+    hints for unknown keys), then the checks that need the whole document
+    (robot types the team names, ids, positions inside the arena, whether the
+    items fit) and the rule files it names, which are checked in turn; their
+    own errors are reported in those files, as a rule file's imports are.
+    ``registry`` and ``actions`` are what the rule files may name.
+
+    >>> sink = Diagnostics()
+    >>> check_scenario("s.yaml", sink, text="version: 1\\nkind: scenario\\nname: x\\n"
+    ...                "rules: r.yaml\\nrobot_types: {bot: {radius: 0}}\\nteam: {mix: [bto]}\\n")
+    >>> for d in sink.items:
+    ...     print(d.format())  # doctest: +NORMALIZE_WHITESPACE
+    s.yaml:5:29: error[range]: expected a number > 0, got 0 (at robot_types.bot.radius)
+    s.yaml:6:14: error[unknown-robot-type]: unknown robot type 'bto' (at team.mix[0]);
+        did you mean 'bot'?
+    s.yaml:4:8: error[rules-missing]: rule file not found: r.yaml (at rules)
+    """
+    path = os.fspath(path)
+    first, dropped = len(sink.items), sink.dropped
+    root = load_yaml(path, text=text, diagnostics=sink)
+    if root is None or not _check_header(root, sink):
+        return None
+    assert isinstance(root, MapNode)
+    value = SCENARIO_SCHEMA.check(root, sink, "")
+    if value is INVALID:  # pragma: no cover - the header check saw a mapping
+        return None
+    _Checker(root, path, value, sink, registry, actions).run()
+    if sink.dropped > dropped or any(d.severity == "error" for d in sink.items[first:]):
+        return None
+    return _build(path, value)
+
+
+def load_scenario(path: str | os.PathLike[str], *,
+                  registry: MetricRegistry = DEFAULT_REGISTRY,
+                  actions: ActionRegistry = DEFAULT_ACTIONS) -> Scenario:
+    """Load a scenario file, raising :class:`~mapfocus.errors.ConfigError` (with
+    every diagnostic, those of the rule files it names included) if invalid.
+
+    >>> sc = load_scenario("scenarios/foraging.yaml")
+    >>> sc.name, len(sc.robots()), os.path.relpath(sc.rules)
+    ('foraging', 4, 'rules/foraging.yaml')
+    """
+    sink = Diagnostics()
+    scenario = check_scenario(path, sink, registry=registry, actions=actions)
+    if scenario is None or sink.has_errors:
+        raise ConfigError(sink.sorted() or [
+            Diagnostic(Mark(os.fspath(path)), "invalid", "invalid scenario file")])
+    return scenario
+
+
+def load_scenario_text(text: str, name: str = "<scenario>", *,
+                       registry: MetricRegistry = DEFAULT_REGISTRY,
+                       actions: ActionRegistry = DEFAULT_ACTIONS) -> Scenario:
+    """Like :func:`load_scenario`, from a string (``rules`` paths resolve from the
+    directory part of ``name``, so from the cwd by default)."""
+    sink = Diagnostics()
+    scenario = check_scenario(name, sink, text=text, registry=registry, actions=actions)
+    if scenario is None or sink.has_errors:
+        raise ConfigError(sink.sorted() or [Diagnostic(Mark(name), "invalid",
+                                                       "invalid scenario file")])
+    return scenario

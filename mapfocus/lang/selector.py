@@ -1,0 +1,569 @@
+"""The Selector: a finite-state automaton choosing one behaviour, winner-take-all.
+
+Section 4.3 of the paper: the focused map is scanned and a set of boolean
+conditions is set; on the basis of the verified conditions and of the
+Selector's current state, one behaviour is triggered. In a rule file::
+
+    conditions:                       # named conditions, reusable
+      holding: "me.holding != none"
+      help_called: "any communication where kind == 'help_call' and sender != me.id"
+    selector:
+      initial: searching
+      states:
+        searching:
+          rules:                      # priority list: the first true one wins
+            - {when: help_called, run: BRING-ITEM-TO-HOME, role: supporter}
+            - {run: GET-ITEM}         # no 'when': always
+          transitions:                # checked first; the first true one fires
+            - {when: holding, to: carrying}
+        carrying:
+          rules:
+            - {run: BRING-ITEM-TO-HOME, role: leader}
+          transitions:
+            - {when: "not holding", to: searching}
+
+``when`` is a named condition, ``not`` and a named condition, or an
+expression of :mod:`mapfocus.lang.conditions`. A decision
+(:meth:`Selector.decide`) is computed apart from ticking the chosen
+behaviour, and returns the work it counted (conditions and objects
+evaluated), so that a simulation can charge it the time bounded on-board
+computing needs while the current behaviour goes on.
+
+Checked before anything runs: unknown behaviours, roles and conditions,
+states that cannot be reached from ``initial`` or cannot be left (a state
+with no transitions is allowed only when declared ``final: true``), rules
+that can never fire because an unconditional rule comes before them.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import networkx as nx
+
+from mapfocus.diagnostics import Diagnostics, Mark, did_you_mean
+from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, SeqNode
+
+
+class CompiledCondition(Protocol):
+    """What the Selector needs of a compiled condition (:mod:`mapfocus.lang.conditions`)."""
+
+    text: str
+
+    def test(self, view: Any, counter: Any = None) -> bool: ...
+
+
+ConditionCompiler = Callable[[str, ScalarNode, str], CompiledCondition | None]
+
+
+@dataclass(frozen=True)
+class Guard:
+    """A ``when``: the name it was written with and the compiled condition."""
+
+    label: str
+    condition: CompiledCondition
+    mark: Mark
+
+
+@dataclass(frozen=True)
+class Choice:
+    """``choose:`` on a rule: the game among me and the mates in my focused map.
+
+    ::
+
+        choose:
+          options: {type: communication, where: "kind == 'help_call' and age < 3"}
+          utility: {closer: position}   # minus the distance to the option's `position`
+          threshold: -20                # (optional) worth less than this: choose none
+
+    Players are me and the robots in my focused map; options are the focused
+    objects of ``type`` that pass ``where``; each option takes one player;
+    ``utility(player, option)`` is minus the distance from the player to the
+    option's point attribute (``location`` for where the object is). The game
+    is solved by :func:`mapfocus.lang.game.solve` (greedy stable assignment, ties by
+    utility, then robot id, then option id: see that module for why). The rule
+    fires only if the solution gives *me* an option; the decision carries it,
+    and the work counted (filter evaluations plus the solver's work).
+    """
+
+    type: str
+    where: CompiledCondition | None
+    attribute: str
+    threshold: float
+    mark: Mark
+
+    def play(self, view: Any) -> tuple[str | None, int]:
+        from mapfocus.lang.conditions import MapView
+        from mapfocus.lang.game import solve
+        from mapfocus.model.space import Point, distance2d
+
+        state = view.state
+        work = 0
+        options: dict[str, Point] = {}
+        for obj in view.objects(self.type):
+            work += 1
+            if self.where is not None and not self.where.test(MapView([obj], state)):
+                continue
+            where = obj.location if self.attribute == "location" else \
+                obj.attributes.get(self.attribute)
+            if isinstance(where, tuple | list) and len(where) in (2, 3):
+                where = Point(*where)
+            if isinstance(where, Point):
+                options[obj.id] = where
+        if not options:
+            return None, work
+        # Players: me and the idle mates I see; a mate that holds an item, or
+        # that sent one of the options (a caller), cannot take one.
+        senders = {view_obj.attributes.get("sender") for view_obj in view.objects(self.type)
+                   if view_obj.id in options}
+        players: dict[str, Point] = {state.robot_id: state.pose}
+        for robot in view.objects("robot"):
+            if isinstance(robot.location, Point) and robot.id != state.robot_id \
+                    and robot.id not in senders and robot.attributes.get("holding") is None:
+                players[robot.id] = robot.location
+        result = solve(players, options,
+                       lambda p, o: -distance2d(players[p], options[o]),
+                       threshold=self.threshold)
+        return result.choice(state.robot_id), work + result.work
+
+
+@dataclass(frozen=True)
+class Rule:
+    """``when -> run`` (in ``role`` for a CB); ``when`` None means always."""
+
+    when: Guard | None
+    run: str
+    role: str | None
+    mark: Mark
+    choose: Choice | None = None
+
+
+@dataclass(frozen=True)
+class Transition:
+    when: Guard
+    to: str
+    mark: Mark
+
+
+@dataclass
+class State:
+    name: str
+    mark: Mark
+    rules: list[Rule] = field(default_factory=list)
+    transitions: list[Transition] = field(default_factory=list)
+    final: bool = False
+
+
+@dataclass
+class SelectorSpec:
+    """The automaton as declared."""
+
+    initial: str
+    states: dict[str, State]
+    mark: Mark
+
+    def graph(self) -> nx.MultiDiGraph:
+        """States as nodes, transitions as edges labelled with their conditions."""
+        g = nx.MultiDiGraph()
+        for s in self.states.values():
+            g.add_node(s.name, initial=s.name == self.initial, final=s.final,
+                       behaviours=[r.run for r in s.rules])
+        for s in self.states.values():
+            for t in s.transitions:
+                if t.to in self.states:
+                    g.add_edge(s.name, t.to, label=t.when.label)
+        return g
+
+
+@dataclass(frozen=True)
+class Decision:
+    """One decision of the Selector: what to run, why, and what it cost."""
+
+    state: str
+    behaviour: str | None
+    role: str | None
+    rule: int | None
+    fired: str | None            # the transition taken this decision, if any
+    conditions: Mapping[str, bool]
+    work_conditions: int
+    work_objects: int
+    choice: str | None = None     # the option the game gave me (``choose:``)
+    work_choices: int = 0         # joint choices evaluated by the game
+
+    @property
+    def work(self) -> int:
+        """All the work counted: conditions, objects examined, joint choices."""
+        return self.work_conditions + self.work_objects + self.work_choices
+
+    @property
+    def key(self) -> str:
+        """The behaviour (and role) as one string: what the tree switches on."""
+        if self.behaviour is None:
+            return ""
+        return self.behaviour if self.role is None else f"{self.behaviour}@{self.role}"
+
+
+class Selector:
+    """The running automaton of one robot."""
+
+    def __init__(self, spec: SelectorSpec, *, counter_factory: Callable[[], Any]) -> None:
+        self.spec = spec
+        self.state = spec.initial
+        self._counter_factory = counter_factory
+
+    def reset(self) -> None:
+        self.state = self.spec.initial
+
+    def decide(self, view: Any) -> Decision:
+        """Fire at most one transition, then pick the first rule whose guard holds."""
+        counter = self._counter_factory()
+        values: dict[str, bool] = {}
+
+        def holds(g: Guard) -> bool:
+            if g.label not in values:
+                values[g.label] = g.condition.test(view, counter)
+            return values[g.label]
+
+        fired = None
+        for t in self.spec.states[self.state].transitions:
+            if holds(t.when):
+                fired = f"{self.state} -> {t.to}"
+                self.state = t.to
+                break
+        state = self.spec.states[self.state]
+        games = 0
+        for i, rule in enumerate(state.rules):
+            if rule.when is not None and not holds(rule.when):
+                continue
+            choice = None
+            if rule.choose is not None:
+                choice, work = rule.choose.play(view)
+                games += work
+                if choice is None:
+                    continue  # the game gives this role to a mate, not to me
+            return Decision(self.state, rule.run, rule.role, i, fired, values,
+                            counter.conditions, counter.objects, choice, games)
+        return Decision(self.state, None, None, None, fired, values, counter.conditions,
+                        counter.objects, None, games)
+
+
+# -- parsing and checking -------------------------------------------------------------------
+@dataclass
+class SelectorContext:
+    """What a selector section may refer to."""
+
+    behaviours: Mapping[str, str]            # name -> layer
+    roles: Mapping[str, tuple[str, ...]]     # CB name -> its roles
+    named: Mapping[str, ScalarNode]          # named conditions
+    compile: ConditionCompiler
+    types: Mapping[str, Any] = field(default_factory=dict)  # object types, for ``choose``
+    failed: frozenset[str] = frozenset()     # named conditions already reported broken
+
+
+def parse_selector(node: Node, ctx: SelectorContext, sink: Diagnostics) -> SelectorSpec | None:
+    """Check a ``selector:`` section and build its spec (None after errors)."""
+    before = len(sink.items)
+    if not isinstance(node, MapNode):
+        sink.error(node.mark, "type", "'selector' is a mapping with 'initial' and 'states'",
+                   key_path="selector")
+        return None
+    _unknown(node, ("initial", "states"), "selector", sink)
+    states_node = node.get("states")
+    if not isinstance(states_node, MapNode) or len(states_node) == 0:
+        sink.error(_at(states_node, node), "missing-key",
+                   "'selector.states' needs at least one state", key_path="selector.states")
+        return None
+    names = states_node.keys()
+    initial = _initial(node, names, sink)
+    guards: dict[str, Guard | None] = {}
+    states: dict[str, State] = {}
+    for name, body in states_node.items():
+        key = states_node.key_node(name)
+        states[name] = _state(name, body, key.mark if key else states_node.mark, names, ctx,
+                              guards, sink)
+    if initial is None or len(sink.items) > before:
+        return None
+    spec = SelectorSpec(initial, states, node.mark)
+    _check_graph(spec, sink)
+    return None if len(sink.items) > before else spec
+
+
+def _initial(node: MapNode, names: list[str], sink: Diagnostics) -> str | None:
+    init = node.get("initial")
+    if init is None:
+        sink.error(node.mark, "missing-key", "'selector.initial' names the first state",
+                   key_path="selector.initial")
+        return None
+    value = getattr(init, "value", None)
+    if value not in names:
+        sink.error(init.mark, "unknown-state", f"unknown state {value!r}",
+                   hint=did_you_mean(str(value), names), key_path="selector.initial")
+        return None
+    return str(value)
+
+
+def _state(name: str, body: Node, mark: Mark, names: list[str], ctx: SelectorContext,
+           guards: dict[str, Guard | None], sink: Diagnostics) -> State:
+    where = f"selector.states.{name}"
+    state = State(name, mark)
+    if not isinstance(body, MapNode):
+        sink.error(body.mark, "type", f"state '{name}' is a mapping with 'rules'", key_path=where)
+        return state
+    _unknown(body, ("rules", "transitions", "final", "doc"), where, sink)
+    final = body.get("final")
+    state.final = bool(getattr(final, "value", False))
+    rules = body.get("rules")
+    if not isinstance(rules, SeqNode) or not rules.items:
+        sink.error(_at(rules, body), "missing-key",
+                   f"state '{name}' needs a non-empty 'rules' list (condition -> behaviour)",
+                   key_path=f"{where}.rules")
+    else:
+        for i, r in enumerate(rules.items):
+            rule = _rule(r, f"{where}.rules[{i}]", ctx, guards, sink)
+            if rule is not None:
+                state.rules.append(rule)
+        _check_shadowing(state, where, sink)
+    transitions = body.get("transitions")
+    if isinstance(transitions, SeqNode):
+        for i, t in enumerate(transitions.items):
+            tr = _transition(t, f"{where}.transitions[{i}]", names, ctx, guards, sink)
+            if tr is not None:
+                state.transitions.append(tr)
+    elif transitions is not None:
+        sink.error(transitions.mark, "type", "'transitions' is a list",
+                   key_path=f"{where}.transitions")
+    return state
+
+
+def _check_shadowing(state: State, where: str, sink: Diagnostics) -> None:
+    for i, rule in enumerate(state.rules[:-1]):
+        if rule.when is None:
+            later = state.rules[i + 1]
+            sink.error(later.mark, "unreachable-rule",
+                       f"rule {i + 2} of state '{state.name}' can never fire: rule {i + 1} "
+                       "has no 'when' and always wins", key_path=f"{where}.rules[{i + 1}]")
+            return
+
+
+def _guard(node: Node | None, where: str, ctx: SelectorContext, guards: dict[str, Guard | None],
+           sink: Diagnostics) -> Guard | None:
+    if not (isinstance(node, ScalarNode) and isinstance(node.value, str)):
+        if node is not None:
+            sink.error(node.mark, "type", "'when' is a condition name or an expression",
+                       key_path=where)
+        return None
+    text = node.value.strip()
+    negated = re.fullmatch(r"not\s+([A-Za-z_]\w*)", text)
+    if negated and negated.group(1) in ctx.named:
+        inner = _guard(ScalarNode(node.mark, negated.group(1), node.tag, node.style), where,
+                       ctx, guards, sink)
+        return None if inner is None else Guard(text, _Not(inner.condition), node.mark)
+    if text in ctx.failed:
+        # Reported where it is defined; keep the rule or transition, so the
+        # automaton's shape is still checked without a cascade of errors.
+        return Guard(text, _Broken(text), node.mark)
+    if text in ctx.named:
+        source, label = ctx.named[text], text
+    elif text.isidentifier() and text not in ("true", "false"):
+        sink.error(node.mark, "unknown-condition", f"unknown condition '{text}'",
+                   hint=did_you_mean(text, ctx.named), key_path=where)
+        return None
+    else:
+        source, label = node, text
+    if label not in guards:
+        compiled = ctx.compile(str(source.value), source, where)
+        guards[label] = None if compiled is None else Guard(label, compiled, source.mark)
+    g = guards[label]
+    return None if g is None else Guard(g.label, g.condition, node.mark)
+
+
+class _Broken:
+    """Stands for a named condition that did not compile (never true)."""
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+
+    def test(self, view: Any, counter: Any = None) -> bool:
+        return False
+
+
+class _Not:
+    """``not <named condition>`` in a ``when``."""
+
+    def __init__(self, inner: CompiledCondition) -> None:
+        self.inner = inner
+        self.text = f"not ({inner.text})"
+
+    def test(self, view: Any, counter: Any = None) -> bool:
+        return not self.inner.test(view, counter)
+
+
+def _rule(node: Node, where: str, ctx: SelectorContext, guards: dict[str, Guard | None],
+          sink: Diagnostics) -> Rule | None:
+    if not isinstance(node, MapNode):
+        sink.error(node.mark, "type", "a rule is a mapping {when, run[, role]}", key_path=where)
+        return None
+    before = len(sink.items)
+    _unknown(node, ("when", "run", "role", "choose"), where, sink)
+    if len(sink.items) > before:
+        return None  # a misspelt key (e.g. 'if' for 'when') must not read as "always"
+    run = node.get("run")
+    name = getattr(run, "value", None)
+    if run is None or not isinstance(name, str):
+        sink.error(_at(run, node), "missing-key", "a rule needs 'run: <behaviour>'",
+                   key_path=f"{where}.run")
+        return None
+    if name not in ctx.behaviours:
+        sink.error(run.mark, "unknown-behaviour", f"unknown behaviour '{name}'",
+                   hint=did_you_mean(name, ctx.behaviours), key_path=f"{where}.run")
+        return None
+    role = _role(node, name, where, ctx, sink)
+    when_node = node.get("when")
+    when = None if when_node is None else _guard(when_node, f"{where}.when", ctx, guards, sink)
+    if when_node is not None and when is None:
+        return None
+    choose_node = node.get("choose")
+    choose = None if choose_node is None else _choice(choose_node, f"{where}.choose", ctx, sink)
+    if choose_node is not None and choose is None:
+        return None
+    return Rule(when, name, role, node.mark, choose)
+
+
+_UTILITIES = ("closer",)
+
+
+def _choice(node: Node, where: str, ctx: SelectorContext, sink: Diagnostics) -> Choice | None:
+    if not isinstance(node, MapNode):
+        sink.error(node.mark, "type", "'choose' is a mapping {options, utility[, threshold]}",
+                   key_path=where)
+        return None
+    before = len(sink.items)
+    _unknown(node, ("options", "utility", "threshold"), where, sink)
+    options = node.get("options")
+    otype, filt = None, None
+    if not isinstance(options, MapNode) or not isinstance(getattr(options.get("type"), "value",
+                                                                   None), str):
+        sink.error(_at(options, node), "missing-key",
+                   "'choose.options' needs {type: <object type>[, where: <condition>]}",
+                   key_path=f"{where}.options")
+    else:
+        _unknown(options, ("type", "where"), f"{where}.options", sink)
+        type_node = options.get("type")
+        otype = str(type_node.value)  # type: ignore[union-attr]
+        if otype not in ctx.types:
+            sink.error(type_node.mark, "unknown-type",  # type: ignore[union-attr]
+                       f"unknown object type '{otype}'", hint=did_you_mean(otype, ctx.types),
+                       key_path=f"{where}.options.type")
+        filt = _option_filter(options.get("where"), otype, f"{where}.options.where", ctx, sink)
+    attribute = _utility(node.get("utility"), node, where, sink)
+    threshold = getattr(node.get("threshold"), "value", -1e9)
+    if isinstance(threshold, bool) or not isinstance(threshold, int | float):
+        sink.error(_at(node.get("threshold"), node), "type", "'threshold' is a number",
+                   key_path=f"{where}.threshold")
+    if len(sink.items) > before or otype is None or attribute is None:
+        return None
+    return Choice(otype, filt, attribute, float(threshold), node.mark)
+
+
+def _option_filter(node: Node | None, otype: str, where: str, ctx: SelectorContext,
+                   sink: Diagnostics) -> CompiledCondition | None:
+    if node is None:
+        return None
+    if not (isinstance(node, ScalarNode) and isinstance(node.value, str)):
+        sink.error(node.mark, "type", "'where' is a condition (a string)", key_path=where)
+        return None
+    # Compiled as "any TYPE where ...": shift the origin so columns land in the string.
+    prefix = f"any {otype} where "
+    shifted = ScalarNode(Mark(node.mark.path, node.mark.line, node.mark.col - len(prefix)),
+                         prefix + node.value, node.tag, node.style)
+    return ctx.compile(shifted.value, shifted, where)  # type: ignore[arg-type]
+
+
+def _utility(node: Node | None, holder: MapNode, where: str, sink: Diagnostics) -> str | None:
+    if isinstance(node, MapNode) and len(node) == 1:
+        (kind, arg), = node.items()
+        if kind in _UTILITIES and isinstance(getattr(arg, "value", None), str):
+            return str(arg.value)  # type: ignore[union-attr]
+    sink.error(_at(node, holder), "choose-utility",
+               "'utility' is {closer: <point attribute of the option, or location>}",
+               hint="utility = minus the distance from a player to that point",
+               key_path=f"{where}.utility")
+    return None
+
+
+def _role(node: MapNode, name: str, where: str, ctx: SelectorContext,
+          sink: Diagnostics) -> str | None:
+    role_node = node.get("role")
+    roles = ctx.roles.get(name)
+    if roles is None:
+        if role_node is not None:
+            sink.error(role_node.mark, "role-on-non-cb",
+                       f"'{name}' is not a cooperative behaviour: it has no roles",
+                       key_path=f"{where}.role")
+        return None
+    role = getattr(role_node, "value", None)
+    if role_node is None:
+        sink.error(node.mark, "missing-role", f"CB '{name}' is run in a role: add "
+                   f"'role: <{'|'.join(roles)}>'", key_path=f"{where}.role")
+        return None
+    if role not in roles:
+        sink.error(role_node.mark, "unknown-role", f"CB '{name}' has no role {role!r}",
+                   hint=did_you_mean(str(role), roles) or "its roles: " + ", ".join(roles),
+                   key_path=f"{where}.role")
+        return None
+    return str(role)
+
+
+def _transition(node: Node, where: str, names: list[str], ctx: SelectorContext,
+                guards: dict[str, Guard | None], sink: Diagnostics) -> Transition | None:
+    if not isinstance(node, MapNode):
+        sink.error(node.mark, "type", "a transition is a mapping {when, to}", key_path=where)
+        return None
+    _unknown(node, ("when", "to"), where, sink)
+    to = node.get("to")
+    target = getattr(to, "value", None)
+    if to is None or target not in names:
+        sink.error(_at(to, node), "unknown-state" if to is not None else "missing-key",
+                   f"unknown state {target!r}" if to is not None
+                   else "a transition needs 'to: <state>'",
+                   hint=did_you_mean(str(target), names) if to is not None else None,
+                   key_path=f"{where}.to")
+        return None
+    if node.get("when") is None:
+        sink.error(node.mark, "missing-key", "a transition needs 'when'", key_path=f"{where}.when")
+        return None
+    when = _guard(node.get("when"), f"{where}.when", ctx, guards, sink)
+    return None if when is None else Transition(when, str(target), node.mark)
+
+
+def _check_graph(spec: SelectorSpec, sink: Diagnostics) -> None:
+    g = spec.graph()
+    reachable = nx.descendants(g, spec.initial) | {spec.initial}
+    for s in spec.states.values():
+        where = f"selector.states.{s.name}"
+        if s.name not in reachable:
+            sink.error(s.mark, "unreachable-state",
+                       f"state '{s.name}' cannot be reached from '{spec.initial}'",
+                       key_path=where)
+        elif not s.final and len(spec.states) > 1 and not any(
+                t.to != s.name for t in s.transitions):
+            sink.error(s.mark, "dead-end-state",
+                       f"state '{s.name}' cannot be left: add a transition, or 'final: true'",
+                       key_path=where)
+
+
+def _unknown(node: MapNode, allowed: tuple[str, ...], where: str, sink: Diagnostics) -> None:
+    for key, _ in node.items():
+        if key not in allowed:
+            kn = node.key_node(key)
+            sink.error(kn.mark if kn else node.mark, "unknown-key", f"unknown key '{key}'",
+                       hint=did_you_mean(key, allowed) or "allowed keys: " + ", ".join(allowed),
+                       key_path=f"{where}.{key}")
+
+
+def _at(node: Node | None, fallback: Node) -> Mark:
+    """Where to report: ``node`` when it exists (even an empty mapping), else ``fallback``."""
+    return fallback.mark if node is None else node.mark

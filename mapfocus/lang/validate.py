@@ -1,0 +1,154 @@
+"""``mapfocus validate``: check files and folders, report every problem at once.
+
+Each YAML file under the given paths is loaded with the bounded loader,
+its ``version`` and ``kind`` are checked, and it is checked as a document of
+its kind (``rules`` and ``behaviours`` by :func:`~mapfocus.lang.rules.check_rules`,
+``scenario`` by :func:`~mapfocus.lang.scenario.check_scenario`). The result lists
+every diagnostic of every file, sorted by position, de-duplicated (an
+imported file is reported once).
+
+>>> report = validate_paths(["rules"])
+>>> report.ok, report.files[:1]
+(True, ['rules/focus.yaml'])
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from mapfocus.diagnostics import DEFAULT_CAP, Diagnostic, Diagnostics, Mark, did_you_mean
+from mapfocus.focus.metrics import DEFAULT_REGISTRY, MetricRegistry
+from mapfocus.lang.rules import KINDS, check_rules
+from mapfocus.lang.scenario import check_scenario
+from mapfocus.lang.yamlsource import MapNode, load_yaml
+
+YAML_SUFFIXES = (".yaml", ".yml")
+#: Every file kind validate knows.
+ALL_KINDS = (*KINDS, "scenario")
+
+
+class UsageError(Exception):
+    """A path that does not exist: the caller's mistake, exit status 2."""
+
+
+@dataclass
+class ValidationReport:
+    """Files checked and the problems found."""
+
+    files: list[str] = field(default_factory=list)
+    diagnostics: list[Diagnostic] = field(default_factory=list)
+    dropped: int = 0
+
+    @property
+    def errors(self) -> list[Diagnostic]:
+        return [d for d in self.diagnostics if d.severity == "error"]
+
+    @property
+    def ok(self) -> bool:
+        return not self.errors and self.dropped == 0
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "ok": self.ok,
+            "files": self.files,
+            "errors": len(self.errors),
+            "dropped": self.dropped,
+            "diagnostics": [d.to_json() for d in self.diagnostics],
+        }
+
+
+def yaml_files(path: str) -> list[str]:
+    """YAML files at ``path`` (itself, or below it, sorted; hidden folders skipped)."""
+    if os.path.isfile(path):
+        return [path]
+    found: list[str] = []
+    for root, dirs, names in os.walk(path):
+        dirs[:] = sorted(d for d in dirs if not d.startswith("."))
+        found.extend(os.path.join(root, n) for n in sorted(names) if n.endswith(YAML_SUFFIXES))
+    return found
+
+
+def check_file(path: str, sink: Diagnostics, *,
+               registry: MetricRegistry = DEFAULT_REGISTRY) -> None:
+    """Check one file as the kind it declares, recording problems in ``sink``.
+
+    Rule and behaviour files load through :func:`~mapfocus.lang.rules.check_rules`,
+    which checks the header (version, kind) itself: one parse per file. Only
+    a file whose kind the rule loader does not know is read again, to send a
+    scenario to :func:`~mapfocus.lang.scenario.check_scenario` or to suggest the
+    right kind among all of them.
+    """
+    before = len(sink.items)
+    check_rules(path, sink, registry=registry)
+    for i, d in enumerate(sink.items[before:], start=before):
+        if d.code == "unknown-kind" and d.mark.path == path:
+            kind = _declared_kind(path)
+            if kind == "scenario":
+                del sink.items[before:]
+                check_scenario(path, sink, registry=registry)
+                return
+            if isinstance(kind, str):
+                hint = did_you_mean(kind, ALL_KINDS) or "one of: " + ", ".join(ALL_KINDS)
+                sink.items[i] = dataclasses.replace(d, hint=hint)
+            return
+
+
+def _declared_kind(path: str) -> object:
+    root = load_yaml(path, diagnostics=Diagnostics())
+    kind = root.get("kind") if isinstance(root, MapNode) else None
+    return getattr(kind, "value", None)
+
+
+def validate_paths(paths: Sequence[str | os.PathLike[str]], *, cap: int = DEFAULT_CAP,
+                   registry: MetricRegistry = DEFAULT_REGISTRY) -> ValidationReport:
+    """Check every YAML file under ``paths``.
+
+    Raises :class:`UsageError` for a path that does not exist. A folder with
+    no YAML file in it is an error (``no-yaml-files``): nothing was checked.
+    """
+    sink = Diagnostics(cap=cap)
+    report = ValidationReport()
+    for raw in paths:
+        path = os.fspath(raw)
+        if not os.path.exists(path):
+            raise UsageError(f"no such file or directory: {path}")
+        files = yaml_files(path)
+        if not files:
+            sink.error(Mark(path), "no-yaml-files", "no .yaml or .yml file found here")
+        for f in files:
+            if f not in report.files:
+                report.files.append(f)
+                check_file(f, sink, registry=registry)
+    report.diagnostics = _unique(sink.sorted())
+    report.dropped = sink.dropped
+    return report
+
+
+def _unique(items: Iterable[Diagnostic]) -> list[Diagnostic]:
+    seen: set[tuple[Mark, str, str]] = set()
+    out = []
+    for d in items:
+        key = (d.mark, d.code, d.message)
+        if key not in seen:
+            seen.add(key)
+            out.append(d)
+    return out
+
+
+def format_report(report: ValidationReport) -> str:
+    """Text output: one line per diagnostic, then a summary line."""
+    lines = [d.format() for d in report.diagnostics]
+    if report.dropped:
+        lines.append(f"... and {report.dropped} more problems not shown")
+    n_err = len(report.errors) + report.dropped
+    n_files = len(report.files)
+    plural = "" if n_files == 1 else "s"
+    if n_err:
+        lines.append(f"{n_err} error{'s' if n_err != 1 else ''} in {n_files} file{plural}")
+    else:
+        lines.append(f"{n_files} file{plural} valid")
+    return "\n".join(lines)

@@ -1,0 +1,182 @@
+"""The World Modeler: the only writer of the world model (section 3.1).
+
+Sensor processors turn readings into world-model operations; the modeler
+applies them, one batch atomically, and keeps the change log that readers
+consume. A communication device is just another sensor: received messages are
+interpreted into objects of type ``communication`` or ``intention``.
+
+A :class:`SensorProcessor` has two halves, so that both runtimes can drive
+the same code:
+
+* :meth:`~SensorProcessor.read` acquires a raw reading from the device
+  (a simulator's sensor model, or the robot's driver);
+* :meth:`~SensorProcessor.interpret` turns it into :data:`Op` s, reading the
+  current world model through a snapshot ("also on the basis of the current
+  state of the world model"). This is where a camera spends its 200 ms.
+
+The runtimes (:mod:`mapfocus.runtime`) decide when each sensor runs; the
+modeler only serialises the writes.
+
+>>> from mapfocus.model.space import Point
+>>> from mapfocus.model.worldobject import WorldObject
+>>> wm = WorldModeler()
+>>> wm.apply([Insert(WorldObject("i1", "item", Point(1, 1))),
+...           Upsert(WorldObject("i2", "item", Point(2, 2)))])
+2
+>>> wm.apply([Delete("i1")]); sorted(wm.view.snapshot())
+3
+['i2']
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any, ClassVar, Protocol, TypeAlias, runtime_checkable
+
+from mapfocus.errors import DuplicateObjectError, ObjectNotFoundError, UnknownTypeError
+from mapfocus.model.objecttypes import TypeRegistry
+from mapfocus.model.worldmodel import DEFAULT_HISTORY, Snapshot, WorldModel, WorldModelView
+from mapfocus.model.worldobject import WorldObject
+
+
+@dataclass(frozen=True, slots=True)
+class Insert:
+    """Add a new object; its id must not be in the model."""
+
+    obj: WorldObject
+
+
+@dataclass(frozen=True, slots=True)
+class Update:
+    """Replace an existing object by a new value with the same id."""
+
+    obj: WorldObject
+
+
+@dataclass(frozen=True, slots=True)
+class Upsert:
+    """Insert, or update when the id is already there."""
+
+    obj: WorldObject
+
+
+@dataclass(frozen=True, slots=True)
+class Delete:
+    """Remove an object; ``missing_ok`` makes deleting an absent id a no-op."""
+
+    object_id: str
+    missing_ok: bool = False
+
+
+Op: TypeAlias = Insert | Update | Upsert | Delete
+
+
+@runtime_checkable
+class SensorProcessor(Protocol):
+    """A sensor and its interpretation, run concurrently with the others.
+
+    ``period`` is the time between acquisitions (s); ``latency`` is the
+    interpretation time the simulated runtime charges (s; the threaded
+    runtime takes however long :meth:`interpret` really takes). A processor
+    busy interpreting skips the acquisitions that fall due meanwhile, as a
+    frame grabber drops frames.
+    """
+
+    name: str
+    period: float
+    latency: float
+
+    def read(self, t: float) -> Any:
+        """Acquire a raw reading at time ``t``; None means nothing to report."""
+        ...
+
+    def interpret(self, reading: Any, world: Snapshot, t: float) -> Iterable[Op]:
+        """World-model operations for ``reading`` (must not block other sensors)."""
+        ...
+
+
+class WorldModeler:
+    """Owns a :class:`~mapfocus.model.worldmodel.WorldModel`; applies operations to it.
+
+    With ``types`` given, every inserted or updated object is checked against
+    the declared types and attributes, and a bad one is refused with
+    :class:`~mapfocus.errors.UnknownTypeError` before anything is written.
+    """
+
+    #: Prefix of ``WorldObject.source`` for sensed objects.
+    SENSOR_SOURCE: ClassVar[str] = "sensor:"
+
+    def __init__(
+        self,
+        *,
+        types: TypeRegistry | None = None,
+        history: int = DEFAULT_HISTORY,
+        cell_size: float = 1.0,
+    ) -> None:
+        self._model = WorldModel(history=history, cell_size=cell_size)
+        self._view = WorldModelView(self._model)
+        self.types = types
+
+    @property
+    def view(self) -> WorldModelView:
+        """The read-only view to hand to every other module."""
+        return self._view
+
+    def apply(self, ops: Iterable[Op]) -> int:
+        """Apply ``ops`` in order, atomically w.r.t. readers; return the new version.
+
+        The batch is validated first, so a refused batch writes nothing.
+        """
+        batch = list(ops)
+        model = self._model
+        with model.lock:
+            self._check(batch)
+            for op in batch:
+                self._apply_one(op)
+            return model.version
+
+    def process(self, sensor: SensorProcessor, reading: Any, t: float) -> int:
+        """Interpret ``reading`` of ``sensor`` against a snapshot and apply it."""
+        ops = sensor.interpret(reading, self._model.snapshot(), t)
+        return self.apply(ops)
+
+    def _apply_one(self, op: Op) -> None:
+        model = self._model
+        if isinstance(op, Insert):
+            model._insert(op.obj)
+        elif isinstance(op, Update):
+            model._update(op.obj)
+        elif isinstance(op, Upsert):
+            if model._contains(op.obj.id):
+                model._update(op.obj)
+            else:
+                model._insert(op.obj)
+        elif isinstance(op, Delete):
+            if op.missing_ok and not model._contains(op.object_id):
+                return
+            model._delete(op.object_id)
+        else:
+            raise TypeError(f"not a world-model operation: {op!r}")
+
+    def _check(self, batch: Sequence[Op]) -> None:
+        present: dict[str, bool] = {}
+        for op in batch:
+            if isinstance(op, Delete):
+                oid = op.object_id
+                exists = present.get(oid, self._model._contains(oid))
+                if not exists and not op.missing_ok:
+                    raise ObjectNotFoundError(oid)
+                present[oid] = False
+                continue
+            if self.types is not None:
+                problems = self.types.problems(op.obj)
+                if problems:
+                    raise UnknownTypeError(f"object '{op.obj.id}': " + "; ".join(problems))
+            oid = op.obj.id
+            exists = present.get(oid, self._model._contains(oid))
+            if isinstance(op, Update) and not exists:
+                raise ObjectNotFoundError(oid)
+            if isinstance(op, Insert) and exists:
+                raise DuplicateObjectError(f"object '{oid}' is already in the world model")
+            present[oid] = True

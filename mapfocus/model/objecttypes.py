@@ -1,0 +1,149 @@
+"""Declared object types and message types (the ``types:`` and ``messages:``
+sections that rule files share).
+
+A :class:`TypeRegistry` knows, for every object type, its attributes and
+their value types, and where its objects may be located (at a point, at
+EVERYWHERE, or either). Later checks use it to say "unknown attribute" with a
+file position, and the World Modeler uses it to refuse malformed objects.
+
+The six types of the paper's case study are built in (declared in
+``mapfocus/data/builtin_types.yaml``); rule files add their own types, and
+may add attributes to existing ones.
+
+>>> from mapfocus.model.space import Point
+>>> from mapfocus.model.worldobject import WorldObject
+>>> reg = TypeRegistry.builtin()
+>>> sorted(reg.object_types)
+['communication', 'home', 'intention', 'item', 'obstacle', 'robot']
+>>> reg.problems(WorldObject("i1", "item", Point(1, 2), {"colr": "red"}))
+["type 'item' has no attribute 'colr'"]
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from mapfocus.model.space import EVERYWHERE, Everywhere
+from mapfocus.model.worldobject import WorldObject
+
+AttrKind = Literal["str", "int", "float", "bool", "id", "point", "any"]
+Placement = Literal["point", "everywhere", "any"]
+
+ATTR_KINDS: tuple[AttrKind, ...] = ("str", "int", "float", "bool", "id", "point", "any")
+PLACEMENTS: tuple[Placement, ...] = ("point", "everywhere", "any")
+
+
+def value_matches(kind: AttrKind, value: Any) -> bool:
+    """True when ``value`` is acceptable for an attribute of ``kind``.
+
+    ``id`` is an object or robot id (a string); ``point`` a 2- or 3-tuple of
+    finite numbers; ``None`` is accepted for every kind (attribute unset).
+
+    >>> value_matches("float", 1), value_matches("float", True), value_matches("id", "r2")
+    (True, False, True)
+    """
+    if value is None or kind == "any":
+        return True
+    if kind in ("str", "id"):
+        return isinstance(value, str)
+    if kind == "bool":
+        return isinstance(value, bool)
+    if kind == "int":
+        return isinstance(value, int) and not isinstance(value, bool)
+    if kind == "float":
+        return isinstance(value, int | float) and not isinstance(value, bool)
+    if kind == "point":
+        return (
+            isinstance(value, tuple | list)
+            and len(value) in (2, 3)
+            and all(isinstance(c, int | float) and math.isfinite(c) for c in value)
+        )
+    return False
+
+
+@dataclass(frozen=True)
+class AttributeSpec:
+    """One declared attribute: its value kind and documentation."""
+
+    name: str
+    kind: AttrKind = "any"
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class ObjectType:
+    """A declared object type."""
+
+    name: str
+    attributes: Mapping[str, AttributeSpec] = field(default_factory=dict)
+    placement: Placement = "any"
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class MessageType:
+    """A declared message type with its fields."""
+
+    name: str
+    fields: Mapping[str, AttributeSpec] = field(default_factory=dict)
+    doc: str = ""
+
+
+@dataclass
+class TypeRegistry:
+    """Object and message types known to a robot's rules."""
+
+    object_types: dict[str, ObjectType] = field(default_factory=dict)
+    message_types: dict[str, MessageType] = field(default_factory=dict)
+
+    @classmethod
+    def builtin(cls) -> TypeRegistry:
+        """A new registry holding the paper's six object types (declared in
+        ``mapfocus/data/builtin_types.yaml``)."""
+        from mapfocus.lang.rules import builtin_types  # rules builds on this module
+
+        return builtin_types().copy()
+
+    def copy(self) -> TypeRegistry:
+        return TypeRegistry(dict(self.object_types), dict(self.message_types))
+
+    def add_object_type(self, otype: ObjectType) -> None:
+        """Declare ``otype``; an existing type gains its attributes (merged)."""
+        old = self.object_types.get(otype.name)
+        if old is None:
+            self.object_types[otype.name] = otype
+            return
+        merged = dict(old.attributes)
+        merged.update(otype.attributes)
+        placement = otype.placement if otype.placement != "any" else old.placement
+        self.object_types[otype.name] = ObjectType(
+            otype.name, merged, placement, otype.doc or old.doc
+        )
+
+    def add_message_type(self, mtype: MessageType) -> None:
+        self.message_types[mtype.name] = mtype
+
+    def problems(self, obj: WorldObject) -> list[str]:
+        """What is wrong with ``obj`` under these declarations (empty if fine)."""
+        otype = self.object_types.get(obj.type)
+        if otype is None:
+            return [f"unknown object type '{obj.type}'"]
+        out: list[str] = []
+        is_ew = isinstance(obj.location, Everywhere)
+        if otype.placement == "point" and is_ew:
+            out.append(f"objects of type '{obj.type}' are located at a point, not EVERYWHERE")
+        if otype.placement == "everywhere" and obj.location is not EVERYWHERE:
+            out.append(f"objects of type '{obj.type}' are located EVERYWHERE")
+        for name, value in obj.attributes.items():
+            spec = otype.attributes.get(name)
+            if spec is None:
+                out.append(f"type '{obj.type}' has no attribute '{name}'")
+            elif not value_matches(spec.kind, value):
+                out.append(
+                    f"attribute '{name}' of type '{obj.type}' expects {spec.kind}, "
+                    f"got {type(value).__name__}"
+                )
+        return out

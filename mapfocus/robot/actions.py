@@ -1,0 +1,371 @@
+"""Action primitives: the leaves that behaviours are built from.
+
+An LLB binds one registered action to parameters (``move_to_nearest`` with
+``type: item, speed: 0.4``). Actions are py_trees behaviours written the
+py_trees way: configuration in ``__init__``, binding to the robot in
+``setup()``, reset in ``initialise()``, a non-blocking ``update()`` that
+issues commands through the :class:`~mapfocus.robot.adapter.RobotAdapter` and
+returns at once. They read the world only through the robot's focused map.
+
+Every action is registered by name with typed parameters and documentation
+in an :class:`ActionRegistry` (BehaviorTree.CPP style); YAML files may only
+use registered names, checked before anything is built. ``mapfocus
+primitives`` lists them.
+
+>>> sorted(DEFAULT_ACTIONS.names())[:4]
+['answer_call', 'call_for_help', 'catch_item', 'cb_watch_mate']
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+import py_trees
+from py_trees.common import Status
+
+from mapfocus.bt.lean import LeanBehaviour
+from mapfocus.errors import RegistryError
+from mapfocus.focus.metrics import Param
+from mapfocus.model.focusedmap import FocusedMap
+from mapfocus.model.messages import Message
+from mapfocus.model.robotstate import RobotState
+from mapfocus.model.space import Everywhere, Point, distance2d
+from mapfocus.model.worldobject import WorldObject
+from mapfocus.robot.adapter import RobotAdapter
+
+# Module constants: an enum member read through its class costs ~20 globals' reads.
+_SUCCESS, _FAILURE, _RUNNING = Status.SUCCESS, Status.FAILURE, Status.RUNNING
+
+
+@dataclass(slots=True)
+class RobotContext:
+    """What a robot's behaviours are bound to: its adapter, focused map,
+    random generator and blackboard namespace (``/<robot id>``)."""
+
+    robot_id: str
+    adapter: RobotAdapter
+    focused_map: FocusedMap
+    rng: np.random.Generator
+    state_override: Callable[[], RobotState] | None = None
+    extras: dict[str, Any] = field(default_factory=dict)  # per-robot state of primitives
+    _seq: int = field(default=0, init=False)
+    _partner: str | None = field(default=None, init=False)
+    # One robot state per clock reading: many leaves ask for it in one tick.
+    _cached: tuple[float, RobotState] | None = field(default=None, init=False, repr=False)
+
+    @property
+    def partner(self) -> str | None:
+        """The mate the handshake gave this robot (set by the cooperative primitives)."""
+        return self._partner
+
+    @partner.setter
+    def partner(self, value: str | None) -> None:
+        if value != self._partner:
+            self._partner = value
+            self._cached = None
+
+    @property
+    def namespace(self) -> str:
+        return f"/{self.robot_id}"
+
+    def state(self) -> RobotState:
+        """The adapter's state, with the partner the handshake gave this robot."""
+        now = self.adapter.now()
+        cached = self._cached
+        if cached is not None and cached[0] == now and self.state_override is None:
+            return cached[1]
+        state = self.state_override() if self.state_override else self.adapter.state()
+        if state.partner != self._partner:
+            state = state.with_partner(self._partner)
+        self._cached = (now, state)
+        return state
+
+    def forget_state(self) -> None:
+        """Drop the cached state (after a command that changes it at once, e.g. grip)."""
+        self._cached = None
+
+    def now(self) -> float:
+        return self.adapter.now()
+
+    def next_seq(self) -> int:
+        self._seq += 1
+        return self._seq
+
+    def blackboard(self, owner: str) -> py_trees.blackboard.Client:
+        """A blackboard client confined to this robot's namespace."""
+        return py_trees.blackboard.Client(name=f"{self.robot_id}:{owner}",
+                                          namespace=self.namespace)
+
+
+class Action(LeanBehaviour):
+    """Base of action primitives: ``ctx`` is bound in :meth:`setup`.
+
+    A :class:`~mapfocus.bt.lean.LeanBehaviour`: a genuine py_trees behaviour
+    with py_trees' tick semantics that skips its per-tick bookkeeping (the
+    per-robot tick is a hot path; see :mod:`mapfocus.bt.lean`).
+    """
+
+    __slots__ = ("ctx",)
+
+    primitive: ClassVar[str] = ""
+    params: ClassVar[Mapping[str, Param]] = {}
+
+    def __init__(self, name: str, ctx: RobotContext, **params: Any) -> None:
+        super().__init__(name)
+        self.ctx = ctx
+        self.configure(**params)
+
+    def configure(self, *args: Any, **params: Any) -> None:
+        """Keep the (validated) parameters; subclasses override."""
+
+    def _steer(self, target: Point, speed: float, tolerance: float) -> Status:
+        pose = self.ctx.state().pose
+        d = distance2d(pose, target)
+        if d <= tolerance:
+            self.ctx.adapter.drive(0.0, 0.0)
+            return _SUCCESS
+        v = min(speed, d / 0.05) / d  # never overshoot in one 50 ms step
+        self.ctx.adapter.drive((target.x - pose.x) * v, (target.y - pose.y) * v)
+        return _RUNNING
+
+
+def _nearest(objs: tuple[WorldObject, ...] | Any, pose: Point) -> WorldObject | None:
+    best, best_d = None, math.inf
+    for o in objs:
+        if isinstance(o.location, Everywhere):
+            continue
+        d = distance2d(o.location, pose)
+        if d < best_d or (d == best_d and best is not None and o.id < best.id):
+            best, best_d = o, d
+    return best
+
+
+class Wander(Action):
+    """Move at ``speed`` in a random direction, changing it every ``turn_every``
+    s, and at once when the GPS says the robot made less than a third of the
+    commanded way over the last ``stuck_after`` s (a wall, which the range
+    scanners do not see, or a crowd)."""
+
+    primitive = "wander"
+    params = {"speed": Param("float", 0.3, min=0.0, doc="m/s"),
+              "turn_every": Param("float", 2.0, min=0.01, doc="seconds between turns"),
+              "stuck_after": Param("float", 1.0, min=0.01,
+                                   doc="seconds of too little progress before turning")}
+
+    def configure(self, *, speed: float = 0.3, turn_every: float = 2.0,
+                  stuck_after: float = 1.0) -> None:
+        self.speed, self.turn_every, self.stuck_after = speed, turn_every, stuck_after
+        self._heading, self._next_turn = 0.0, -math.inf
+        self._check: tuple[float, float, float] | None = None  # (time, x, y)
+
+    def initialise(self) -> None:
+        self._next_turn = -math.inf
+        self._check = None
+
+    def _stuck(self, now: float) -> bool:
+        pose = self.ctx.state().pose
+        check = self._check
+        if check is None or now - check[0] >= self.stuck_after:
+            self._check = (now, pose.x, pose.y)
+            if check is not None:
+                made = math.hypot(pose.x - check[1], pose.y - check[2])
+                return made < self.speed * (now - check[0]) / 3
+        return False
+
+    def update(self) -> Status:
+        now = self.ctx.now()
+        if now >= self._next_turn or self._stuck(now):
+            self._heading = float(self.ctx.rng.uniform(-math.pi, math.pi))
+            self._next_turn = now + self.turn_every
+        self.ctx.adapter.drive(self.speed * math.cos(self._heading),
+                               self.speed * math.sin(self._heading))
+        return _RUNNING
+
+
+class MoveToNearest(Action):
+    """Move toward the nearest focused object of ``type``; SUCCESS within
+    ``tolerance``, FAILURE when the focused map holds none."""
+
+    primitive = "move_to_nearest"
+    params = {"type": Param("type", doc="object type"),
+              "speed": Param("float", 0.4, min=0.0, doc="m/s"),
+              "tolerance": Param("float", 0.2, min=0.0, doc="arrival distance, m")}
+
+    def configure(self, *, type: str, speed: float = 0.4, tolerance: float = 0.2) -> None:
+        self.type, self.speed, self.tolerance = type, speed, tolerance
+
+    def update(self) -> Status:
+        target = _nearest(self.ctx.focused_map.of_type(self.type), self.ctx.state().pose)
+        if target is None:
+            self.ctx.adapter.drive(0.0, 0.0)
+            return _FAILURE
+        assert isinstance(target.location, Point)
+        return self._steer(target.location, self.speed, self.tolerance)
+
+
+class MoveToHome(MoveToNearest):
+    """Move toward the home area (the nearest focused ``home`` object)."""
+
+    primitive = "move_to_home"
+    params = {"speed": Param("float", 0.4, min=0.0, doc="m/s"),
+              "tolerance": Param("float", 0.3, min=0.0, doc="arrival distance, m")}
+
+    def configure(self, *, speed: float = 0.4, tolerance: float = 0.3,
+                  type: str = "home") -> None:
+        super().configure(type="home", speed=speed, tolerance=tolerance)
+
+
+class FollowPartner(Action):
+    """Keep within ``distance`` of my partner (from the focused map); FAILURE
+    when I have no partner or cannot see it."""
+
+    primitive = "follow_partner"
+    params = {"distance": Param("float", 0.5, min=0.0, doc="m"),
+              "speed": Param("float", 0.4, min=0.0, doc="m/s")}
+
+    def configure(self, *, distance: float = 0.5, speed: float = 0.4) -> None:
+        self.distance, self.speed = distance, speed
+
+    def update(self) -> Status:
+        partner = self.ctx.state().partner
+        mate = None if partner is None else self.ctx.focused_map.get(partner)
+        if mate is None or not isinstance(mate.location, Point):
+            self.ctx.adapter.drive(0.0, 0.0)
+            return _FAILURE
+        self._steer(mate.location, self.speed, self.distance)
+        return _RUNNING
+
+
+class CatchItem(Action):
+    """Close the gripper: SUCCESS if the gripper sensor says something is caught."""
+
+    primitive = "catch_item"
+
+    def update(self) -> Status:
+        self.ctx.adapter.drive(0.0, 0.0)
+        caught = self.ctx.adapter.grip()
+        self.ctx.forget_state()
+        return _SUCCESS if caught else _FAILURE
+
+
+class ReleaseItem(Action):
+    """Open the gripper."""
+
+    primitive = "release_item"
+
+    def update(self) -> Status:
+        self.ctx.adapter.release()
+        self.ctx.forget_state()
+        return _SUCCESS
+
+
+class StopMoving(Action):
+    """Stop moving (SUCCESS at once)."""
+
+    primitive = "stop"
+
+    def update(self) -> Status:
+        self.ctx.adapter.drive(0.0, 0.0)
+        return _SUCCESS
+
+
+class Wait(Action):
+    """Stand still for ``seconds`` of the robot's clock, then SUCCESS."""
+
+    primitive = "wait"
+    params = {"seconds": Param("float", min=0.0, doc="how long")}
+
+    def configure(self, *, seconds: float) -> None:
+        self.seconds = seconds
+        self._until = 0.0
+
+    def initialise(self) -> None:
+        self._until = self.ctx.now() + self.seconds
+
+    def update(self) -> Status:
+        self.ctx.adapter.drive(0.0, 0.0)
+        return _SUCCESS if self.ctx.now() >= self._until else _RUNNING
+
+
+class SendMessage(Action):
+    """Send a message of type ``message`` (to ``to``, or broadcast), then SUCCESS."""
+
+    primitive = "send"
+    params = {"message": Param("message", doc="declared message type"),
+              "to": Param("str", "*", doc="robot id, 'partner', or '*' for everyone")}
+
+    def configure(self, *, message: str, to: str = "*") -> None:
+        self.message, self.to = message, to
+
+    def update(self) -> Status:
+        to: str | None = self.to
+        if to == "partner":
+            to = self.ctx.state().partner
+            if to is None:
+                return _FAILURE
+        self.ctx.adapter.send(Message(self.message, self.ctx.robot_id,
+                                      None if to == "*" else to, {}, self.ctx.now(),
+                                      self.ctx.next_seq()))
+        return _SUCCESS
+
+
+@dataclass
+class ActionRegistry:
+    """Named action primitives with typed parameters."""
+
+    classes: dict[str, type[Action]] = field(default_factory=dict)
+
+    @classmethod
+    def with_builtins(cls) -> ActionRegistry:
+        reg = cls()
+        for action in BUILTIN_ACTIONS:
+            reg.register(action)
+        return reg
+
+    def register(self, action: type[Action]) -> type[Action]:
+        """Register an :class:`Action` subclass under its ``primitive`` name."""
+        if not action.primitive:
+            raise RegistryError(f"{action.__name__} has no 'primitive' name")
+        if action.primitive in self.classes:
+            raise RegistryError(f"action '{action.primitive}' is already registered")
+        self.classes[action.primitive] = action
+        return action
+
+    def names(self) -> list[str]:
+        return sorted(self.classes)
+
+    def spec(self, name: str) -> Mapping[str, Param] | None:
+        cls = self.classes.get(name)
+        return None if cls is None else cls.params
+
+    def doc(self, name: str) -> str:
+        return (self.classes[name].__doc__ or "").strip()
+
+    def build(self, name: str, node_name: str, ctx: RobotContext,
+              params: Mapping[str, Any]) -> Action:
+        cls = self.classes.get(name)
+        if cls is None:
+            raise RegistryError(f"unknown action '{name}'")
+        kwargs = {k: p.default for k, p in cls.params.items() if not p.required}
+        kwargs.update(params)
+        return cls(node_name, ctx, **kwargs)
+
+
+BUILTIN_ACTIONS: tuple[type[Action], ...] = (
+    Wander, MoveToNearest, MoveToHome, FollowPartner, CatchItem, ReleaseItem, StopMoving,
+    Wait, SendMessage,
+)
+DEFAULT_ACTIONS = ActionRegistry.with_builtins()
+
+
+def _register_coop() -> None:
+    from mapfocus.robot.coop import register_coop  # coop builds on this module
+
+    register_coop(DEFAULT_ACTIONS)
+
+
+_register_coop()

@@ -1,0 +1,282 @@
+"""Compile a robot's rules into its Selector and one genuine py_trees tree.
+
+For each robot the compiler builds
+
+* the :class:`~mapfocus.lang.selector.Selector` (the FSA), whose decisions are
+  computed apart from ticking and count their work;
+* one py_trees tree whose root is a py_trees ``Selector`` (no memory) over
+  one guarded branch per behaviour the FSA can trigger::
+
+      robot r1 (selector)
+        GET-ITEM         (sequence: decision is GET-ITEM?  -> GET-ITEM tree)
+        BRING...@leader  (sequence: decision is ...@leader? -> the CB's leader tree)
+        idle             (running)
+
+  Switching decision is a priority interrupt of py_trees' own Selector: the
+  branch that was RUNNING is stopped (terminated exactly once) and the new
+  one starts from scratch.
+
+The tree's blackboard keys live under ``/<robot id>/`` so that many robots'
+trees coexist in one process (py_trees keeps one global store).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import py_trees
+from py_trees.common import Access, Status
+
+from mapfocus.bt.build import build_tree
+from mapfocus.bt.lean import LeanBehaviour
+from mapfocus.bt.lean import behaviour_tree as lean_tree
+from mapfocus.diagnostics import Diagnostics, Mark
+from mapfocus.errors import ConfigError, MapFocusError
+from mapfocus.lang import treespec as spec
+from mapfocus.lang.behaviourfiles import Expander
+from mapfocus.lang.conditions import Condition, WorkCounter, compile_condition
+from mapfocus.lang.rules import RuleSet
+from mapfocus.lang.selector import Decision, Selector
+from mapfocus.model.focusedmap import FocusedMap
+from mapfocus.model.robotstate import RobotState
+from mapfocus.model.worldobject import WorldObject
+from mapfocus.robot.actions import DEFAULT_ACTIONS, ActionRegistry, RobotContext
+
+DECISION_KEY = "decision"
+# Module constants: an enum member lookup costs more than the rest of a leaf's tick.
+_SUCCESS, _FAILURE, _RUNNING = Status.SUCCESS, Status.FAILURE, Status.RUNNING
+
+
+class RobotView:
+    """What conditions read: the robot's focused map, its state, parameters and
+    blackboard variables (a :class:`mapfocus.lang.conditions.ConditionView`)."""
+
+    __slots__ = ("_ctx", "_params")
+
+    def __init__(self, ctx: RobotContext, params: Mapping[str, Any] | None = None) -> None:
+        self._ctx = ctx
+        self._params = dict(params or {})
+
+    @property
+    def context(self) -> RobotContext:
+        return self._ctx
+
+    @property
+    def state(self) -> RobotState:
+        return self._ctx.state()
+
+    def objects(self, type_name: str) -> tuple[WorldObject, ...]:
+        return tuple(self._ctx.focused_map.of_type(type_name))
+
+    def param(self, name: str) -> Any:
+        return self._params.get(name)
+
+    def variable(self, name: str) -> Any:
+        return None
+
+    def with_params(self, params: Mapping[str, Any]) -> RobotView:
+        return RobotView(self._ctx, params)
+
+
+class ConditionLeaf(LeanBehaviour):
+    """SUCCESS while the condition holds, FAILURE otherwise (never RUNNING).
+
+    A condition that reads nothing of the robot's state and calls built-in
+    functions only (:attr:`Condition.pure`, not :attr:`Condition.reads_state`:
+    ``$leading``, ``any item where held_by == none``) is a function of what
+    its :class:`RobotView` gives it: fixed parameters, no variables, and the
+    focused map's objects of the types it quantifies over. Its result is
+    therefore kept with the versions of those types
+    (:meth:`~mapfocus.model.focusedmap.FocusedMap.type_version`) and only computed
+    again when one of them changed: the same statuses for less work.
+    Conditions reading the state are computed every tick (the state changes
+    with every clock reading, so a kept result would hardly ever be reused).
+    """
+
+    __slots__ = ("_ctx", "_kept", "_kept_map", "_kept_versions", "_types", "condition", "view")
+
+    def __init__(self, name: str, condition: Condition, view: RobotView) -> None:
+        super().__init__(name)
+        self.condition, self.view = condition, view
+        self._ctx = view.context
+        #: The types whose versions the kept result depends on; None: keep nothing.
+        self._types: tuple[str, ...] | None = (
+            tuple(sorted(condition.types_used))
+            if condition.pure and not condition.reads_state else None)
+        # The kept result, and the map and type versions it was computed from.
+        self._kept: Status | None = None
+        self._kept_map: FocusedMap | None = None
+        self._kept_versions: int | tuple[int, ...] = 0
+
+    def update(self) -> Status:
+        types = self._types
+        if types is None:
+            return _SUCCESS if self.condition.test(self.view) else _FAILURE
+        if not types:  # parameters only: the value never changes
+            if self._kept is None:
+                self._kept = _SUCCESS if self.condition.test(self.view) else _FAILURE
+            return self._kept
+        fm = self._ctx.focused_map
+        versions = (fm.type_version(types[0]) if len(types) == 1 else
+                    tuple([fm.type_version(t) for t in types]))
+        if self._kept is not None and fm is self._kept_map and versions == self._kept_versions:
+            return self._kept
+        status = _SUCCESS if self.condition.test(self.view) else _FAILURE
+        self._kept, self._kept_map, self._kept_versions = status, fm, versions
+        return status
+
+
+class DecisionCell:
+    """The robot's committed decision, shared by its guards.
+
+    The decision is also written to the robot's blackboard (``/<id>/decision``)
+    for inspection; the guards read this cell because a py_trees blackboard
+    read costs more than the rest of a guard's tick.
+    """
+
+    __slots__ = ("key",)
+
+    def __init__(self) -> None:
+        self.key = ""
+
+
+class DecisionIs(LeanBehaviour):
+    """SUCCESS when the robot's current decision is ``key``."""
+
+    __slots__ = ("cell", "key")
+
+    def __init__(self, key: str, cell: DecisionCell) -> None:
+        super().__init__(f"decision is {key}?")
+        self.key, self.cell = key, cell
+
+    def update(self) -> Status:
+        return _SUCCESS if self.cell.key == self.key else _FAILURE
+
+
+class Idle(LeanBehaviour):
+    """RUNNING, doing nothing: the robot's branch when no rule fires."""
+
+    def update(self) -> Status:
+        return _RUNNING
+
+
+@dataclass
+class RobotBrain:
+    """One robot's compiled Selector and behaviour tree."""
+
+    robot_id: str
+    selector: Selector
+    tree: py_trees.trees.BehaviourTree
+    view: RobotView
+    blackboard: py_trees.blackboard.Client
+    cell: DecisionCell
+    last: Decision | None = None
+
+    def decide(self) -> Decision:
+        """Compute a decision from the focused map (does not tick)."""
+        self.last = self.selector.decide(self.view)
+        return self.last
+
+    def commit(self, decision: Decision) -> None:
+        """Make ``decision`` the one the tree runs (a simulation may delay this
+        by the time bounded on-board computing would need)."""
+        self.commit_key(decision.key)
+        # The game's choice (``choose:``) is what the answering primitives act on.
+        self.view.context.extras["choice"] = decision.choice
+
+    def commit_key(self, key: str) -> None:
+        """Switch the tree to the branch ``key`` (``BEHAVIOUR`` or ``CB@role``)."""
+        self.blackboard.set(DECISION_KEY, key)
+        self.cell.key = key
+
+    def tick(self) -> None:
+        self.tree.tick()
+
+    def step(self) -> Decision:
+        """Decide, commit and tick at once (no computation delay)."""
+        decision = self.decide()
+        self.commit(decision)
+        self.tick()
+        return decision
+
+
+def compile_robot(rules: RuleSet, ctx: RobotContext, *, lean: bool = True,
+                  actions: ActionRegistry = DEFAULT_ACTIONS) -> RobotBrain:
+    """Build ``ctx.robot_id``'s brain from ``rules`` (which must hold a selector)."""
+    if rules.selector is None:
+        raise MapFocusError(f"{rules.path}: no 'selector:' section to compile")
+    sink = Diagnostics()
+    view = RobotView(ctx)
+    cell = DecisionCell()
+    cache: dict[tuple[str, str], Condition] = {}
+
+    def make_leaf(leaf: spec.Leaf) -> py_trees.behaviour.Behaviour:
+        if leaf.key == _DECISION:
+            return DecisionIs(str(leaf.params["key"]), cell)
+        if leaf.key == _IDLE:
+            return Idle(leaf.name)
+        if leaf.kind == "action":
+            return actions.build(leaf.key, leaf.name, ctx, leaf.params)
+        params = dict(leaf.params)
+        kinds = {k: _kind_of(v) for k, v in params.items()}
+        key = (leaf.key, repr(sorted(kinds.items())))
+        if key not in cache:
+            compiled = compile_condition(leaf.key, origin=leaf.mark or Mark("<compiled>"),
+                                         style=None, types=rules.types, params=kinds,
+                                         diagnostics=sink)
+            if compiled is None:
+                raise ConfigError(sink.sorted())
+            cache[key] = compiled
+        return ConditionLeaf(leaf.name, cache[key], view.with_params(params))
+
+    root = build_tree(robot_spec(rules, ctx.robot_id, actions=actions), make_leaf=make_leaf,
+                      clock=ctx.now, lean=lean)
+    bb = ctx.blackboard("selector")
+    bb.register_key(DECISION_KEY, access=Access.WRITE)
+    bb.set(DECISION_KEY, "")
+    # lean.behaviour_tree is a py_trees BehaviourTree (a subclass) that lets
+    # lean nodes skip py_trees' per-node bookkeeping when nobody watches.
+    tree = lean_tree(root) if lean else py_trees.trees.BehaviourTree(root)
+    selector = Selector(rules.selector, counter_factory=WorkCounter)
+    return RobotBrain(ctx.robot_id, selector, tree, view, bb, cell)
+
+
+_DECISION, _IDLE = "__decision_is__", "__idle__"
+
+
+def robot_spec(rules: RuleSet, robot_id: str = "robot", *,
+               actions: ActionRegistry = DEFAULT_ACTIONS) -> spec.Node:
+    """The whole tree of a robot running ``rules``, as a spec (drawable, buildable)."""
+    sink = Diagnostics()
+    expander = Expander(rules.behaviours, sink, actions=actions)
+    branches: list[spec.Node] = []
+    for key, behaviour, role in _branches(rules):
+        d = rules.behaviours.defs[behaviour]
+        body = expander.role_spec(d, role) if role else expander.expand(behaviour)
+        if body is None:
+            raise ConfigError(sink.sorted())
+        guard = spec.Leaf(f"decision is {key}?", "action", _DECISION, {"key": key})
+        branches.append(spec.Composite(key, "sequence", (guard, body), memory=False))
+    branches.append(spec.Leaf("idle", "action", _IDLE))
+    return spec.Composite(f"robot {robot_id}", "selector", tuple(branches), memory=False)
+
+
+def _branches(rules: RuleSet) -> list[tuple[str, str, str | None]]:
+    """(decision key, behaviour, role) for every rule of the FSA, in file order."""
+    assert rules.selector is not None
+    seen: dict[str, tuple[str, str, str | None]] = {}
+    for state in rules.selector.states.values():
+        for rule in state.rules:
+            key = rule.run if rule.role is None else f"{rule.run}@{rule.role}"
+            seen.setdefault(key, (key, rule.run, rule.role))
+    return list(seen.values())
+
+
+def _kind_of(value: Any) -> str:
+    if isinstance(value, bool):
+        return "bool"
+    if isinstance(value, int | float):
+        return "float"
+    return "str"

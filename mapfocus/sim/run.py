@@ -1,0 +1,291 @@
+"""Run a scenario on the pymunk simulator: the library behind ``mapfocus run``.
+
+:func:`run_scenario` builds the :class:`~mapfocus.sim.world.SimWorld` of a
+:class:`~mapfocus.lang.scenario.Scenario`, compiles each robot's rule set into its
+own pipeline (:class:`~mapfocus.robot.team.Team`: sensors -> World Modeler -> Map
+Focuser -> Selector -> behaviour tree -> adapter), and steps everything in
+lockstep until the mission is complete or the time limit ends it. It returns
+a :class:`RunResult` whose :meth:`~RunResult.summary` is what
+``mapfocus run --json`` prints.
+
+The trace
+    One JSON object per line (``trace.jsonl`` when an output folder is
+    given): a ``header`` (scenario, seed, arena, home as ``[x0, y0, x1, y1]``,
+    item count and radius, robots with radius, range-scanner range and
+    camera range and field of view in degrees, focus), then
+    per step a ``step`` record -- ground-truth poses, held items, each
+    robot's active behaviour (``NAME`` or ``NAME@role`` for a CB) and
+    world-model and focused-map sizes; headings in radians counter-clockwise
+    from +x), the
+    events of the step (messages sent, delivered and lost, grips, releases,
+    deliveries, refused task-rule violations) -- and, whenever a robot's
+    decision changes (FSA state, behaviour, role, rule, transition, or any
+    condition's value), a ``decision`` record with all of them: the record
+    in force at any time explains that robot's choice then. A final
+    ``summary`` line repeats the run's summary. ``trace_sha256`` is the
+    SHA-256 of every line before the summary (exact float reprs, sorted
+    keys): the same scenario, rules and seed give the same digest.
+
+>>> from mapfocus.lang.scenario import load_scenario
+>>> sc = load_scenario("scenarios/foraging.yaml").with_overrides(robots=2, items=1)
+>>> result = run_scenario(sc, time_limit=5.0)
+>>> s = result.summary()
+>>> s["robots"], s["pucks"], s["timed_out"], s["sim_time_s"]
+(2, 1, True, 5.0)
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import hashlib
+import json
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Any
+
+from mapfocus.lang.rules import RuleSet, load_rules
+from mapfocus.lang.scenario import Scenario
+from mapfocus.lang.selector import Decision
+from mapfocus.robot.team import Team
+from mapfocus.sim.world import SimWorld, trace_line
+
+#: Seconds of simulated time at which the focus snapshot (Fig. 5) is taken by default.
+SNAPSHOT_AT = 60.0
+
+
+@dataclass
+class RunResult:
+    """What a run produced (everything but the trace lines, which stream)."""
+
+    scenario: Scenario
+    robots: int
+    delivered: int
+    first_delivery_s: float | None
+    completion_s: float | None
+    sim_time_s: float
+    wall_s: float
+    timed_out: bool
+    messages: int
+    behaviour_switches: int
+    violations: int
+    trace_sha256: str
+    steps: int
+    time_limit_s: float = 0.0
+    decision_work: int = 0  # work units of every decision computed, all robots
+    files: list[str] = field(default_factory=list)
+
+    def summary(self) -> dict[str, Any]:
+        """The run's summary: the fields of ``mapfocus run --json``."""
+        sc = self.scenario
+        return {
+            "scenario": sc.name, "seed": sc.seed, "robots": self.robots,
+            "focus": "on" if sc.focus.enabled else "off", "strength": sc.focus.strength,
+            "pucks": sc.items.count if sc.items.positions is None else len(sc.items.positions),
+            "delivered": self.delivered, "first_delivery_s": self.first_delivery_s,
+            "completion_s": self.completion_s, "sim_time_s": self.sim_time_s,
+            "wall_s": self.wall_s, "timed_out": self.timed_out, "messages": self.messages,
+            "behaviour_switches": self.behaviour_switches, "violations": self.violations,
+            "trace_sha256": self.trace_sha256, "steps": self.steps,
+            "time_limit_s": self.time_limit_s, "compute_rate": sc.compute.rate,
+            "ablation": sc.ablation.label, "focus_exempt": list(sc.ablation.focus_exempt),
+            "decision_work": self.decision_work,
+        }
+
+
+def format_summary(result: RunResult) -> str:
+    """The run's summary as readable text."""
+    s = result.summary()
+
+    def secs(v: float | None) -> str:
+        return "-" if v is None else f"{v:.1f} s"
+
+    end = "time limit reached" if s["timed_out"] else "mission complete"
+    lines = [
+        f"{s['scenario']}: {s['robots']} robots, seed {s['seed']}, focus {s['focus']}"
+        + ("" if s["strength"] is None else f" (strength {s['strength']})"),
+        f"  delivered           {s['delivered']} / {s['pucks']} ({end})",
+        f"  first item home     {secs(s['first_delivery_s'])}",
+        f"  mission completed   {secs(s['completion_s'])}",
+        f"  simulated           {s['sim_time_s']:.1f} s in {s['wall_s']:.1f} s wall",
+        f"  messages sent       {s['messages']}",
+        f"  behaviour switches  {s['behaviour_switches']}",
+        f"  refused violations  {s['violations']}",
+        f"  trace sha256        {s['trace_sha256']}",
+    ]
+    lines += [f"  wrote               {f}" for f in result.files]
+    return "\n".join(lines)
+
+
+class _Trace:
+    """Streams trace lines to a digest and, optionally, a file."""
+
+    def __init__(self, sink: IO[str] | None) -> None:
+        self.sha = hashlib.sha256()
+        self.sink = sink
+
+    def write(self, record: dict[str, Any]) -> None:
+        line = trace_line(record)
+        self.sha.update(line.encode())
+        self.sha.update(b"\n")
+        if self.sink is not None:
+            self.sink.write(line + "\n")
+
+
+def load_team_rules(scenario: Scenario) -> dict[str, RuleSet]:
+    """Each robot's rule set (every distinct file loaded once), by robot id."""
+    cache: dict[str, RuleSet] = {}
+    out: dict[str, RuleSet] = {}
+    for entry in scenario.robots():
+        path = scenario.rules_for(entry.type)
+        if path not in cache:
+            cache[path] = load_rules(path)
+        out[entry.id] = cache[path]
+    return out
+
+
+def run_scenario(scenario: Scenario, *, out_dir: str | Path | None = None,
+                 time_limit: float | None = None, snapshot_robot: str | None = None,
+                 snapshot_at: float = SNAPSHOT_AT,
+                 progress: Callable[[float, int], None] | None = None) -> RunResult:
+    """Run ``scenario`` to completion or its time limit (``time_limit``
+    overrides the scenario's); write ``trace.jsonl`` and ``focus.json`` (one
+    robot's world model and focused map at ``snapshot_at`` s, or at the end
+    if sooner) to ``out_dir`` if given. ``progress(sim_time, delivered)``
+    is called about once per simulated second."""
+    limit = scenario.time_limit if time_limit is None else time_limit
+    world = SimWorld(scenario)
+    avoidance = {r.robot_id: (r.kind.radius, r.kind.avoidance) for r in world.robots
+                 if r.kind.avoidance > 0}
+    team = Team.build(load_team_rules(scenario), world, seed=scenario.seed,
+                      focus_switch=(scenario.focus.enabled, scenario.focus.strength),
+                      avoidance=avoidance, exempt=scenario.ablation.focus_exempt,
+                      compute_rate=scenario.compute.rate)
+    watched = snapshot_robot or min(team.members)
+    if watched not in team.members:
+        raise ValueError(f"no robot {watched!r} in the team (robots: {sorted(team.members)})")
+    out = Path(out_dir) if out_dir is not None else None
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+    wall0 = time.perf_counter()
+    with _open(out, "trace.jsonl") as sink:
+        trace = _Trace(sink)
+        trace.write(_header(scenario, world))
+        loop = _Loop(team, world, trace)
+        snap: dict[str, Any] | None = None
+        every = max(1, round(1.0 / scenario.dt))
+        while not world.complete and world.now < limit - scenario.dt * 1e-6:
+            loop.step()
+            if snap is None and world.now >= snapshot_at - 1e-9:
+                snap = focus_snapshot(team, watched)
+            if progress is not None and world.tick % every == 0:
+                progress(world.now, len(world.delivered))
+        if snap is None:
+            snap = focus_snapshot(team, watched)
+        result = _result(scenario, world, loop, trace.sha.hexdigest(),
+                         time.perf_counter() - wall0, limit)
+        if sink is not None:
+            sink.write(trace_line({"type": "summary", **result.summary()}) + "\n")
+    if out is not None:
+        (out / "focus.json").write_text(json.dumps(snap, indent=1, sort_keys=True) + "\n")
+        result.files = [str(out / "trace.jsonl"), str(out / "focus.json")]
+    return result
+
+
+class _Loop:
+    """One step of the team and its trace records."""
+
+    def __init__(self, team: Team, world: SimWorld, trace: _Trace) -> None:
+        self.team, self.world, self.trace = team, world, trace
+        self.last: dict[str, tuple[Any, ...]] = {}
+        self.active: dict[str, str] = {}
+        self.switches = 0
+        self.work = 0
+
+    def step(self) -> None:
+        t = self.world.now
+        decided = self.team.step()
+        for rid, d in decided:
+            self._decision(t, rid, d)
+        record = self.world.snapshot()
+        for row in record["robots"]:
+            m = self.team.members[row[0]]
+            row += [self.active.get(row[0], ""), len(m.modeler.view), len(m.ctx.focused_map)]
+        self.trace.write({"type": "step", **record, "events": self.world.take_events()})
+
+    def _decision(self, t: float, rid: str, d: Decision) -> None:
+        self.work += d.work
+        key = d.key
+        if rid in self.active and self.active[rid] != key:
+            self.switches += 1
+        self.active[rid] = key
+        conditions = dict(sorted(d.conditions.items()))
+        sig = (d.state, key, d.rule, d.fired, tuple(conditions.items()), d.choice)
+        if self.last.get(rid) == sig:
+            return
+        self.last[rid] = sig
+        self.trace.write({"type": "decision", "t": t, "robot": rid, "state": d.state,
+                          "behaviour": d.behaviour, "role": d.role, "rule": d.rule,
+                          "fired": d.fired, "conditions": conditions, "choice": d.choice,
+                          "work": d.work})
+
+
+def focus_snapshot(team: Team, robot: str) -> dict[str, Any]:
+    """One robot's world model and focused map now, as plain data (Fig. 5)."""
+    m = team.members[robot]
+    state = m.ctx.adapter.state()
+    return {"robot": robot, "t": team.world.now, "tick": team.world.tick,
+            "pose": [state.pose.x, state.pose.y, state.heading],
+            "world_model": [_obj(o) for o in sorted(m.modeler.view.snapshot().values(),
+                                                     key=lambda o: o.id)],
+            "focused_map": [_obj(o) for o in sorted(m.ctx.focused_map, key=lambda o: o.id)]}
+
+
+def _obj(o: Any) -> dict[str, Any]:
+    loc = o.location
+    x, y = (loc.x, loc.y) if hasattr(loc, "x") else (None, None)
+    return {"id": o.id, "type": o.type, "x": x, "y": y,
+            "attributes": {k: _plain(v) for k, v in sorted(o.attributes.items())}}
+
+
+def _plain(v: Any) -> Any:
+    if isinstance(v, str | int | float | bool) or v is None:
+        return v if not (isinstance(v, float) and not math.isfinite(v)) else str(v)
+    if isinstance(v, tuple | list):
+        return [_plain(x) for x in v]
+    return str(v)
+
+
+def _header(sc: Scenario, world: SimWorld) -> dict[str, Any]:
+    robots = [{"id": r.robot_id, "type": next(e.type for e in sc.robots() if e.id == r.robot_id),
+               "radius": r.kind.radius, "range": r.kind.range.range,
+               "camera_range": r.kind.camera.range, "camera_fov": r.kind.camera.fov}
+              for r in world.robots]
+    return {"type": "header", "scenario": sc.name, "seed": sc.seed, "dt": sc.dt,
+            "arena": {"width": sc.arena.width, "height": sc.arena.height,
+                      "home": list(world.home_box)},
+            "item_radius": sc.items.radius, "items": len(world.item_states()),
+            "support_radius": sc.task.support_radius,
+            "robots": robots, "focus": dataclasses.asdict(sc.focus),
+            "time_limit": sc.time_limit}
+
+
+def _result(sc: Scenario, world: SimWorld, loop: _Loop, sha: str, wall: float,
+            limit: float) -> RunResult:
+    first = world.delivered[0].time if world.delivered else None
+    done = world.complete
+    return RunResult(
+        scenario=sc, robots=len(world.robots), delivered=len(world.delivered),
+        first_delivery_s=first, completion_s=world.now if done else None,
+        sim_time_s=round(world.now, 9), wall_s=round(wall, 3), timed_out=not done,
+        messages=world.radio.sent, behaviour_switches=loop.switches,
+        violations=world.violations, trace_sha256=sha, steps=world.tick, time_limit_s=limit,
+        decision_work=loop.work)
+
+
+def _open(out: Path | None, name: str) -> Any:
+    """The trace file in ``out``, or no file at all (the digest is still made)."""
+    return contextlib.nullcontext() if out is None else open(out / name, "w", encoding="utf-8")
