@@ -14,9 +14,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mapfocus.lang.game import solve
+from mapfocus.lang.rules import builtin_types
 from mapfocus.model.messages import Message
 from mapfocus.model.modeler import WorldModeler
-from mapfocus.model.objecttypes import TypeRegistry
 from mapfocus.model.space import Point, distance2d
 from mapfocus.robot.protocol import (
     Caller,
@@ -271,7 +271,7 @@ def test_messages_become_valid_communication_objects() -> None:
     from mapfocus.model.messages import as_world_object
     from mapfocus.model.modeler import Upsert
 
-    wm = WorldModeler(types=declare_messages(TypeRegistry.builtin()))
+    wm = WorldModeler(types=declare_messages(builtin_types().copy()))
     c, v = Caller("r1", T), Volunteer("r2", T)
     call = c.call(0.0, concerns="i-1", position=(1.0, 1.0))
     v.consider(call, 0.0)

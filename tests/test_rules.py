@@ -29,7 +29,7 @@ from mapfocus.focus.metrics import (
 )
 from mapfocus.lang.rules import RuleSet, builtin_types, check_rules, load_rules, load_rules_text
 from mapfocus.lang.validate import validate_paths
-from mapfocus.model.objecttypes import AttributeSpec, TypeRegistry
+from mapfocus.model.objecttypes import AttributeSpec
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import Point
 from mapfocus.model.worldobject import WorldObject
@@ -350,7 +350,7 @@ def test_declarations_do_not_leak_between_loads() -> None:
     later = rules("focus:\n  metrics:\n    item: everywhere\n")
     assert sorted(later.types.object_types["item"].attributes) == ["held_by"]
     assert "puck" not in later.types.object_types
-    assert sorted(TypeRegistry.builtin().object_types) == BUILTIN
+    assert sorted(builtin_types().copy().object_types) == BUILTIN
     assert errors(HEADER + "focus:\n  metrics:\n    puck: everywhere\n") == [
         ("unknown-type", 5, 5)
     ]

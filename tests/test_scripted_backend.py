@@ -11,9 +11,9 @@ import pytest
 from mapfocus.focus.config import FocusConfig
 from mapfocus.focus.focuser import MapFocuser
 from mapfocus.focus.metrics import Everywhere_, Radius
+from mapfocus.lang.rules import builtin_types
 from mapfocus.model.messages import Message
 from mapfocus.model.modeler import Delete, SensorProcessor, Upsert, WorldModeler
-from mapfocus.model.objecttypes import TypeRegistry
 from mapfocus.model.space import EVERYWHERE, Point, distance2d
 from mapfocus.robot.adapter import RobotAdapter
 from mapfocus.robot.protocol import declare_messages
@@ -297,7 +297,7 @@ def focused_run(seed: int) -> tuple[ScriptedWorld, WorldModeler, MapFocuser, Sim
                           robots=[RobotSpec("r1", (2, 2), camera=cam), RobotSpec("r2", (8, 8))],
                           seed=seed)
     r1 = world.robot("r1")
-    wm = WorldModeler(types=declare_messages(TypeRegistry.builtin()))
+    wm = WorldModeler(types=declare_messages(builtin_types().copy()))
     focuser = MapFocuser(wm.view, FOCUS, r1.state, period=0.05)
     runtime = SimulatedRuntime(wm, r1.sensors(), [world, focuser])
     r1.drive(0.4, 0.3)
@@ -336,7 +336,7 @@ def test_a_team_runs_in_lockstep_one_runtime_per_robot() -> None:
                           robots=[RobotSpec("r1", (2, 2)), RobotSpec("r2", (8, 7))], seed=1)
     focusers, runtimes = {}, []
     for robot in world.robots:
-        wm = WorldModeler(types=declare_messages(TypeRegistry.builtin()))
+        wm = WorldModeler(types=declare_messages(builtin_types().copy()))
         focusers[robot.robot_id] = MapFocuser(wm.view, FOCUS, robot.state, period=0.05)
         runtimes.append(SimulatedRuntime(wm, robot.sensors(), [focusers[robot.robot_id]]))
     world.robot("r1").drive(0.3, 0.0)

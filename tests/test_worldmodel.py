@@ -16,8 +16,8 @@ from mapfocus.errors import (
 from mapfocus.focus.config import FocusConfig
 from mapfocus.focus.focuser import MapFocuser, brute_force_focus
 from mapfocus.focus.metrics import Radius
+from mapfocus.lang.rules import builtin_types
 from mapfocus.model.modeler import Delete, Insert, Update, Upsert, WorldModeler
-from mapfocus.model.objecttypes import TypeRegistry
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import EVERYWHERE, Point
 from mapfocus.model.worldobject import WorldObject
@@ -75,7 +75,7 @@ def test_changes_since_a_version() -> None:
 
 
 def test_a_refused_batch_writes_nothing() -> None:
-    wm = WorldModeler(types=TypeRegistry.builtin())
+    wm = WorldModeler(types=builtin_types().copy())
     wm.apply([Insert(_item(1))])
     bad_batches = [
         ([Insert(_item(2)), Insert(_item(1))], DuplicateObjectError),

@@ -11,7 +11,7 @@ cycle), bare or with arguments, literal or passed on as ``$param``.
 
 Each file goes the real way: :func:`mapfocus.lang.rules.check_rules` (no
 diagnostics), :class:`mapfocus.lang.behaviourfiles.Expander` with the test's own
-:class:`~mapfocus.robot.actions.ActionRegistry`, then
+:class:`~mapfocus.lang.manifests.ActionRegistry`, then
 :func:`mapfocus.bt.build.build_tree` with ``lean=True`` and ``lean=False``.
 Independently, the same tree is built by hand from the generated Python data
 (never from the spec): plain ``py_trees.composites`` and ``py_trees.decorators``
@@ -48,9 +48,10 @@ from mapfocus.focus.metrics import Param
 from mapfocus.lang import treespec as spec
 from mapfocus.lang.behaviourfiles import Expander
 from mapfocus.lang.conditions import Condition, ConditionView, MapView, compile_condition
+from mapfocus.lang.manifests import ActionRegistry
 from mapfocus.lang.rules import RuleSet, check_rules
 from mapfocus.model.robotstate import RobotState
-from mapfocus.robot.actions import Action, ActionRegistry, RobotContext
+from mapfocus.robot.actions import Action, RobotContext, build_action
 
 # -- leaves: the scripted primitive (YAML side) and its by-hand twin ------------------
 
@@ -96,7 +97,7 @@ class _Script(_Recorded):
 
 class ScriptedAction(_Script, Action):
     """The test primitive ``scripted``: an Action like any registered one, built
-    by ``ActionRegistry.build``; it finds its journal in the robot context."""
+    by ``build_action``; it finds its journal in the robot context."""
 
     primitive = "scripted"
     params = {"script": Param("str", doc="statuses per update, cycling: S, F or R")}
@@ -494,7 +495,7 @@ def yaml_tree(rules: RuleSet, root: spec.Node, journal: Journal, clock: SimClock
 
     def make_leaf(leaf: spec.Leaf) -> Behaviour:
         if leaf.kind == "action":
-            return ACTIONS.build(leaf.key, leaf.name, ctx, leaf.params)
+            return build_action(ACTIONS, leaf.key, leaf.name, ctx, leaf.params)
         sink = Diagnostics()
         kinds = {k: "bool" if isinstance(v, bool) else "str" for k, v in leaf.params.items()}
         condition = compile_condition(leaf.key, origin=leaf.mark or Mark("<test>"),

@@ -59,9 +59,9 @@ from typing import Any, Literal
 from mapfocus.diagnostics import Diagnostics, Mark, did_you_mean
 from mapfocus.focus.metrics import Param
 from mapfocus.lang import treespec as spec
+from mapfocus.lang.manifests import DEFAULT_ACTIONS, ActionRegistry
 from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, SeqNode
 from mapfocus.model.objecttypes import TypeRegistry
-from mapfocus.robot.actions import DEFAULT_ACTIONS, ActionRegistry
 
 Layer = Literal["llb", "hlb", "cb"]
 LAYERS: tuple[Layer, ...] = ("llb", "hlb", "cb")

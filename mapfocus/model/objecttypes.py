@@ -6,15 +6,17 @@ their value types, and where its objects may be located (at a point, at
 EVERYWHERE, or either). Later checks use it to say "unknown attribute" with a
 file position, and the World Modeler uses it to refuse malformed objects.
 
-The six types of the paper's case study are built in (declared in
-``mapfocus/data/builtin_types.yaml``); rule files add their own types, and
-may add attributes to existing ones.
+The six types of the paper's case study are declared in
+``mapfocus/data/builtin_types.yaml`` and read by the rule language
+(:func:`mapfocus.lang.rules.builtin_types`); rule files add their own types,
+and may add attributes to existing ones.
 
 >>> from mapfocus.model.space import Point
 >>> from mapfocus.model.worldobject import WorldObject
->>> reg = TypeRegistry.builtin()
+>>> reg = TypeRegistry()
+>>> reg.add_object_type(ObjectType("item", {"colour": AttributeSpec("colour", "str")}))
 >>> sorted(reg.object_types)
-['communication', 'home', 'intention', 'item', 'obstacle', 'robot']
+['item']
 >>> reg.problems(WorldObject("i1", "item", Point(1, 2), {"colr": "red"}))
 ["type 'item' has no attribute 'colr'"]
 """
@@ -98,14 +100,6 @@ class TypeRegistry:
 
     object_types: dict[str, ObjectType] = field(default_factory=dict)
     message_types: dict[str, MessageType] = field(default_factory=dict)
-
-    @classmethod
-    def builtin(cls) -> TypeRegistry:
-        """A new registry holding the paper's six object types (declared in
-        ``mapfocus/data/builtin_types.yaml``)."""
-        from mapfocus.lang.rules import builtin_types  # rules builds on this module
-
-        return builtin_types().copy()
 
     def copy(self) -> TypeRegistry:
         return TypeRegistry(dict(self.object_types), dict(self.message_types))

@@ -7,13 +7,17 @@ py_trees way: configuration in ``__init__``, binding to the robot in
 issues commands through the :class:`~mapfocus.robot.adapter.RobotAdapter` and
 returns at once. They read the world only through the robot's focused map.
 
-Every action is registered by name with typed parameters and documentation
-in an :class:`ActionRegistry` (BehaviorTree.CPP style); YAML files may only
-use registered names, checked before anything is built. ``mapfocus
-primitives`` lists them.
+Every action has a manifest (name, typed parameters, documentation) in an
+:class:`~mapfocus.lang.manifests.ActionRegistry`, BehaviorTree.CPP style:
+YAML files may only use registered names, checked against the manifests
+before anything is built, and :func:`build_action` makes the leaf from the
+class the manifest names. The built-in classes take their ``params`` from
+their manifests. ``mapfocus primitives`` lists them.
 
->>> sorted(DEFAULT_ACTIONS.names())[:4]
-['answer_call', 'call_for_help', 'catch_item', 'cb_watch_mate']
+>>> from mapfocus.lang.manifests import DEFAULT_ACTIONS
+>>> leaf_class = DEFAULT_ACTIONS.implementation("wander")
+>>> leaf_class is Wander, leaf_class.params is DEFAULT_ACTIONS.spec("wander")
+(True, True)
 """
 
 from __future__ import annotations
@@ -28,8 +32,8 @@ import py_trees
 from py_trees.common import Status
 
 from mapfocus.bt.lean import LeanBehaviour
-from mapfocus.errors import RegistryError
 from mapfocus.focus.metrics import Param
+from mapfocus.lang.manifests import ActionRegistry, builtin_params
 from mapfocus.model.focusedmap import FocusedMap
 from mapfocus.model.messages import Message
 from mapfocus.model.robotstate import RobotState
@@ -151,10 +155,7 @@ class Wander(Action):
     scanners do not see, or a crowd)."""
 
     primitive = "wander"
-    params = {"speed": Param("float", 0.3, min=0.0, doc="m/s"),
-              "turn_every": Param("float", 2.0, min=0.01, doc="seconds between turns"),
-              "stuck_after": Param("float", 1.0, min=0.01,
-                                   doc="seconds of too little progress before turning")}
+    params = builtin_params("wander")
 
     def configure(self, *, speed: float = 0.3, turn_every: float = 2.0,
                   stuck_after: float = 1.0) -> None:
@@ -191,9 +192,7 @@ class MoveToNearest(Action):
     ``tolerance``, FAILURE when the focused map holds none."""
 
     primitive = "move_to_nearest"
-    params = {"type": Param("type", doc="object type"),
-              "speed": Param("float", 0.4, min=0.0, doc="m/s"),
-              "tolerance": Param("float", 0.2, min=0.0, doc="arrival distance, m")}
+    params = builtin_params("move_to_nearest")
 
     def configure(self, *, type: str, speed: float = 0.4, tolerance: float = 0.2) -> None:
         self.type, self.speed, self.tolerance = type, speed, tolerance
@@ -211,8 +210,7 @@ class MoveToHome(MoveToNearest):
     """Move toward the home area (the nearest focused ``home`` object)."""
 
     primitive = "move_to_home"
-    params = {"speed": Param("float", 0.4, min=0.0, doc="m/s"),
-              "tolerance": Param("float", 0.3, min=0.0, doc="arrival distance, m")}
+    params = builtin_params("move_to_home")
 
     def configure(self, *, speed: float = 0.4, tolerance: float = 0.3,
                   type: str = "home") -> None:
@@ -224,8 +222,7 @@ class FollowPartner(Action):
     when I have no partner or cannot see it."""
 
     primitive = "follow_partner"
-    params = {"distance": Param("float", 0.5, min=0.0, doc="m"),
-              "speed": Param("float", 0.4, min=0.0, doc="m/s")}
+    params = builtin_params("follow_partner")
 
     def configure(self, *, distance: float = 0.5, speed: float = 0.4) -> None:
         self.distance, self.speed = distance, speed
@@ -277,7 +274,7 @@ class Wait(Action):
     """Stand still for ``seconds`` of the robot's clock, then SUCCESS."""
 
     primitive = "wait"
-    params = {"seconds": Param("float", min=0.0, doc="how long")}
+    params = builtin_params("wait")
 
     def configure(self, *, seconds: float) -> None:
         self.seconds = seconds
@@ -295,8 +292,7 @@ class SendMessage(Action):
     """Send a message of type ``message`` (to ``to``, or broadcast), then SUCCESS."""
 
     primitive = "send"
-    params = {"message": Param("message", doc="declared message type"),
-              "to": Param("str", "*", doc="robot id, 'partner', or '*' for everyone")}
+    params = builtin_params("send")
 
     def configure(self, *, message: str, to: str = "*") -> None:
         self.message, self.to = message, to
@@ -313,59 +309,13 @@ class SendMessage(Action):
         return _SUCCESS
 
 
-@dataclass
-class ActionRegistry:
-    """Named action primitives with typed parameters."""
-
-    classes: dict[str, type[Action]] = field(default_factory=dict)
-
-    @classmethod
-    def with_builtins(cls) -> ActionRegistry:
-        reg = cls()
-        for action in BUILTIN_ACTIONS:
-            reg.register(action)
-        return reg
-
-    def register(self, action: type[Action]) -> type[Action]:
-        """Register an :class:`Action` subclass under its ``primitive`` name."""
-        if not action.primitive:
-            raise RegistryError(f"{action.__name__} has no 'primitive' name")
-        if action.primitive in self.classes:
-            raise RegistryError(f"action '{action.primitive}' is already registered")
-        self.classes[action.primitive] = action
-        return action
-
-    def names(self) -> list[str]:
-        return sorted(self.classes)
-
-    def spec(self, name: str) -> Mapping[str, Param] | None:
-        cls = self.classes.get(name)
-        return None if cls is None else cls.params
-
-    def doc(self, name: str) -> str:
-        return (self.classes[name].__doc__ or "").strip()
-
-    def build(self, name: str, node_name: str, ctx: RobotContext,
-              params: Mapping[str, Any]) -> Action:
-        cls = self.classes.get(name)
-        if cls is None:
-            raise RegistryError(f"unknown action '{name}'")
-        kwargs = {k: p.default for k, p in cls.params.items() if not p.required}
-        kwargs.update(params)
-        return cls(node_name, ctx, **kwargs)
-
-
-BUILTIN_ACTIONS: tuple[type[Action], ...] = (
-    Wander, MoveToNearest, MoveToHome, FollowPartner, CatchItem, ReleaseItem, StopMoving,
-    Wait, SendMessage,
-)
-DEFAULT_ACTIONS = ActionRegistry.with_builtins()
-
-
-def _register_coop() -> None:
-    from mapfocus.robot.coop import register_coop  # coop builds on this module
-
-    register_coop(DEFAULT_ACTIONS)
-
-
-_register_coop()
+def build_action(actions: ActionRegistry, name: str, node_name: str, ctx: RobotContext,
+                 params: Mapping[str, Any]) -> Action:
+    """The leaf for action ``name`` of ``actions``: its implementation, with the
+    manifest's defaults for the parameters the behaviour file left out."""
+    manifest = actions.manifest(name)
+    cls = actions.implementation(name)
+    kwargs = {k: p.default for k, p in manifest.params.items() if not p.required}
+    kwargs.update(params)
+    action: Action = cls(node_name, ctx, **kwargs)
+    return action

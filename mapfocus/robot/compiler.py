@@ -37,12 +37,13 @@ from mapfocus.errors import ConfigError, MapFocusError
 from mapfocus.lang import treespec as spec
 from mapfocus.lang.behaviourfiles import Expander
 from mapfocus.lang.conditions import Condition, WorkCounter, compile_condition
+from mapfocus.lang.manifests import DEFAULT_ACTIONS, ActionRegistry
 from mapfocus.lang.rules import RuleSet
 from mapfocus.lang.selector import Decision, Selector
 from mapfocus.model.focusedmap import FocusedMap
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.worldobject import WorldObject
-from mapfocus.robot.actions import DEFAULT_ACTIONS, ActionRegistry, RobotContext
+from mapfocus.robot.actions import RobotContext, build_action
 
 DECISION_KEY = "decision"
 # Module constants: an enum member lookup costs more than the rest of a leaf's tick.
@@ -218,7 +219,7 @@ def compile_robot(rules: RuleSet, ctx: RobotContext, *, lean: bool = True,
         if leaf.key == _IDLE:
             return Idle(leaf.name)
         if leaf.kind == "action":
-            return actions.build(leaf.key, leaf.name, ctx, leaf.params)
+            return build_action(actions, leaf.key, leaf.name, ctx, leaf.params)
         params = dict(leaf.params)
         kinds = {k: _kind_of(v) for k, v in params.items()}
         key = (leaf.key, repr(sorted(kinds.items())))

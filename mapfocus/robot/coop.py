@@ -35,12 +35,12 @@ from typing import Any
 from py_trees.common import Status
 
 from mapfocus.errors import HistoryTruncatedError
-from mapfocus.focus.metrics import Param
 from mapfocus.lang.game import solve
+from mapfocus.lang.manifests import builtin_params
 from mapfocus.model.messages import BROADCAST, Message
 from mapfocus.model.space import Point, distance2d
 from mapfocus.model.worldobject import WorldObject
-from mapfocus.robot.actions import Action, ActionRegistry, RobotContext
+from mapfocus.robot.actions import Action, RobotContext
 from mapfocus.robot.protocol import Caller, CallerState, Timing, Volunteer, VolunteerState
 
 _FIELDS = ("call", "utility", "concerns", "position")
@@ -170,7 +170,7 @@ class WaitForMate(_Coop):
     """WaitForAMate: stand still until the confirmed mate is within ``distance``."""
 
     primitive = "wait_for_mate"
-    params = {"distance": Param("float", 0.8, min=0.0, doc="m")}
+    params = builtin_params("wait_for_mate")
 
     def configure(self, *, distance: float = 0.8) -> None:
         self.distance = distance
@@ -192,7 +192,7 @@ class AnswerCall(_Coop):
     idle mates I see (utility: minus the distance to the caller), and answer."""
 
     primitive = "answer_call"
-    params = {"agree": Param("bool", True, doc="false: always answer no")}
+    params = builtin_params("answer_call")
 
     def configure(self, *, agree: bool = True) -> None:
         self.yes = agree
@@ -252,8 +252,7 @@ class GoToMate(_Coop):
     """GoToMate: wait for the leader's confirm, then go within ``distance`` of it."""
 
     primitive = "go_to_mate"
-    params = {"distance": Param("float", 0.6, min=0.0, doc="m"),
-              "speed": Param("float", 0.4, min=0.0, doc="m/s")}
+    params = builtin_params("go_to_mate")
 
     def configure(self, *, distance: float = 0.6, speed: float = 0.4) -> None:
         self.distance, self.speed = distance, speed
@@ -280,8 +279,7 @@ class Support(_Coop):
     """Support: follow the leader, keeping ``distance``, until it releases me."""
 
     primitive = "support"
-    params = {"distance": Param("float", 0.5, min=0.0, doc="m"),
-              "speed": Param("float", 0.4, min=0.0, doc="m/s")}
+    params = builtin_params("support")
 
     def configure(self, *, distance: float = 0.5, speed: float = 0.4) -> None:
         self.distance, self.speed = distance, speed
@@ -304,10 +302,7 @@ class EnterHome(_Coop):
     can then drop beside the first instead of queueing for the centre."""
 
     primitive = "enter_home"
-    params = {"speed": Param("float", 0.3, min=0.0, doc="m/s"),
-              "tolerance": Param("float", 0.2, min=0.0, doc="m from the centre"),
-              "depth": Param("float", math.inf, min=0.0,
-                             doc="m inside the edge (inf: the centre only)")}
+    params = builtin_params("enter_home")
 
     def configure(self, *, speed: float = 0.3, tolerance: float = 0.2,
                   depth: float = math.inf) -> None:
@@ -352,11 +347,7 @@ class WatchMate(_Coop):
     __slots__ = ("leader", "timing")
 
     primitive = "cb_watch_mate"
-    params = {"mate_lost": Param("float", 5.0, min=0.0), "cb": Param("str", ""),
-              "role": Param("str", ""), "leader": Param("bool", False),
-              "answer_window": Param("float", 1.0, min=0.0),
-              "call_timeout": Param("float", 10.0, min=0.0),
-              "confirm_timeout": Param("float", 5.0, min=0.0)}
+    params = builtin_params("cb_watch_mate")
 
     def configure(self, **params: Any) -> None:
         self.leader = bool(params.get("leader"))
@@ -377,7 +368,3 @@ class WatchMate(_Coop):
 COOP_ACTIONS: tuple[type[Action], ...] = (CallForHelp, WaitForMate, AnswerCall, GoToMate,
                                           Support, EnterHome, GiveUp, WatchMate)
 
-
-def register_coop(registry: ActionRegistry) -> None:
-    for action in COOP_ACTIONS:
-        registry.register(action)

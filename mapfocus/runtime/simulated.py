@@ -58,7 +58,7 @@ from functools import partial
 from typing import Literal, TypeAlias
 
 from mapfocus.model.modeler import Op, SensorProcessor, WorldModeler
-from mapfocus.runtime import PeriodicEntity, ScheduleError, _check_timing, _phase
+from mapfocus.runtime.base import PeriodicEntity, ScheduleError, _check_timing, _phase
 
 EventKind: TypeAlias = Literal["acquire", "apply", "drop", "step"]
 

@@ -28,7 +28,7 @@ from collections.abc import Callable, Sequence
 from types import TracebackType
 
 from mapfocus.model.modeler import SensorProcessor, WorldModeler
-from mapfocus.runtime import PeriodicEntity, RuntimeFaultError, _check_timing, _phase
+from mapfocus.runtime.base import PeriodicEntity, RuntimeFaultError, _check_timing, _phase
 
 
 def _next_run(run: int, elapsed: float, period: float) -> int:
