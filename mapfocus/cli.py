@@ -10,10 +10,16 @@ import argparse
 import json
 import sys
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from mapfocus.diagnostics import Diagnostic
 from mapfocus.errors import ConfigError, MapFocusError
+from mapfocus.lang.kinds import FILE_KINDS
+
+if TYPE_CHECKING:  # the commands import what they need when they run
+    from mapfocus.lang.plugins import Plugins
+
+__all__ = ["EXIT_INTERNAL", "EXIT_INVALID", "EXIT_OK", "EXIT_USAGE", "build_parser", "main"]
 
 EXIT_OK, EXIT_INVALID, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
 
@@ -66,7 +72,8 @@ def _cmd_bench_sweep(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from mapfocus.experiments.reproduce import reproduce
 
-    done = reproduce(args.scenario, args.output, quick=args.quick, workers=args.workers,
+    done = reproduce(args.scenario, args.output, quick=args.quick, team_sizes=args.team_sizes,
+                     seeds=args.seeds, time_limit=args.time_limit, workers=args.workers,
                      progress=not args.quiet)
     print(f"{done.db}: {done.sweep}")
     print(f"report:  {done.report}")
@@ -147,13 +154,15 @@ def _cmd_graph(args: argparse.Namespace) -> int:
 
 
 def _cmd_primitives(args: argparse.Namespace) -> int:
-    from mapfocus.robot.actions import DEFAULT_ACTIONS
+    from mapfocus.lang.plugins import Plugins
 
-    reg = DEFAULT_ACTIONS
-    rows: list[dict[str, Any]] = [{"name": n, "kind": "action", "doc": reg.doc(n),
-             "params": {k: _param_json(p) for k, p in (reg.spec(n) or {}).items()}}
-            for n in reg.names()]
-    rows += _condition_functions()
+    # The default bundle: what `validate` checks against, installed plugins included.
+    plugins = Plugins.default()
+    rows: list[dict[str, Any]] = [
+        {"name": name, "kind": "action", "doc": m.doc,
+         "params": {k: _param_json(p) for k, p in m.params.items()}}
+        for name, m in plugins.actions.items()]
+    rows += _condition_functions(plugins)
     if args.json:
         print(json.dumps(rows, indent=2))
         return EXIT_OK
@@ -169,21 +178,17 @@ def _cmd_primitives(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _condition_functions() -> list[dict[str, Any]]:
-    from mapfocus.lang.conditions import DEFAULT_FUNCTIONS
-
-    rows = []
-    for name in DEFAULT_FUNCTIONS.names():
-        fn = DEFAULT_FUNCTIONS.get(name)
-        rows.append({"name": name, "kind": "function", "doc": getattr(fn, "doc", ""),
-                     "params": {f"arg{i}": {"kind": k, "required": True}
-                                for i, k in enumerate(getattr(fn, "params", ()))}})
-    return rows
+def _condition_functions(plugins: Plugins) -> list[dict[str, Any]]:
+    return [{"name": name, "kind": "function", "doc": fn.doc,
+             "params": {f"arg{i}": {"kind": k, "required": True}
+                        for i, k in enumerate(fn.params)}}
+            for name, fn in plugins.conditions.items()]
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from mapfocus.lang.scenario import load_scenario
     from mapfocus.sim.run import format_summary, run_scenario
+    from mapfocus.sim.world import LayoutError
 
     scenario = load_scenario(args.scenario)
     try:
@@ -200,9 +205,18 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print("mapfocus run: error: --animate needs --out DIR", file=sys.stderr)
         return EXIT_USAGE
     limit = scenario.time_limit if args.time_limit is None else args.time_limit
-    with _Progress(limit, quiet=args.quiet) as progress:
-        result = run_scenario(scenario, out_dir=args.out, time_limit=args.time_limit,
-                              progress=progress)
+    try:
+        with _Progress(limit, quiet=args.quiet) as progress:
+            result = run_scenario(scenario, out_dir=args.out, time_limit=args.time_limit,
+                                  progress=progress)
+    except LayoutError as exc:
+        if args.robots is None and args.items is None:
+            raise  # the file's own counts do not fit: invalid input, as main() says
+        # Counts asked for on the command line that do not fit: a bad option
+        # value, like the overrides with_overrides refuses above.
+        print(f"mapfocus run: error: {exc} (ask for fewer with --robots / --items)",
+              file=sys.stderr)
+        return EXIT_USAGE
     if args.out:
         from mapfocus.viz.arena import write_pictures
 
@@ -315,7 +329,7 @@ def _store_rows(db: str, command: str) -> list[dict[str, Any]] | None:
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
-    from mapfocus.viz.figures import plot_all
+    from mapfocus.experiments.figures import plot_all
 
     rows = _store_rows(args.db, "plot")
     if not rows:
@@ -381,6 +395,16 @@ def _positive_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1: {value}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not value > 0:  # also refuses nan
+        raise argparse.ArgumentTypeError(f"must be > 0: {value}")
     return value
 
 
@@ -471,7 +495,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_metrics)
 
     p = sub.add_parser("schema", help="print the JSON Schema of a file kind")
-    p.add_argument("kind", nargs="?", choices=("rules", "behaviours", "scenario"),
+    p.add_argument("kind", nargs="?", choices=FILE_KINDS,
                    default="rules")
     p.set_defaults(func=_cmd_schema)
 
@@ -532,6 +556,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true",
                    help="team sizes 2-5, seeds 1-3, 600 s runs (minutes on 2 cores); "
                         "default: sizes 2-10, seeds 1-30, the scenario's time limit")
+    p.add_argument("--team-sizes", type=_int_list, default=None, metavar="SIZES",
+                   help="team sizes instead of the preset's: a range 2-10 and/or a list 2,4,6")
+    p.add_argument("--seeds", type=_seed_list, default=None, metavar="SEEDS",
+                   help="seeds instead of the preset's: N (1..N), a range A-B or a list 3,5")
+    p.add_argument("--time-limit", type=_positive_float, default=None, metavar="T",
+                   help="simulated seconds per run instead of the preset's")
     p.add_argument("--workers", type=_positive_int, default=None, metavar="N",
                    help="runs at once (default: one per core)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -587,6 +617,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     except BrokenPipeError:
         return EXIT_OK
+    except ModuleNotFoundError as exc:
+        # An optional package that a command needs and the install left out:
+        # say which extra brings it (one line), not "internal error".
+        from mapfocus.extras import missing_extra
+
+        missing = missing_extra(exc)
+        if missing is None:
+            print(f"mapfocus: internal error: {type(exc).__name__}: {exc} (please report this)",
+                  file=sys.stderr)
+            return EXIT_INTERNAL
+        print(f"mapfocus: error: {missing}", file=sys.stderr)
+        return EXIT_INVALID
     except Exception as exc:  # the promise: never a traceback
         print(f"mapfocus: internal error: {type(exc).__name__}: {exc} (please report this)",
               file=sys.stderr)

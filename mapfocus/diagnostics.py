@@ -19,6 +19,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+__all__ = ["DEFAULT_CAP", "Diagnostic", "Diagnostics", "Mark", "Severity", "did_you_mean"]
+
 Severity = Literal["error", "warning"]
 
 #: How many diagnostics one run collects before it stops recording.

@@ -19,6 +19,18 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from mapfocus.diagnostics import Diagnostic
 
+__all__ = [
+    "ConfigError",
+    "DuplicateObjectError",
+    "GeometryError",
+    "HistoryTruncatedError",
+    "MapFocusError",
+    "ObjectNotFoundError",
+    "ReadOnlyError",
+    "RegistryError",
+    "UnknownTypeError",
+]
+
 
 class MapFocusError(Exception):
     """Base class of every error raised by mapfocus."""

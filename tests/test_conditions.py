@@ -477,6 +477,42 @@ def test_location_rule(style: str | None, text: str, indent: int | None,
     assert (d.mark.line, d.mark.col) == where
 
 
+# The scalar as the YAML loader keeps it (SourceSpan.text), and the value YAML read from it.
+SOURCED = {
+    "escaped quotes": ('"', r'"me.behaviour == \"a\" and me.hoding == none"',
+                       'me.behaviour == "a" and me.hoding == none'),
+    "hex escape": ('"', r'"me.behaviour == \"\x41\" and me.hoding == none"',
+                   'me.behaviour == "A" and me.hoding == none'),
+    "escaped newline": ('"', r'"me.x > 0 and\nme.hoding == none"',
+                        "me.x > 0 and\nme.hoding == none"),
+    "doubled quotes": ("'", "'me.behaviour == ''a'' and me.hoding == none'",
+                       "me.behaviour == 'a' and me.hoding == none"),
+}
+
+
+@pytest.mark.parametrize(("style", "source", "text"), SOURCED.values(), ids=SOURCED.keys())
+def test_location_from_the_source_counts_escapes(style: str, source: str, text: str) -> None:
+    sink = Diagnostics()
+    compile_condition(text, origin=Mark("b.yaml", 3, 10), style=style, source=source,
+                      types=TYPES, diagnostics=sink)
+    (d,) = sink.items
+    assert (d.mark.line, d.mark.col) == (3, 10 + source.index("hoding"))
+
+
+@pytest.mark.parametrize("source", [
+    '"me.x > 0 and\n  me.hoding == none"',  # folded: the column counts along the value
+    "'me.x > 0 and me.hoding == none'",  # not the source of a '"' scalar: no walk
+    '"me.x > 0 and \\\n  me.hoding == none"',  # an escaped line break
+])
+def test_location_past_the_first_source_line_follows_the_documented_rule(source: str) -> None:
+    sink = Diagnostics()
+    text = "me.x > 0 and me.hoding == none"
+    compile_condition(text, origin=Mark("b.yaml", 3, 10), style='"', source=source, types=TYPES,
+                      diagnostics=sink)
+    (d,) = sink.items
+    assert (d.mark.line, d.mark.col) == (3, 10 + 1 + text.index("hoding"))
+
+
 def test_too_long() -> None:
     text = "me.x > 0 or " * 200 + "true"
     assert codes(text) == ["cond-too-long"]
@@ -511,13 +547,23 @@ def test_python_is_not_reachable(text: str, code: str) -> None:
     assert codes(text)[0] == code
 
 
-def test_the_module_never_runs_python_on_user_text() -> None:
-    source = Path(conditions_module.__file__).read_text(encoding="utf-8")
+PACKAGE_MODULES = sorted(Path(conditions_module.__file__).parent.glob("*.py"))
+
+
+def test_the_package_has_one_module_per_stage() -> None:
+    # The scan below must see every module of the package, not only __init__.
+    assert {p.stem for p in PACKAGE_MODULES} >= {
+        "__init__", "lexer", "syntax", "parser", "checker", "compiler", "functions"}
+
+
+@pytest.mark.parametrize("module", PACKAGE_MODULES, ids=[p.stem for p in PACKAGE_MODULES])
+def test_the_package_never_runs_python_on_user_text(module: Path) -> None:
+    source = module.read_text(encoding="utf-8")
     tokens = list(pytokenize.generate_tokens(io.StringIO(source).readline))
     banned = {"eval", "exec", "getattr", "__import__", "ast", "importlib"}
     for prev, tok in itertools.pairwise(tokens):
         if tok.type == pytokenize.NAME:
-            assert tok.string not in banned, f"line {tok.start[0]} uses {tok.string}"
+            assert tok.string not in banned, f"{module.name}:{tok.start[0]} uses {tok.string}"
             # The builtin compile(); methods named compile are fine.
             assert not (tok.string == "compile" and prev.string not in (".", "def")), tok.start
 

@@ -117,6 +117,7 @@ def test_failures_are_reported_and_not_stored(tmp_path: Path) -> None:
         assert params == task.params and error.startswith("CodeMismatchError")
 
 
+@pytest.mark.slow
 def test_local_processes_store_what_a_serial_run_does(
         tmp_path: Path, serial: list[dict[str, Any]]) -> None:
     with ResultStore(tmp_path / "r.sqlite") as st:
@@ -125,6 +126,7 @@ def test_local_processes_store_what_a_serial_run_does(
     assert results(tmp_path / "r.sqlite") == serial
 
 
+@pytest.mark.slow
 def test_a_dask_local_cluster_stores_what_a_serial_run_does(
         tmp_path: Path, serial: list[dict[str, Any]]) -> None:
     pytest.importorskip("distributed")
@@ -158,6 +160,7 @@ def _children(pid: int) -> list[int]:
         return []
 
 
+@pytest.mark.slow
 def test_kill_9_loses_only_runs_in_flight_and_a_rerun_completes(
         tmp_path: Path, serial: list[dict[str, Any]]) -> None:
     import psutil

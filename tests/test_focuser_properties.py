@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mapfocus.focus.config import FocusConfig
-from mapfocus.focus.focuser import MapFocuser, brute_force_focus
+from mapfocus.focus.focuser import MapFocuser
 from mapfocus.focus.metrics import (
     AddressedToMe,
     All,
@@ -24,7 +24,7 @@ from mapfocus.focus.metrics import (
     BehaviourIn,
     ConcernsPartner,
     ConcernsWithin,
-    Everywhere_,
+    EverywhereMetric,
     FieldOfView,
     HeldItem,
     Not,
@@ -35,6 +35,7 @@ from mapfocus.model.modeler import Delete, Upsert, WorldModeler
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import EVERYWHERE, Point
 from mapfocus.model.worldobject import WorldObject
+from mapfocus.testing import brute_force_focus
 
 CONFIG = FocusConfig(
     {
@@ -42,7 +43,7 @@ CONFIG = FocusConfig(
         "robot": FieldOfView(120.0, 3.0),
         "obstacle": All([Radius(2.0), Not(BehaviourIn(["wander"]))]),
         "home": Not(Radius(0.5)),
-        "communication": All([Everywhere_(), Ttl(3.0)]),
+        "communication": All([EverywhereMetric(), Ttl(3.0)]),
         "intention": AnyOf(
             [AddressedToMe(broadcast=False), ConcernsWithin(2.0), ConcernsPartner()]
         ),
@@ -135,7 +136,7 @@ def test_focused_map_equals_brute_force(data: Any, steps: list[tuple[str, Any]],
 )
 def test_everywhere_objects_local_exactly_by_their_metric(objs: list[WorldObject],
                                                            metric: str) -> None:
-    m = {"everywhere": Everywhere_(), "radius": Radius(1e9), "ttl": Ttl(1.0)}[metric]
+    m = {"everywhere": EverywhereMetric(), "radius": Radius(1e9), "ttl": Ttl(1.0)}[metric]
     wm = WorldModeler()
     wm.apply([Upsert(o) for o in objs])
     state = RobotState("r1", Point(0, 0), time=0.5)

@@ -23,7 +23,7 @@ from mapfocus.focus.metrics import (
     BehaviourIn,
     ConcernsPartner,
     ConcernsWithin,
-    Everywhere_,
+    EverywhereMetric,
     FieldOfView,
     HeldItem,
     Metric,
@@ -39,7 +39,7 @@ from mapfocus.model.worldobject import WorldObject
 
 METRICS: list[Metric] = [
     Radius(1.5), Radius(2.0, dims=2), FieldOfView(90.0, 3.0), FieldOfView(360.0, 1.0),
-    Everywhere_(), Ttl(3.0), AddressedToMe(), AddressedToMe(broadcast=False),
+    EverywhereMetric(), Ttl(3.0), AddressedToMe(), AddressedToMe(broadcast=False),
     ConcernsWithin(2.0), ConcernsPartner(), HeldItem(), BehaviourIn(["wander"]),
     All([Radius(2.0), Ttl(3.0)]), AnyOf([Radius(1.0), AddressedToMe()]), Not(Radius(1.0)),
 ]
@@ -162,9 +162,10 @@ def test_user_metric_with_bound_from_parameter() -> None:
 
 
 def test_plugin_metrics_come_from_entry_points(monkeypatch: pytest.MonkeyPatch) -> None:
-    """A package declares `[project.entry-points."mapfocus.focus.metrics"]`; the entry
+    """A package declares `[project.entry-points."mapfocus.metrics"]`; the entry
     is a callable that receives the registry and registers its metrics."""
-    import mapfocus.focus.metrics as metrics_module
+    import mapfocus.registry as registry_module
+    from mapfocus.lang.plugins import Plugins
     from mapfocus.lang.rules import load_rules_text
 
     def register(registry: MetricRegistry) -> None:
@@ -174,7 +175,7 @@ def test_plugin_metrics_come_from_entry_points(monkeypatch: pytest.MonkeyPatch) 
             return isinstance(loc, Point) and loc.y > state.pose.y
 
     class FakeEntryPoint:
-        name = "demo-plugin"
+        name, value, group = "demo-plugin", "demo:register", "mapfocus.metrics"
 
         def load(self) -> Any:
             return register
@@ -183,13 +184,14 @@ def test_plugin_metrics_come_from_entry_points(monkeypatch: pytest.MonkeyPatch) 
 
     def fake_entry_points(*, group: str) -> list[FakeEntryPoint]:
         groups.append(group)
-        return [FakeEntryPoint()]
+        return [FakeEntryPoint()] if group == FakeEntryPoint.group else []
 
-    monkeypatch.setattr(metrics_module, "entry_points", fake_entry_points)
-    reg = MetricRegistry.with_builtins()
+    monkeypatch.setattr(registry_module, "entry_points", fake_entry_points)
+    reg = MetricRegistry.with_builtins().defer_plugins()  # as the default bundle's is
+    assert groups == []  # nothing is loaded before the registry is read
     rules = load_rules_text("version: 1\nkind: rules\nfocus: {metrics: {item: north_of_me}}\n",
-                            registry=reg)
-    assert groups == ["mapfocus.focus.metrics"]
+                            plugins=Plugins(metrics=reg))
+    assert groups[0] == "mapfocus.metrics"
     cfg = rules.focus
     me = RobotState("r1", Point(0, 0))
     assert cfg.is_local(WorldObject("a", "item", Point(0, 1)), me)

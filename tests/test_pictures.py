@@ -21,7 +21,7 @@ from PIL import Image
 
 from mapfocus.errors import MapFocusError
 from mapfocus.viz import arena as pictures
-from mapfocus.viz.arena import Frame, PictureError, RobotState, TraceFormatError
+from mapfocus.viz.arena import PictureError, RobotPose, TraceFormatError, TraceFrame
 
 
 # -- synthetic runs ----------------------------------------------------------------------------
@@ -128,8 +128,8 @@ def test_read_trace_streams_steps_and_skips_decisions(tmp_path: Path) -> None:
     assert trace.summary is None  # not read yet
     frames = list(trace)
     assert [f.tick for f in frames] == list(range(12))
-    assert frames[0].robots[0] == RobotState("r0", frames[0].robots[0].x, frames[0].robots[0].y,
-                                             frames[0].robots[0].heading, "i0", "GET-ITEM", 10, 3)
+    assert frames[0].robots[0] == RobotPose("r0", frames[0].robots[0].x, frames[0].robots[0].y,
+                                            frames[0].robots[0].heading, "i0", "GET-ITEM", 10, 3)
     assert frames[0].items[0].held_by == "r0" and frames[0].items[1].held_by is None
     assert frames[3].events == ("send r0#3 help_call to *",)
     assert trace.summary == {"type": "summary", "delivered": 2, "completion_s": None}
@@ -149,7 +149,7 @@ def test_frame_at_picks_the_last_step_at_or_before_t(tmp_path: Path) -> None:
 
 
 def test_sample_frames_every_k_seconds_keeps_first_and_last() -> None:
-    frames = [Frame(tick=i, t=i * 0.05, robots=(), items=(), events=(), delivered=0)
+    frames = [TraceFrame(tick=i, t=i * 0.05, robots=(), items=(), events=(), delivered=0)
               for i in range(101)]  # 0 .. 5 s
     assert [f.tick for f in pictures.sample_frames(frames, 1.0)] == [0, 20, 40, 60, 80, 100]
     assert [f.tick for f in pictures.sample_frames(frames, 1.5)] == [0, 30, 60, 90, 100]
@@ -229,12 +229,12 @@ def test_labels_in_a_crowded_arena_never_overlap(tmp_path: Path) -> None:
     header = pictures.read_trace(_write_trace(tmp_path, steps=1, n_robots=1)).header
     header = pictures.TraceHeader(**{**{f: getattr(header, f) for f in
                                         header.__dataclass_fields__},
-                                     "robots": tuple(pictures.RobotSpec(
+                                     "robots": tuple(pictures.RobotInfo(
                                          f"r{i}", "forager", 0.15, 1.0, 3.0, 120.0)
                                          for i in range(30))})
-    robots = tuple(RobotState(f"r{i}", 4.0 + 0.35 * (i % 6), 4.0 + 0.35 * (i // 6), 0.0, None,
-                              "BRING-ITEM-TO-HOME@supporter", 5, 2) for i in range(30))
-    frame = Frame(tick=0, t=0.0, robots=robots, items=(), events=(), delivered=0)
+    robots = tuple(RobotPose(f"r{i}", 4.0 + 0.35 * (i % 6), 4.0 + 0.35 * (i // 6), 0.0, None,
+                             "BRING-ITEM-TO-HOME@supporter", 5, 2) for i in range(30))
+    frame = TraceFrame(tick=0, t=0.0, robots=robots, items=(), events=(), delivered=0)
     fig = pictures.draw_arena(header, frame)
     boxes = _texts(fig, "label:")
     assert len(boxes) == 30, "every robot labelled"
@@ -392,3 +392,25 @@ def test_an_animation_is_the_same_bytes_each_time(tmp_path: Path) -> None:
     assert a.read_bytes() == b.read_bytes()
     with Image.open(a) as im:
         assert im.n_frames == 30
+
+
+# -- the names of 0.1 ----------------------------------------------------------------------------
+@pytest.mark.parametrize(("old", "new"), [("Frame", "TraceFrame"), ("RobotState", "RobotPose"),
+                                          ("RobotSpec", "RobotInfo")])
+def test_old_names_still_import_with_a_deprecation_warning(old: str, new: str) -> None:
+    with pytest.warns(DeprecationWarning, match=rf"arena\.{old} is deprecated.*use .*\.{new}$"):
+        cls = getattr(pictures, old)
+    assert cls is getattr(pictures, new)
+    with pytest.warns(DeprecationWarning, match=old):
+        exec(f"from mapfocus.viz.arena import {old}", {})
+    assert old not in pictures.__all__ and new in pictures.__all__
+
+
+def test_new_names_and_unknown_names_do_not_warn() -> None:
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert pictures.TraceFrame is not None
+        with pytest.raises(AttributeError, match="no attribute 'Frames'"):
+            getattr(pictures, "Frames")  # noqa: B009 -- a name the module does not have

@@ -17,8 +17,10 @@ from mapfocus.lang.game import solve
 from mapfocus.lang.rules import builtin_types
 from mapfocus.model.messages import Message
 from mapfocus.model.modeler import WorldModeler
+from mapfocus.model.objecttypes import value_matches
 from mapfocus.model.space import Point, distance2d
 from mapfocus.robot.protocol import (
+    HANDSHAKE,
     Caller,
     CallerState,
     ProtocolError,
@@ -392,6 +394,23 @@ def make_team(seed: int, n: int, radio: RadioModel, *, caller: type[Caller] = Ca
     return Team(world, callers, volunteers, rng)
 
 
+def assert_declared(sent: list[tuple[float, Message]]) -> None:
+    """Every message sent is of a declared kind, with exactly the declared
+    fields, each of its declared kind (rules/messages.yaml)."""
+    for _, m in sent:
+        declared = HANDSHAKE.messages[m.kind].fields
+        assert set(m.fields) == set(declared), m
+        assert all(value_matches(declared[k].kind, v) for k, v in m.fields.items()), m
+
+
+def test_every_message_sent_is_as_declared() -> None:
+    team = make_team(3, 9, RadioModel(loss=0.3, reorder=True, duplicate=0.2))
+    for _ in range(1500):
+        team.step()
+    assert {m.kind for _, m in team.sent} == set(HANDSHAKE.messages)  # every kind was sent
+    assert_declared(team.sent)
+
+
 def confirms_per_call(team: Team) -> Counter[str]:
     return Counter(str(m.fields["call"]) for _, m in team.sent if m.kind == "confirm")
 
@@ -406,6 +425,7 @@ def test_no_call_is_ever_confirmed_twice_or_supported_by_two(
     for _ in range(800):
         team.step()  # checks the committed-to-one-call invariant at every step
     assert all(k == 1 for k in confirms_per_call(team).values())
+    assert_declared(team.sent)
     # Every caller's calls have distinct, increasing ids.
     for c in team.callers:
         ids = [call_number(m.fields["call"]) for _, m in team.sent

@@ -7,6 +7,8 @@ import io
 import re
 from pathlib import Path
 
+import pytest
+
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
@@ -24,18 +26,15 @@ def test_library_example_prints_the_focused_map() -> None:
     assert lines == ["help-1 EVERYWHERE", "puck-1 Point(1, 0.5, 0)"]
 
 
-def test_registering_a_metric_example_runs() -> None:
-    from mapfocus.focus.metrics import DEFAULT_REGISTRY
+def test_registering_a_metric_example_runs(monkeypatch: pytest.MonkeyPatch) -> None:
+    import mapfocus.focus.metrics as metrics
 
-    example = _python_blocks()[1]
-    name = "heavier_than"
-    try:
-        exec(compile(example, "README.md", "exec"), {})
-        assert name in DEFAULT_REGISTRY.names()
-    finally:  # leave the process-wide registry as it was
-        DEFAULT_REGISTRY.factories.pop(name, None)
-        DEFAULT_REGISTRY.specs.pop(name, None)
-        DEFAULT_REGISTRY.docs.pop(name, None)
+    # register_metric adds to the module's DEFAULT_REGISTRY: let it add to a
+    # copy, and leave the process-wide registry as it was.
+    fresh = metrics.DEFAULT_REGISTRY.copy()
+    monkeypatch.setattr(metrics, "DEFAULT_REGISTRY", fresh)
+    exec(compile(_python_blocks()[1], "README.md", "exec"), {})
+    assert "heavier_than" in fresh.names()
 
 
 def test_readme_starts_with_the_two_commands() -> None:

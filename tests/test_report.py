@@ -6,7 +6,8 @@ import re
 
 import pytest
 
-from mapfocus.experiments.report import claims, report, settings, synthetic_rows
+from mapfocus.experiments.report import claims, report, settings
+from mapfocus.testing import synthetic_rows
 
 
 def _verdicts(text: str) -> dict[int, str]:
@@ -79,7 +80,7 @@ def test_mixed_hashes_are_never_pooled() -> None:
     assert "different (content hash" not in one and "aaaa" in one
     with pytest.raises(ValueError, match="no runs"):
         report(a + b, content_hash="zzzz")
-    from mapfocus.viz.figures import fig6
+    from mapfocus.experiments.figures import fig6
     with pytest.raises(ValueError, match="never mixed"):
         fig6(a + b, "unused")
 

@@ -23,12 +23,11 @@ import functools
 import json
 import os
 import re
-import subprocess
-import sys
 from pathlib import Path
 from typing import NamedTuple
 
 import pytest
+from helpers import golden_file, run_cli
 
 from mapfocus.cli import main
 from mapfocus.diagnostics import Diagnostic, Diagnostics, Mark
@@ -199,23 +198,13 @@ def _lines_before_crash(name: str) -> list[str]:
     return seen
 
 
-@functools.cache
-def golden() -> dict[str, list[str]]:
-    """Expected lines by case; rewritten first when MAPFOCUS_UPDATE_GOLDEN=1."""
-    if os.environ.get("MAPFOCUS_UPDATE_GOLDEN") == "1":
-        body: list[str] = []
-        for name in CASES:
-            lines = _lines_before_crash(name) if name in CRASHES else corpus_lines(name)
-            body += ["", f"== {name}", *lines]
-        GOLDEN.write_text("\n".join(GOLDEN_HEADER + body) + "\n", encoding="utf-8")
-    expected: dict[str, list[str]] = {}
-    current: list[str] = []
-    for line in GOLDEN.read_text(encoding="utf-8").splitlines():
-        if line.startswith("== "):
-            current = expected.setdefault(line[3:], [])
-        elif line and not line.startswith("#"):
-            current.append(line)
-    return expected
+def _golden_lines(name: str) -> list[str]:
+    """What the golden file holds for ``name``: the lines before the crash, for a crash."""
+    return _lines_before_crash(name) if name in CRASHES else corpus_lines(name)
+
+
+#: Expected lines by case; rewritten first when MAPFOCUS_UPDATE_GOLDEN=1.
+golden = golden_file(GOLDEN, GOLDEN_HEADER, CASES, _golden_lines)
 
 
 def _report(names: list[str]) -> list[Diagnostic]:
@@ -410,11 +399,6 @@ def test_cli_json_on_the_corpus_folder_returns_every_files_errors(
 # -- the real process -------------------------------------------------------------------
 
 
-def _run(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "mapfocus.cli", *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=60, check=False)
-
-
 #: A handful of cases checked in a real process, all in one run.
 PROCESS_CASES = [
     "cond-unclosed-paren.yaml", "import-cycle-rules.yaml", "llb-unknown-primitive.yaml",
@@ -423,8 +407,9 @@ PROCESS_CASES = [
 ]
 
 
+@pytest.mark.slow
 def test_process_exits_1_without_traceback_and_prints_every_files_errors() -> None:
-    proc = _run("validate", *PROCESS_CASES, cwd=CORPUS)
+    proc = run_cli("validate", *PROCESS_CASES, cwd=CORPUS)
     assert "Traceback" not in proc.stderr + proc.stdout
     assert (proc.returncode, proc.stdout) == (1, "")
     *lines, summary = proc.stderr.splitlines()
@@ -435,8 +420,9 @@ def test_process_exits_1_without_traceback_and_prints_every_files_errors() -> No
     assert summary == f"{len(expected)} errors in {len(PROCESS_CASES)} files"
 
 
+@pytest.mark.slow
 def test_process_reports_a_crashing_case_as_diagnostics() -> None:
-    proc = _run("validate", "hlb-unknown-key.yaml", cwd=CORPUS)
+    proc = run_cli("validate", "hlb-unknown-key.yaml", cwd=CORPUS)
     assert "Traceback" not in proc.stderr + proc.stdout
     assert (proc.returncode, proc.stdout) == (1, "")
     assert proc.stderr.splitlines()[:-1] == golden()["hlb-unknown-key.yaml"]

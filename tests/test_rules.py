@@ -27,6 +27,7 @@ from mapfocus.focus.metrics import (
     Param,
     register_metric,
 )
+from mapfocus.lang.plugins import Plugins
 from mapfocus.lang.rules import RuleSet, builtin_types, check_rules, load_rules, load_rules_text
 from mapfocus.lang.validate import validate_paths
 from mapfocus.model.objecttypes import AttributeSpec
@@ -504,7 +505,7 @@ def test_user_metric_registered_in_python_is_usable_by_name(
     text = (HEADER + "types: {crate: {attributes: {weight: float}}}\n"
             "focus:\n  metrics:\n    crate: {heavy_near: 20}\n"
             "    item: {any: [{heavy_near: {kg: 1, within: 2.5}}, held_item]}\n")
-    cfg = load_rules_text(text, registry=fresh).focus
+    cfg = load_rules_text(text, plugins=Plugins(metrics=fresh)).focus
     metric = cfg.metric_for("crate")
     assert isinstance(metric, FunctionMetric)
     assert metric.bound() == 5.0  # the default of 'within'
@@ -515,7 +516,7 @@ def test_user_metric_registered_in_python_is_usable_by_name(
     # Its parameters are checked like a builtin's.
     bad = HEADER + "focus:\n  metrics:\n    item: {heavy_near: {kg: -1, weigth: 2}}\n"
     with pytest.raises(ConfigError) as caught:
-        load_rules_text(bad, registry=fresh)
+        load_rules_text(bad, plugins=Plugins(metrics=fresh))
     assert [(d.code, d.mark.col) for d in caught.value.diagnostics] == [
         ("param-range", 29), ("unknown-param", 33)]
     # The process-wide registry (load_rules_text's default) never saw it.
@@ -532,10 +533,11 @@ def test_a_registry_holds_only_what_was_registered() -> None:
         return True
 
     cfg = load_rules_text(HEADER + "focus:\n  metrics:\n    item: {near: 2}\n",
-                          registry=bare).focus
+                          plugins=Plugins(metrics=bare)).focus
     assert cfg.metric_for("item").bound() == 2.0
     with pytest.raises(ConfigError) as caught:
-        load_rules_text(HEADER + "focus:\n  metrics:\n    item: {radius: 2}\n", registry=bare)
+        load_rules_text(HEADER + "focus:\n  metrics:\n    item: {radius: 2}\n",
+                        plugins=Plugins(metrics=bare))
     (d,) = caught.value.diagnostics
     assert (d.code, d.hint) == ("unknown-metric", None)
 

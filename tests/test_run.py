@@ -93,6 +93,7 @@ def test_reordering_robots_in_the_file_changes_nothing(tmp_path: Path) -> None:
     assert shas[0] == shas[1]
 
 
+@pytest.mark.slow
 def test_bit_identical_across_processes_and_hash_seeds() -> None:
     shas = set()
     for hash_seed in ("0", "1", "12345"):

@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 
 from mapfocus.focus.config import FocusConfig
-from mapfocus.focus.focuser import MapFocuser, brute_force_focus
-from mapfocus.focus.metrics import All, Everywhere_, FieldOfView, Radius, Ttl
+from mapfocus.focus.focuser import MapFocuser
+from mapfocus.focus.metrics import All, EverywhereMetric, FieldOfView, Radius, Ttl
 from mapfocus.model.modeler import Delete, Op, Upsert, WorldModeler
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import EVERYWHERE, Point
@@ -21,11 +21,12 @@ from mapfocus.model.worldmodel import Snapshot
 from mapfocus.model.worldobject import WorldObject
 from mapfocus.runtime.simulated import SimulatedRuntime
 from mapfocus.runtime.threaded import ThreadedRuntime
+from mapfocus.testing import brute_force_focus
 
 CONFIG = FocusConfig({
     "item": Radius(2.0, dims=2),
     "robot": FieldOfView(180.0, 3.0),
-    "communication": All([Everywhere_(), Ttl(1e9)]),
+    "communication": All([EverywhereMetric(), Ttl(1e9)]),
 })
 STATE = RobotState("r1", Point(5.0, 5.0), heading=0.3)
 

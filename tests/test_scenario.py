@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import math
 import os
 from pathlib import Path
 
@@ -75,7 +76,8 @@ def test_shipped_scenario_values() -> None:
     assert sc.robot_types == {"forager": RobotType(
         "forager", radius=spec["radius"], mass=spec["mass"], max_speed=spec["max_speed"],
         rules=None, gps=GpsSpec(**sensors["gps"]), gripper=GripperSpec(**sensors["gripper"]),
-        range=RangeSpec(**sensors["range"]), camera=CameraSpec(**sensors["camera"]))}
+        range=RangeSpec(**sensors["range"]), camera=CameraSpec(**{  # degrees in the file
+            **sensors["camera"], "fov": math.radians(sensors["camera"]["fov"])}))}
     assert sc.team == TeamSpec(size=doc["team"]["size"], mix=("forager",), members=None)
     assert [(r.id, r.type) for r in sc.robots()] == [
         ("r0", "forager"), ("r1", "forager"), ("r2", "forager"), ("r3", "forager")]
@@ -116,7 +118,7 @@ def test_partial_sensor_settings_keep_the_other_defaults() -> None:
     sc = _text("robot_types:\n  bot:\n    sensors:\n      camera: {fov: 90, forget: []}\n"
                "      range: {count: 8}\n")
     bot = sc.robot_types["bot"]
-    assert bot.camera == CameraSpec(fov=90.0, forget=())
+    assert bot.camera == CameraSpec(fov=math.radians(90.0), forget=())
     assert bot.range == RangeSpec(count=8)
     assert bot.gps == GpsSpec() and bot.gripper == GripperSpec()
 

@@ -15,15 +15,13 @@ and review the diff by eye.
 from __future__ import annotations
 
 import contextlib
-import functools
 import json
 import os
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from helpers import golden_file, run_cli
 
 from mapfocus.cli import main
 from mapfocus.diagnostics import Diagnostics
@@ -57,22 +55,8 @@ def corpus_lines(name: str) -> list[str]:
     return [d.format() for d in report.diagnostics]
 
 
-@functools.cache
-def golden() -> dict[str, list[str]]:
-    """Expected lines by case; rewritten first when MAPFOCUS_UPDATE_GOLDEN=1."""
-    if os.environ.get("MAPFOCUS_UPDATE_GOLDEN") == "1":
-        body: list[str] = []
-        for name in STORED:
-            body += ["", f"== {name}", *corpus_lines(name)]
-        GOLDEN.write_text("\n".join(GOLDEN_HEADER + body) + "\n", encoding="utf-8")
-    expected: dict[str, list[str]] = {}
-    current: list[str] = []
-    for line in GOLDEN.read_text(encoding="utf-8").splitlines():
-        if line.startswith("== "):
-            current = expected.setdefault(line[3:], [])
-        elif line and not line.startswith("#"):
-            current.append(line)
-    return expected
+#: Expected lines by case; rewritten first when MAPFOCUS_UPDATE_GOLDEN=1.
+golden = golden_file(GOLDEN, GOLDEN_HEADER, STORED, corpus_lines)
 
 
 # -- the corpus and its golden output -------------------------------------------
@@ -301,19 +285,16 @@ def test_validate_whole_corpus_folder_reports_every_invalid_file() -> None:
 # -- the real process --------------------------------------------------------------
 
 
-def _run(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "mapfocus.cli", *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=120, check=False)
-
-
+@pytest.mark.slow
 def test_process_exit_0_on_shipped_scenarios() -> None:
-    proc = _run("validate", "scenarios/", cwd=REPO)
+    proc = run_cli("validate", "scenarios/", cwd=REPO, timeout=120)
     assert (proc.returncode, proc.stderr) == (0, "")
     assert proc.stdout.endswith("valid\n")
 
 
+@pytest.mark.slow
 def test_process_exit_1_on_whole_corpus() -> None:
-    proc = _run("validate", str(CORPUS), cwd=REPO)
+    proc = run_cli("validate", str(CORPUS), cwd=REPO, timeout=120)
     assert proc.returncode == 1
     assert "Traceback" not in proc.stderr + proc.stdout
     lines = proc.stderr.splitlines()
@@ -325,7 +306,8 @@ def test_process_exit_1_on_whole_corpus() -> None:
             "duplicate-robot-id", "team-form", "unknown-metric"} <= codes
 
 
+@pytest.mark.slow
 def test_process_exit_2_on_missing_scenario(tmp_path: Path) -> None:
-    proc = _run("validate", "nope.yaml", cwd=tmp_path)
+    proc = run_cli("validate", "nope.yaml", cwd=tmp_path, timeout=120)
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr

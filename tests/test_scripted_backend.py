@@ -10,17 +10,16 @@ import pytest
 
 from mapfocus.focus.config import FocusConfig
 from mapfocus.focus.focuser import MapFocuser
-from mapfocus.focus.metrics import Everywhere_, Radius
+from mapfocus.focus.metrics import EverywhereMetric, Radius
 from mapfocus.lang.rules import builtin_types
 from mapfocus.model.messages import Message
 from mapfocus.model.modeler import Delete, SensorProcessor, Upsert, WorldModeler
+from mapfocus.model.perception import HOME_ID, CameraSpec
 from mapfocus.model.space import EVERYWHERE, Point, distance2d
 from mapfocus.robot.adapter import RobotAdapter
 from mapfocus.robot.protocol import declare_messages
 from mapfocus.runtime.simulated import SimulatedRuntime
 from mapfocus.sim.kinematic import (
-    HOME_ID,
-    CameraSpec,
     HomeArea,
     RadioModel,
     RangeSpec,
@@ -287,12 +286,12 @@ def test_an_item_released_in_the_home_area_is_delivered() -> None:
 
 # -- inside the simulated runtime ------------------------------------------------------------
 FOCUS = FocusConfig({"item": Radius(2.0, dims=2), "robot": Radius(2.0, dims=2),
-                     "home": Everywhere_(), "communication": Everywhere_()})
+                     "home": EverywhereMetric(), "communication": EverywhereMetric()})
 ITEMS = {f"i-{k}": (1.0 + (k * 37 % 80) / 10, 1.0 + (k * 53 % 80) / 10) for k in range(30)}
 
 
 def focused_run(seed: int) -> tuple[ScriptedWorld, WorldModeler, MapFocuser, SimulatedRuntime]:
-    cam = CameraSpec(period=0.2, latency=0.1, range=3.0)
+    cam = CameraSpec(period=0.2, latency=0.1, range=3.0, fov=None)  # all round
     world = ScriptedWorld(arena=(10, 10), home=HomeArea.corner(2.0), items=ITEMS, dt=0.05,
                           robots=[RobotSpec("r1", (2, 2), camera=cam), RobotSpec("r2", (8, 8))],
                           seed=seed)

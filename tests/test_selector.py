@@ -9,7 +9,7 @@ import pytest
 
 from mapfocus.lang.conditions import MapView, WorkCounter
 from mapfocus.lang.rules import RuleSet, load_rules
-from mapfocus.lang.selector import Selector
+from mapfocus.lang.selector import SelectorFSA
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import EVERYWHERE, Point
 from mapfocus.model.worldobject import WorldObject
@@ -28,9 +28,9 @@ def _call(sender: str, at: tuple[float, float], t: float = 0.0) -> WorldObject:
                         "call": f"{sender}/1", "position": at}, timestamp=t)
 
 
-def _selector(rules: RuleSet) -> Selector:
+def _selector(rules: RuleSet) -> SelectorFSA:
     assert rules.selector is not None
-    return Selector(rules.selector, counter_factory=WorkCounter)
+    return SelectorFSA(rules.selector, counter_factory=WorkCounter)
 
 
 def test_transitions_fire_before_rules_and_count_work(rules: RuleSet) -> None:

@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from mapfocus.errors import MapFocusError
 from mapfocus.lang.scenario import (
     ArenaSpec,
     CameraSpec,
@@ -24,8 +25,8 @@ from mapfocus.lang.scenario import (
 )
 from mapfocus.model.messages import Message
 from mapfocus.model.modeler import WorldModeler
+from mapfocus.model.perception import Frame
 from mapfocus.sim.radio import Radio
-from mapfocus.sim.sensors import Frame
 from mapfocus.sim.world import LayoutError, SimWorld
 
 
@@ -198,7 +199,7 @@ def _camera_frame(world: SimWorld, rid: str) -> Frame:
 
 def test_the_camera_sees_within_its_field_of_view_and_range() -> None:
     sc = scenario([("r0", (5.0, 5.0), 0.0)], [(6.0, 5.0), (4.0, 5.0), (8.5, 5.0)],
-                  camera=CameraSpec(fov=90.0, range=3.0))
+                  camera=CameraSpec(fov=math.radians(90.0), range=3.0))
     seen = {s.id for s in _camera_frame(SimWorld(sc), "r0").seen}
     assert seen == {"i0"}  # i1 is behind, i2 too far
 
@@ -277,8 +278,9 @@ def test_layout_is_seeded_and_items_do_not_depend_on_the_team_size() -> None:
 def test_too_many_robots_is_a_clear_error() -> None:
     sc = Scenario("crowd", robot_types={"bot": RobotType("bot", radius=1.0)},
                   team=TeamSpec(size=200), arena=ArenaSpec(width=5, height=5))
-    with pytest.raises(LayoutError, match="cannot place 200 robots"):
+    with pytest.raises(LayoutError, match="cannot place 200 robots") as caught:
         SimWorld(sc)
+    assert isinstance(caught.value, MapFocusError) and caught.value.part == "robots"
 
 
 @settings(max_examples=15, deadline=None)

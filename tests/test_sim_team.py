@@ -15,7 +15,7 @@ from mapfocus.lang.scenario import (
     load_scenario,
 )
 from mapfocus.model.modeler import WorldModeler
-from mapfocus.robot.team import Team
+from mapfocus.robot.team import Team, TeamOptions
 from mapfocus.runtime.simulated import SimulatedRuntime
 from mapfocus.sim.run import load_team_rules
 from mapfocus.sim.world import SimWorld
@@ -23,12 +23,13 @@ from mapfocus.sim.world import SimWorld
 SCENARIO = "scenarios/foraging.yaml"
 
 
-def team_of(sc: Scenario) -> tuple[SimWorld, Team]:
+def team_of(sc: Scenario) -> tuple[SimWorld, Team[SimWorld]]:
     world = SimWorld(sc)
     return world, Team.build(load_team_rules(sc), world, seed=sc.seed)
 
 
-def run_until(world: SimWorld, team: Team, done: Callable[[], bool], limit: float) -> bool:
+def run_until(world: SimWorld, team: Team[SimWorld], done: Callable[[], bool],
+              limit: float) -> bool:
     while world.now < limit:
         team.step()
         if done():
@@ -36,7 +37,7 @@ def run_until(world: SimWorld, team: Team, done: Callable[[], bool], limit: floa
     return False
 
 
-def sent(world: SimWorld, team: Team, seconds: float) -> list[str]:
+def sent(world: SimWorld, team: Team[SimWorld], seconds: float) -> list[str]:
     events: list[str] = []
     end = world.now + seconds
     while world.now < end:
@@ -122,7 +123,8 @@ def test_exempt_types_are_never_filtered() -> None:
     sizes = {}
     for exempt in ((), ("item",)):
         world = SimWorld(sc)
-        team = Team.build(load_team_rules(sc), world, seed=sc.seed, exempt=exempt)
+        team = Team.build(load_team_rules(sc), world, seed=sc.seed,
+                          options=TeamOptions(exempt=frozenset(exempt)))
         for _ in range(400):
             team.step()
         m = team.members["r0"]

@@ -13,17 +13,15 @@ and review the diff by eye.
 from __future__ import annotations
 
 import contextlib
-import functools
 import json
 import os
 import re
-import subprocess
-import sys
 import tempfile
 from itertools import pairwise
 from pathlib import Path
 
 import pytest
+from helpers import golden_file, run_cli
 
 from mapfocus.cli import main
 from mapfocus.focus.metrics import DEFAULT_REGISTRY
@@ -83,22 +81,8 @@ def corpus_lines(name: str) -> list[str]:
         return _validate_case(name)
 
 
-@functools.cache
-def golden() -> dict[str, list[str]]:
-    """Expected lines by case; rewritten first when MAPFOCUS_UPDATE_GOLDEN=1."""
-    if os.environ.get("MAPFOCUS_UPDATE_GOLDEN") == "1":
-        body: list[str] = []
-        for name in CASES:
-            body += ["", f"== {name}", *corpus_lines(name)]
-        GOLDEN.write_text("\n".join(GOLDEN_HEADER + body) + "\n", encoding="utf-8")
-    expected: dict[str, list[str]] = {}
-    current: list[str] = []
-    for line in GOLDEN.read_text(encoding="utf-8").splitlines():
-        if line.startswith("== "):
-            current = expected.setdefault(line[3:], [])
-        elif line and not line.startswith("#"):
-            current.append(line)
-    return expected
+#: Expected lines by case; rewritten first when MAPFOCUS_UPDATE_GOLDEN=1.
+golden = golden_file(GOLDEN, GOLDEN_HEADER, CASES, corpus_lines)
 
 
 # -- the corpus and its golden output -------------------------------------------
@@ -467,21 +451,18 @@ def test_cli_schema_is_valid_json(capsys: pytest.CaptureFixture[str]) -> None:
 # -- the real process --------------------------------------------------------------
 
 
-def _run(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "mapfocus.cli", *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=60, check=False)
-
-
+@pytest.mark.slow
 def test_process_exit_0_on_shipped_rules() -> None:
-    proc = _run("validate", "rules", cwd=REPO)
+    proc = run_cli("validate", "rules", cwd=REPO)
     assert (proc.returncode, proc.stdout, proc.stderr) == (
         0, f"{SHIPPED_RULES} files valid\n", "")
 
 
+@pytest.mark.slow
 def test_process_exit_1_on_whole_corpus_and_hostile_files(tmp_path: Path) -> None:
     for name, data in GENERATED.items():
         (tmp_path / name).write_bytes(data)
-    proc = _run("validate", str(CORPUS), str(tmp_path), cwd=REPO)
+    proc = run_cli("validate", str(CORPUS), str(tmp_path), cwd=REPO)
     assert proc.returncode == 1
     assert "Traceback" not in proc.stderr + proc.stdout
     lines = proc.stderr.splitlines()
@@ -493,11 +474,12 @@ def test_process_exit_1_on_whole_corpus_and_hostile_files(tmp_path: Path) -> Non
             "unknown-metric", "param-range"} <= codes
 
 
+@pytest.mark.slow
 def test_process_exit_2_on_missing_path_and_bad_arguments(tmp_path: Path) -> None:
-    missing = _run("validate", "nope.yaml", cwd=tmp_path)
+    missing = run_cli("validate", "nope.yaml", cwd=tmp_path)
     assert missing.returncode == 2
     assert missing.stderr == "mapfocus validate: error: no such file or directory: nope.yaml\n"
-    bad = _run("validate", "--format", "xml", "x", cwd=tmp_path)
+    bad = run_cli("validate", "--format", "xml", "x", cwd=tmp_path)
     assert bad.returncode == 2
     assert "invalid choice: 'xml'" in bad.stderr
     assert "Traceback" not in missing.stderr + bad.stderr

@@ -14,13 +14,14 @@ from mapfocus.errors import (
     UnknownTypeError,
 )
 from mapfocus.focus.config import FocusConfig
-from mapfocus.focus.focuser import MapFocuser, brute_force_focus
+from mapfocus.focus.focuser import MapFocuser
 from mapfocus.focus.metrics import Radius
 from mapfocus.lang.rules import builtin_types
 from mapfocus.model.modeler import Delete, Insert, Update, Upsert, WorldModeler
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import EVERYWHERE, Point
 from mapfocus.model.worldobject import WorldObject
+from mapfocus.testing import brute_force_focus
 
 
 def _item(i: int, x: float = 0.0) -> WorldObject:
@@ -132,3 +133,21 @@ def test_focused_map_events_follow_algorithm_1() -> None:
     assert len(focuser.focused_map) == 0
     assert [c.kind for c in focuser.focused_map.changes_since(0)] == [
         "insert", "update", "insert", "delete", "delete"]
+
+
+def test_an_unsubscribed_listener_is_no_longer_called() -> None:
+    wm = WorldModeler()
+    events: list[str] = []
+    focuser = MapFocuser(wm.view, FocusConfig({"item": Radius(1.0)}), RobotState("r1"))
+
+    def listener(event: object) -> None:
+        events.append("called")
+
+    focuser.focused_map.subscribe(listener)
+    wm.apply([Insert(_item(1, 0.5))])
+    focuser.refocus()
+    focuser.focused_map.unsubscribe(listener)
+    wm.apply([Insert(_item(2, 0.5))])
+    focuser.refocus()
+    assert events == ["called"]
+    assert focuser.focused_map.ids() == {"i1", "i2"}

@@ -49,6 +49,7 @@ from mapfocus.lang import treespec as spec
 from mapfocus.lang.behaviourfiles import Expander
 from mapfocus.lang.conditions import Condition, ConditionView, MapView, compile_condition
 from mapfocus.lang.manifests import ActionRegistry
+from mapfocus.lang.plugins import Plugins
 from mapfocus.lang.rules import RuleSet, check_rules
 from mapfocus.model.robotstate import RobotState
 from mapfocus.robot.actions import Action, RobotContext, build_action
@@ -111,6 +112,7 @@ class ScriptedAction(_Script, Action):
 
 ACTIONS = ActionRegistry()
 ACTIONS.register(ScriptedAction)
+PLUGINS = Plugins(actions=ACTIONS)
 
 
 class CompiledCondition(_Recorded, Behaviour):
@@ -470,7 +472,7 @@ def check(text: str) -> RuleSet:
     """check_rules on ``text`` with the test's own action registry, asserting
     it finds nothing wrong."""
     sink = Diagnostics()
-    rules = check_rules("generated.yaml", sink, text=text, actions=ACTIONS)
+    rules = check_rules("generated.yaml", sink, text=text, plugins=PLUGINS)
     assert [d.format() for d in sink.items] == []
     assert rules is not None
     return rules
@@ -891,7 +893,7 @@ hlb:
 def test_a_file_of_custom_primitives_can_be_checked() -> None:
     # check_rules takes the registry of actions, as Expander and compile_robot do.
     sink = Diagnostics()
-    rules = check_rules("custom.yaml", sink, text=CUSTOM_ONLY, actions=ACTIONS)
+    rules = check_rules("custom.yaml", sink, text=CUSTOM_ONLY, plugins=PLUGINS)
     assert [d.format() for d in sink.items] == []
     assert rules is not None
     assert Expander(rules.behaviours, Diagnostics(), actions=ACTIONS).expand("H0") is not None

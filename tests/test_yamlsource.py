@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import functools
 import os
+import re
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -13,7 +15,7 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mapfocus.diagnostics import Diagnostic, Diagnostics
+from mapfocus.diagnostics import Diagnostic, Diagnostics, Mark
 from mapfocus.errors import ConfigError
 from mapfocus.lang.yamlsource import (
     DEFAULT_LIMITS,
@@ -22,6 +24,7 @@ from mapfocus.lang.yamlsource import (
     Node,
     ScalarNode,
     SeqNode,
+    SourceSpan,
     load_yaml,
     load_yaml_text,
     to_python,
@@ -509,6 +512,85 @@ def test_round_trip_matches_safe_load(data: object, flow: bool | None) -> None:
     assert items == []
     assert node is not None
     assert to_python(node) == yaml.safe_load(text)
+
+
+def scalars(node: Node) -> Iterator[ScalarNode]:
+    """Every scalar of the tree, keys included."""
+    stack = [node]
+    while stack:
+        top = stack.pop()
+        if isinstance(top, ScalarNode):
+            yield top
+        elif isinstance(top, SeqNode):
+            stack.extend(top.items)
+        else:
+            stack.extend(n for entry in top.entries for n in entry)
+
+
+def source_at(text: str, mark: Mark) -> str:
+    """``text`` from ``mark`` on."""
+    lines = text.splitlines(keepends=True)
+    return "".join(lines[mark.line - 1:])[mark.col - 1:]
+
+
+def reindented(span: SourceSpan) -> str:
+    """The block scalar of ``span`` as the value of ``k``, its content moved to
+    column 2 using ``span.indent``: it reads back the same only if the indent is right."""
+    assert span.indent is not None
+    header, *content = span.text.splitlines()
+    header = re.sub(r"[1-9]", "2", header)  # an explicit indicator, now relative to 'k'
+    return "\n".join([f"k: {header}", *("  " + line[span.indent:] for line in content)]) + "\n"
+
+
+@given(DATA, st.sampled_from([None, "'", '"', "|", ">"]), st.sampled_from([False, True, None]))
+@settings(max_examples=150)
+def test_every_scalar_keeps_its_exact_source(data: object, style: str | None,
+                                             flow: bool | None) -> None:
+    # default_style also tags non-strings (!!int |-), so anchors and tags are
+    # skipped too; width=20 folds long scalars over several lines.
+    text = yaml.safe_dump(data, default_style=style, default_flow_style=flow, width=20,
+                          allow_unicode=True)
+    node, items = load(text)
+    assert items == [] and node is not None
+    for scalar in scalars(node):
+        span = scalar.span
+        assert span is not None and span.mark.path == "t.yaml"
+        assert source_at(text, span.mark).startswith(span.text)
+        if not isinstance(scalar.value, str):
+            continue  # tagged: the span (without its tag) reads as a string
+        if scalar.style in ("|", ">") and scalar.value.strip("\n"):
+            rebuilt = load_yaml_text(reindented(span)).get("k")
+            assert isinstance(rebuilt, ScalarNode) and rebuilt.value == scalar.value
+        elif scalar.style in ("'", '"'):
+            assert to_python(load_yaml_text(span.text)) == scalar.value
+
+
+def test_spans_skip_anchors_tags_and_comments() -> None:
+    text = ("a: &x !!str  # why\n  \"q\\\"\"\n"  # properties, a comment, then the scalar
+            "b: !!str\r\n  |2\r\n    more\r\n   base\r\n"  # the first line keeps 2 spaces
+            "c: |\n"  # empty: no content, no indentation
+            "d: plain\n")
+    node = load_yaml_text(text, "s.yaml")
+    assert isinstance(node, MapNode)
+    spans = {key: value.span for key, value in node.items() if isinstance(value, ScalarNode)}
+    assert {k: (str(s.mark), s.text, s.indent) for k, s in spans.items() if s} == {
+        "a": ("s.yaml:2:3", '"q\\""', None),
+        "b": ("s.yaml:4:3", "|2\r\n    more\r\n   base\r\n", 2),
+        "c": ("s.yaml:7:4", "|\n", None),
+        "d": ("s.yaml:8:4", "plain", None),
+    }
+    assert node.get("b").value == "  more\n base\n"  # type: ignore[union-attr]
+    # The node's own mark stays where its properties start.
+    assert str(node.key_node("a").mark) == "s.yaml:1:1"  # type: ignore[union-attr]
+    a = node.get("a")
+    assert isinstance(a, ScalarNode) and str(a.mark) == "s.yaml:1:4"
+
+
+def test_spans_take_no_part_in_comparing_nodes() -> None:
+    loaded = load_yaml_text("k: v\n", "e.yaml").get("k")
+    made = ScalarNode(Mark("e.yaml", 1, 4), "v")
+    assert loaded == made and hash(loaded) == hash(made) and repr(loaded) == repr(made)
+    assert made.span is None and loaded is not None and loaded.span is not None  # type: ignore[union-attr]
 
 
 # Pieces of YAML syntax, so random strings reach deep into the scanner and parser.

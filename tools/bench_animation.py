@@ -6,8 +6,9 @@ Usage::
 
 ``RUN_DIR`` is an output folder of ``mapfocus run SCENARIO --out DIR`` (its
 ``trace.jsonl`` is read); without it the shipped foraging scenario is run for
-60 s into a temporary folder. The old path is ``mapfocus/viz/arena.py`` as it
-was at git revision ``REV`` (before frames were blitted), loaded from
+60 s into a temporary folder. The old path is ``mapfocus/pictures.py`` (since
+moved to ``mapfocus/viz/arena.py``) as it was at git revision ``REV`` (before
+frames were blitted), loaded from
 ``git show`` as a separate module; the new path is the installed
 ``mapfocus.viz.arena``. Both write a GIF of the same ``N`` frames in this one
 process, one after the other; the script prints each one's seconds per frame
@@ -30,17 +31,19 @@ from typing import Any
 ROOT = Path(__file__).resolve().parent.parent
 #: The last revision whose animate() redrew every artist of every frame.
 OLD_REV = "d52de0c"
+#: Where the pictures module was at OLD_REV (the layer subpackages came later).
+OLD_PATH = "mapfocus/pictures.py"
 
 
 def load_old(rev: str) -> ModuleType:
-    """``mapfocus/viz/arena.py`` at git revision ``rev``, as module ``_old_pictures``."""
-    source = subprocess.run(["git", "show", f"{rev}:mapfocus/viz/arena.py"], cwd=ROOT,
+    """:data:`OLD_PATH` at git revision ``rev``, as module ``_old_pictures``."""
+    source = subprocess.run(["git", "show", f"{rev}:{OLD_PATH}"], cwd=ROOT,
                             check=True, capture_output=True, text=True).stdout
     spec = importlib.util.spec_from_loader("_old_pictures", loader=None)
     assert spec is not None
     module = importlib.util.module_from_spec(spec)
     sys.modules[module.__name__] = module  # dataclasses look their module up
-    exec(compile(source, f"{rev}:mapfocus/viz/arena.py", "exec"), module.__dict__)
+    exec(compile(source, f"{rev}:{OLD_PATH}", "exec"), module.__dict__)
     return module
 
 

@@ -34,11 +34,22 @@ import numpy as np
 
 from mapfocus.focus.config import FocusConfig
 from mapfocus.focus.focuser import MapFocuser
-from mapfocus.focus.metrics import Everywhere_, Radius
+from mapfocus.focus.metrics import EverywhereMetric, Radius
 from mapfocus.model.modeler import Insert, Upsert, WorldModeler
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import EVERYWHERE, Point
 from mapfocus.model.worldobject import WorldObject
+
+__all__ = [
+    "N_EVERYWHERE",
+    "RADIUS",
+    "FocusBenchResult",
+    "bench_full_pass",
+    "bench_memory",
+    "bench_refocus",
+    "report",
+    "run",
+]
 
 RADIUS = 1.5
 N_EVERYWHERE = 100
@@ -104,7 +115,7 @@ def _items(m: int, rng: np.random.Generator) -> list[WorldObject]:
 
 
 def _config() -> FocusConfig:
-    return FocusConfig({"item": Radius(RADIUS, dims=2), "communication": Everywhere_()})
+    return FocusConfig({"item": Radius(RADIUS, dims=2), "communication": EverywhereMetric()})
 
 
 def _setup(m: int, seed: int) -> tuple[WorldModeler, MapFocuser, RobotState, list[WorldObject]]:

@@ -29,6 +29,8 @@ from mapfocus.experiments.bundle import bundle_scenario
 from mapfocus.experiments.store import PROVENANCE_FIELDS, ResultStore, comparable
 from mapfocus.experiments.sweep import plan, sweep
 
+__all__ = ["SCENARIO", "SEEDS", "TEAM", "TIME_LIMIT", "SweepBenchResult", "report", "run"]
+
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "foraging.yaml"
 TEAM, TIME_LIMIT, SEEDS = 4, 200.0, (1, 2, 3, 4, 5, 6)
 

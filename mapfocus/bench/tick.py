@@ -78,16 +78,38 @@ from py_trees.common import Access, Status
 from mapfocus.bt import lean as bt_lean
 from mapfocus.bt.build import build_tree, count_ticks, status_line, status_trace, walk
 from mapfocus.bt.clock import SimClock
+
+# Module constants: on Python 3.11 ``Status.SUCCESS`` (member access through the
+# enum class) costs ~0.1 us, a module global a tenth of that.
+from mapfocus.bt.status import FAILURE as F
+from mapfocus.bt.status import INVALID
+from mapfocus.bt.status import RUNNING as R
+from mapfocus.bt.status import SUCCESS as S
 from mapfocus.lang.rules import RuleSet, load_rules
 from mapfocus.lang.selector import Decision
 from mapfocus.lang.treespec import Composite, Decorator, Leaf, Node, count_nodes
 from mapfocus.robot.compiler import RobotBrain
-from mapfocus.robot.team import Team
+from mapfocus.robot.team import Team, TeamOptions
 from mapfocus.sim.kinematic import RobotSpec, ScriptedWorld
 
-# Module constants: on Python 3.11 ``Status.SUCCESS`` (member access through the
-# enum class) costs ~0.1 us, a module global a tenth of that.
-S, F, R, INVALID = Status.SUCCESS, Status.FAILURE, Status.RUNNING, Status.INVALID
+__all__ = [
+    "AREA_PER_ROBOT",
+    "FORAGE_MIN_STEPS",
+    "FORAGING_RULES",
+    "ITEMS_PER_ROBOT",
+    "ROBOTS_PER_WORLD",
+    "SCRIPTS",
+    "TICK_SECONDS",
+    "TRACE_ROBOTS",
+    "TRACE_TICKS",
+    "ForageSizeResult",
+    "SizeResult",
+    "TickBenchResult",
+    "bench_spec",
+    "report",
+    "run",
+]
+
 TICK_SECONDS = 0.1
 #: Ticks of fresh trees compared status by status, for this many robots.
 TRACE_TICKS, TRACE_ROBOTS = 120, 3
@@ -408,7 +430,7 @@ def _advance(clock: SimClock) -> Callable[[int], None]:
 class _ForageBuild:
     """N robots' compiled brains (lean or stock) in their teams and worlds."""
 
-    teams: list[Team]
+    teams: list[Team[ScriptedWorld]]
     brains: list[RobotBrain]
     nodes: list[list[py_trees.behaviour.Behaviour]]  # each tree's nodes, in walk order
 
@@ -468,7 +490,7 @@ def _forage_worlds(n: int, seed: int) -> list[tuple[ScriptedWorld, int]]:
 
 def _forage_build(rules: RuleSet, n: int, *, seed: int, lean: bool) -> _ForageBuild:
     """Compile ``rules`` for ``n`` robots on fresh worlds (lean or stock trees)."""
-    teams = [Team.build(rules, world, seed=team_seed, lean=lean)
+    teams = [Team.build(rules, world, seed=team_seed, options=TeamOptions(lean=lean))
              for world, team_seed in _forage_worlds(n, seed)]
     brains = [member.brain for team in teams for member in team.members.values()]
     return _ForageBuild(teams, brains, [list(walk(b.tree.root)) for b in brains])

@@ -56,6 +56,18 @@ from mapfocus.bt import lean as bt_lean
 from mapfocus.bt.clock import Clock, ClockTimeout
 from mapfocus.lang.treespec import Composite, Decorator, Leaf, Node
 
+__all__ = [
+    "LEAN_CLASSES",
+    "STOCK_CLASSES",
+    "LeafFactory",
+    "Maker",
+    "build_tree",
+    "count_ticks",
+    "status_line",
+    "status_trace",
+    "walk",
+]
+
 LeafFactory = Callable[[Leaf], behaviour.Behaviour]
 #: A py_trees class, called as ``cls(name, ...)``.
 Maker = Callable[..., behaviour.Behaviour]

@@ -28,6 +28,8 @@ from collections.abc import Callable
 
 from py_trees import behaviour, common, decorators
 
+__all__ = ["Clock", "ClockTimeout", "SimClock"]
+
 Clock = Callable[[], float]
 
 

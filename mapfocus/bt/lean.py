@@ -108,11 +108,38 @@ from py_trees import behaviour, common, composites, decorators, trees
 from py_trees import logging as pt_logging
 
 from mapfocus.bt import clock as bt_clock
+from mapfocus.bt.status import FAILURE, INVALID, RUNNING, SUCCESS
+
+__all__ = [
+    "BehaviourTree",
+    "ClockTimeout",
+    "FailureIsRunning",
+    "FailureIsSuccess",
+    "Feedback",
+    "Inverter",
+    "LeanBehaviour",
+    "OneShot",
+    "Parallel",
+    "Repeat",
+    "Retry",
+    "RunningIsFailure",
+    "RunningIsSuccess",
+    "Selector",
+    "Sequence",
+    "Signature",
+    "Status",
+    "SuccessIsFailure",
+    "SuccessIsRunning",
+    "attach",
+    "behaviour_tree",
+    "compile_counts",
+    "is_lean",
+]
 
 Status = common.Status
 # Module constants: on Python 3.11 ``Status.SUCCESS`` (member access through
 # the enum class) costs ten times a global.
-SUCCESS, FAILURE, RUNNING, INVALID = Status.SUCCESS, Status.FAILURE, Status.RUNNING, Status.INVALID
+
 _STATUSES = tuple(Status)
 _INFO = pt_logging.Level.INFO
 # What a composite reacts to after ticking a child ("node is child and ...").

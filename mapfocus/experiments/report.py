@@ -28,16 +28,15 @@ group, runs are split by *setting*: ablation label, compute rate and focus
 strength; the claims are evaluated at every setting of the un-ablated rows
 (``ablation == ""``), each reported on its own, none chosen after the fact.
 
-:func:`synthetic_rows` makes seeded rows with known effects (for tests and for
+:func:`mapfocus.testing.synthetic_rows` makes seeded rows with known effects (for tests and for
 trying the report without running a sweep).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import math
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, TypeAlias
 
@@ -53,7 +52,6 @@ __all__ = [
     "report",
     "settings",
     "switches_per_robot_minute",
-    "synthetic_rows",
     "times",
 ]
 
@@ -593,68 +591,14 @@ def report(rows: Iterable[Row], *, alpha: float = 0.05, content_hash: str | None
     return "\n".join(out).rstrip() + "\n"
 
 
-# --------------------------------------------------------------------------- synthetic rows
+def __getattr__(name: str) -> Any:
+    # 0.1 kept the synthetic rows here; they are in mapfocus.testing now.
+    if name == "synthetic_rows":
+        import warnings
 
-def synthetic_rows(*, seed: int = 0, sizes: Iterable[int] = range(2, 11), seeds: int = 10,
-                   focus_gain: float | Mapping[float | None, float] = 0.5,
-                   trend: bool = True, parity: float = 0.0, noise: float = 0.12,
-                   time_limit_s: float = 1500.0, fail_rate: float = 0.01,
-                   compute_rates: Sequence[float | None] = (None,),
-                   strengths: Sequence[float] = (1.0,),
-                   ablations: Mapping[str, float] | None = None,
-                   content_hash: str = "c0ffee" * 4, code_hash: str = "decade" * 4,
-                   scenario: str = "foraging") -> list[dict[str, Any]]:
-    """Seeded rows of a made-up sweep with known effects, for tests and trials.
+        from mapfocus import testing
 
-    Focus on multiplies times by ``1 - gain * strength * (robots - 1) / 10``: an
-    advantage that grows with the team (``focus_gain`` a number, or one per
-    compute rate; negative: focus hurts). ``trend``: completion ``2400/robots +
-    300`` s (else 900 s at every size); ``parity``: odd teams take ``1 + parity``
-    times as long. Times are log-normal (``noise``); a time beyond
-    ``time_limit_s``, and a fraction ``fail_rate`` of runs, are censored (None).
-    ``ablations`` maps a label to the fraction of the gain left with that
-    mechanism off.
-
-    >>> rows = synthetic_rows(seeds=2, sizes=[2, 3])
-    >>> len(rows), sorted(rows[0])[:4]
-    (8, ['ablation', 'behaviour_switches', 'code_hash', 'completion_s'])
-    """
-    rng = np.random.default_rng(seed)
-    out: list[dict[str, Any]] = []
-    labels: dict[str, float] = {"": 1.0, **(ablations or {})}
-    gain_of: Callable[[float | None], float] = (
-        (lambda _r: float(focus_gain)) if not isinstance(focus_gain, Mapping)
-        else (lambda r: float(focus_gain.get(r, 0.0))))
-    for lab, keep in labels.items():
-        for rate in compute_rates:
-            for n in sizes:
-                for sd in range(seeds):
-                    for focus, strength in [("off", None)] + [("on", s) for s in strengths]:
-                        g = gain_of(rate) * keep * (strength or 0.0) if focus == "on" else 0.0
-                        factor = max(0.05, 1.0 - g * (n - 1) / 10.0)
-                        first = (60.0 + 240.0 / n) * factor * rng.lognormal(0, noise)
-                        comp = (2400.0 / n + 300.0 if trend else 900.0) * factor
-                        comp *= (1.0 + parity if n % 2 else 1.0) * rng.lognormal(0, noise)
-                        failed = rng.random() < fail_rate
-                        first_s = None if failed or first > time_limit_s else round(first, 2)
-                        comp_s = None if failed or comp > time_limit_s else round(comp, 2)
-                        sim = comp_s if comp_s is not None else time_limit_s
-                        rate_pm = (2.0 + 0.2 * n) if focus == "on" else (4.0 + 0.5 * n)
-                        rate_pm *= 1.0 - 0.3 * (strength or 0.0) if focus == "on" else 1.0
-                        switches = int(rng.poisson(rate_pm * n * sim / 60.0))
-                        pucks = 10
-                        delivered = pucks if comp_s is not None else int(
-                            rng.integers(0 if first_s is None else 1, pucks))
-                        key = f"{lab}|{rate}|{n}|{sd}|{focus}|{strength}|{seed}"
-                        out.append({
-                            "content_hash": content_hash, "code_hash": code_hash,
-                            "scenario": scenario, "seed": sd, "robots": n, "focus": focus,
-                            "strength": strength, "compute_rate": rate, "ablation": lab,
-                            "pucks": pucks, "delivered": delivered,
-                            "first_delivery_s": first_s, "completion_s": comp_s,
-                            "time_limit_s": time_limit_s, "sim_time_s": sim,
-                            "timed_out": comp_s is None, "messages": int(rng.poisson(40 * n)),
-                            "behaviour_switches": switches, "violations": 0,
-                            "trace_sha256": hashlib.sha256(key.encode()).hexdigest(),
-                            "wall_s": round(float(rng.uniform(0.5, 2.0)), 3)})
-    return out
+        warnings.warn("mapfocus.experiments.report.synthetic_rows is deprecated since 0.2; "
+                      "import mapfocus.testing.synthetic_rows", DeprecationWarning, stacklevel=2)
+        return testing.synthetic_rows
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -48,8 +48,13 @@ from typing import Literal, TypeAlias
 
 import numpy as np
 import numpy.typing as npt
-from scipy import stats as _sps  # type: ignore[import-untyped]
-from scipy.optimize import isotonic_regression as _isotonic  # type: ignore[import-untyped]
+
+from mapfocus.extras import require
+
+require("experiments", "scipy")  # a one-line install hint when it is missing
+
+from scipy import stats as _sps  # type: ignore[import-untyped]  # noqa: E402
+from scipy.optimize import isotonic_regression as _isotonic  # type: ignore[import-untyped]  # noqa: E402
 
 __all__ = [
     "Alternative",

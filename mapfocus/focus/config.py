@@ -35,9 +35,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from mapfocus.errors import MapFocusError
-from mapfocus.focus.metrics import NO_CONTEXT, Always, Everywhere_, FocusContext, Metric
+from mapfocus.focus.metrics import NO_CONTEXT, Always, EverywhereMetric, FocusContext, Metric
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.worldobject import WorldObject
+
+__all__ = ["FocusConfig"]
 
 _ALWAYS = Always()
 
@@ -47,7 +49,7 @@ class FocusConfig:
     """Per-type locality metrics plus the on/off switch and focus strength."""
 
     metrics: Mapping[str, Metric] = field(default_factory=dict)
-    default: Metric = field(default_factory=Everywhere_)
+    default: Metric = field(default_factory=EverywhereMetric)
     enabled: bool = True
     strength: float = 1.0
     #: Types that focus never filters (IsLocal always true for them): the

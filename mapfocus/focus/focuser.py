@@ -29,11 +29,11 @@ changed since the last pass (Algorithm 1 calls Update on every local object;
 updating an unchanged one is a no-op, so no event is sent for it). Within a
 pass, deletes come first, then updates, then inserts.
 
-:func:`algorithm1` is the reference semantics in plain Python, used by the
+:func:`mapfocus.testing.algorithm1` is the reference semantics in plain Python, used by the
 tests as an oracle and by ``mapfocus bench focus`` as the baseline.
 
 >>> from mapfocus.model.space import Point, EVERYWHERE
->>> from mapfocus.focus.metrics import Radius, Everywhere_
+>>> from mapfocus.focus.metrics import Radius, EverywhereMetric
 >>> from mapfocus.focus.config import FocusConfig
 >>> from mapfocus.model.modeler import WorldModeler, Insert
 >>> from mapfocus.model.robotstate import RobotState
@@ -42,7 +42,7 @@ tests as an oracle and by ``mapfocus bench focus`` as the baseline.
 >>> _ = wm.apply([Insert(WorldObject("near", "item", Point(1, 0))),
 ...               Insert(WorldObject("far", "item", Point(5, 0))),
 ...               Insert(WorldObject("help", "communication", EVERYWHERE))])
->>> cfg = FocusConfig({"item": Radius(1.5), "communication": Everywhere_()})
+>>> cfg = FocusConfig({"item": Radius(1.5), "communication": EverywhereMetric()})
 >>> focuser = MapFocuser(wm.view, cfg, RobotState("r1", Point(0, 0)))
 >>> stats = focuser.refocus()
 >>> sorted(focuser.focused_map.ids())
@@ -54,8 +54,9 @@ tests as an oracle and by ``mapfocus bench focus`` as the baseline.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -65,6 +66,8 @@ from mapfocus.model.focusedmap import FocusedMap
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.worldmodel import BoolArray, IntArray, TypeTable, WorldModelView
 from mapfocus.model.worldobject import WorldObject
+
+__all__ = ["FocusStats", "MapFocuser", "StateSource"]
 
 StateSource = RobotState | Callable[[], RobotState]
 
@@ -255,46 +258,14 @@ class MapFocuser(FocusContext):
                 ver[r] = versions[r]
 
 
-def algorithm1(
-    map_copy: Iterable[WorldObject],
-    focused: dict[str, WorldObject],
-    is_local: Callable[[WorldObject], bool],
-) -> None:
-    """One iteration of Algorithm 1's loop, in plain Python (reference semantics).
+def __getattr__(name: str) -> Any:
+    # 0.1 kept the test oracles here; they are in mapfocus.testing now.
+    if name in ("algorithm1", "brute_force_focus"):
+        import warnings
 
-    ``map_copy`` is SerialCopy(Map); ``focused`` is the focused map, updated
-    in place. Objects that have left the world model are deleted too, so that
-    afterwards ``focused`` holds exactly the local objects of ``map_copy``.
+        from mapfocus import testing
 
-    >>> from mapfocus.model.space import Point
-    >>> objs = [WorldObject("a", "item", Point(0, 0)), WorldObject("b", "item", Point(9, 9))]
-    >>> fm = {"gone": WorldObject("gone", "item", Point(0, 0))}
-    >>> algorithm1(objs, fm, lambda o: o.location.x < 1)
-    >>> sorted(fm)
-    ['a']
-    """
-    seen: set[str] = set()
-    for obj in map_copy:
-        seen.add(obj.id)
-        local = is_local(obj)
-        if obj.id in focused and local:
-            focused[obj.id] = obj  # Update
-        elif obj.id in focused:
-            del focused[obj.id]  # Delete
-        elif local:
-            focused[obj.id] = obj  # Insert
-    for gone in [k for k in focused if k not in seen]:
-        del focused[gone]
-
-
-def brute_force_focus(
-    snapshot: Mapping[str, WorldObject], focus: FocusConfig, state: RobotState
-) -> set[str]:
-    """``{o in snapshot : IsLocal(o, state)}`` by the scalar metrics: the oracle."""
-
-    class _Ctx:
-        def lookup(self, object_id: str) -> WorldObject | None:
-            return snapshot.get(object_id)
-
-    ctx = _Ctx()
-    return {oid for oid, o in snapshot.items() if focus.is_local(o, state, ctx)}
+        warnings.warn(f"mapfocus.focus.focuser.{name} is deprecated since 0.2; "
+                      f"import mapfocus.testing.{name}", DeprecationWarning, stacklevel=2)
+        return getattr(testing, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -46,17 +46,49 @@ import math
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from importlib.metadata import entry_points
 from typing import Any, ClassVar, Literal, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
+from mapfocus._compat import deprecated_names
 from mapfocus.errors import RegistryError
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import angle_diff, bearing, within
 from mapfocus.model.worldmodel import Batch
 from mapfocus.model.worldobject import WorldObject
+from mapfocus.registry import Registry
+
+__all__ = [
+    "BUILTIN_METRICS",
+    "DEFAULT_REGISTRY",
+    "NO_CONTEXT",
+    "AddressedToMe",
+    "All",
+    "Always",
+    "AnyOf",
+    "BehaviourIn",
+    "BoolArray",
+    "ConcernsPartner",
+    "ConcernsWithin",
+    "EverywhereMetric",
+    "FieldOfView",
+    "FloatArray",
+    "FocusContext",
+    "FunctionMetric",
+    "HeldItem",
+    "LocalFn",
+    "Metric",
+    "MetricFactory",
+    "MetricPrimitive",
+    "MetricRegistry",
+    "Not",
+    "Param",
+    "ParamKind",
+    "Radius",
+    "Ttl",
+    "register_metric",
+]
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
@@ -210,7 +242,7 @@ class FieldOfView(Metric):
 
 
 # -- non-geometric ----------------------------------------------------------
-class Everywhere_(Metric):
+class EverywhereMetric(Metric):
     """Always local: Communication@EveryWhere (section 4.1)."""
 
     name = "everywhere"
@@ -444,21 +476,35 @@ class FunctionMetric(Metric):
         return self._bound
 
 
-@dataclass
-class MetricRegistry:
+MetricFactory = type[Metric] | Callable[..., Metric]
+
+
+@dataclass(frozen=True)
+class MetricPrimitive:
+    """One registered metric: what builds it, its typed parameters, its documentation."""
+
+    name: str
+    factory: MetricFactory
+    params: Mapping[str, Param] = field(default_factory=dict)
+    doc: str = ""
+
+
+class MetricRegistry(Registry[MetricPrimitive]):
     """Named metric primitives with typed parameters (BehaviorTree.CPP style).
 
-    YAML documents may only name registered metrics; :meth:`build` creates
-    one from already-validated parameters.
+    A :class:`~mapfocus.registry.Registry` of :class:`MetricPrimitive`, filled
+    from the ``mapfocus.metrics`` entry-point group. YAML documents may only
+    name registered metrics; :meth:`build` creates one from already-validated
+    parameters. A registry holds only what was registered into it:
+    ``MetricRegistry()`` is empty, :meth:`with_builtins` holds the built-ins.
     """
 
-    factories: dict[str, type[Metric] | Callable[..., Metric]] = field(default_factory=dict)
-    specs: dict[str, Mapping[str, Param]] = field(default_factory=dict)
-    docs: dict[str, str] = field(default_factory=dict)
-    _entry_points_loaded: bool = False
+    kind = "metric"
+    plugin_kind = "metrics"
 
     @classmethod
     def with_builtins(cls) -> MetricRegistry:
+        """A registry of the built-in metrics only (no installed plugins)."""
         reg = cls()
         for m in BUILTIN_METRICS:
             reg.register(m)
@@ -466,7 +512,8 @@ class MetricRegistry:
 
     def register(self, metric: type[Metric]) -> type[Metric]:
         """Register a :class:`Metric` subclass under its ``name``; usable as a decorator."""
-        self._add(metric.name, metric, metric.params, (metric.__doc__ or "").strip())
+        self.add(metric.name, MetricPrimitive(metric.name, metric, metric.params,
+                                              (metric.__doc__ or "").strip()))
         return metric
 
     def function(
@@ -487,57 +534,47 @@ class MetricRegistry:
                 b = kwargs[bound] if isinstance(bound, str) else bound
                 return FunctionMetric(fn, b, kwargs, name)
 
-            self._add(name, factory, dict(params or {}), (fn.__doc__ or "").strip())
+            self.add(name, MetricPrimitive(name, factory, dict(params or {}),
+                                           (fn.__doc__ or "").strip()))
             return fn
 
         return deco
 
-    def _add(self, name: str, factory: Any, params: Mapping[str, Param], doc: str) -> None:
-        if not name:
-            raise RegistryError("a metric needs a name")
-        if name in self.factories:
-            raise RegistryError(f"metric '{name}' is already registered")
-        self.factories[name] = factory
-        self.specs[name] = params
-        self.docs[name] = doc
-
-    def names(self) -> list[str]:
-        self._load_entry_points()
-        return sorted(self.factories)
-
     def spec(self, name: str) -> Mapping[str, Param] | None:
-        self._load_entry_points()
-        return self.specs.get(name)
+        """The typed parameters of metric ``name``, or None if there is no such metric."""
+        m = self.find(name)
+        return None if m is None else m.params
+
+    def doc(self, name: str) -> str:
+        return self.get(name).doc
+
+    @property
+    def docs(self) -> dict[str, str]:
+        """Every metric's documentation, by name (a snapshot)."""
+        return {n: m.doc for n, m in self.items()}
 
     def build(self, name: str, params: Mapping[str, Any]) -> Metric:
         """Instantiate metric ``name`` with ``params`` (defaults filled in)."""
-        spec = self.spec(name)
-        if spec is None:
+        m = self.find(name)
+        if m is None:
             raise RegistryError(f"unknown metric '{name}'")
-        kwargs = {k: p.default for k, p in spec.items() if not p.required}
+        kwargs = {k: p.default for k, p in m.params.items() if not p.required}
         kwargs.update(params)
-        missing = [k for k, p in spec.items() if p.required and k not in kwargs]
+        missing = [k for k, p in m.params.items() if p.required and k not in kwargs]
         if missing:
             raise RegistryError(f"metric '{name}' needs {', '.join(missing)}")
-        return self.factories[name](**kwargs)
-
-    def _load_entry_points(self) -> None:
-        # Plugins declare `[project.entry-points."mapfocus.focus.metrics"]`; each entry
-        # is a callable taking this registry, so it can register several metrics.
-        if self._entry_points_loaded:
-            return
-        self._entry_points_loaded = True
-        for ep in entry_points(group="mapfocus.focus.metrics"):
-            ep.load()(self)
+        return m.factory(**kwargs)
 
 
 BUILTIN_METRICS: tuple[type[Metric], ...] = (
-    Radius, FieldOfView, Everywhere_, Ttl, AddressedToMe, ConcernsWithin, ConcernsPartner,
+    Radius, FieldOfView, EverywhereMetric, Ttl, AddressedToMe, ConcernsWithin, ConcernsPartner,
     HeldItem, BehaviourIn, All, AnyOf, Not, Always,
 )
 
-#: The process-wide default registry; :func:`register_metric` adds to it.
-DEFAULT_REGISTRY = MetricRegistry.with_builtins()
+#: The metrics of the default bundle (:meth:`mapfocus.lang.plugins.Plugins.default`):
+#: the built-ins and, loaded on first use, the installed plugins';
+#: :func:`register_metric` adds to it.
+DEFAULT_REGISTRY = MetricRegistry.with_builtins().defer_plugins()
 
 
 def register_metric(
@@ -548,3 +585,7 @@ def register_metric(
     See :meth:`MetricRegistry.function`.
     """
     return DEFAULT_REGISTRY.function(name, params=params, bound=bound)
+
+
+# 0.1 called the ``everywhere`` metric ``Everywhere_``, a near-twin of the GS symbol.
+__getattr__ = deprecated_names(__name__, {"Everywhere_": "EverywhereMetric"}, globals())

@@ -48,27 +48,207 @@ as ``$name``. Everything is checked against the registries, the declared
 types and messages, and the other behaviours before any tree is built;
 references are expanded into a :mod:`mapfocus.lang.treespec` tree, and cycles in
 composition are errors.
+
+The shape of each section is declared once, as :mod:`mapfocus.lang.schema`
+objects (:data:`DEFINITIONS`, :data:`TREE_NODE` and the maps they hold): the
+parser takes the keys it accepts from them, and
+:mod:`mapfocus.lang.jsonschemas` renders them as the JSON Schema of behaviour
+files.
+
+>>> sorted(DEFINITIONS["cb"].fields)
+['abort', 'complete', 'doc', 'params', 'recruit', 'roles']
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, Final, get_args
 
 from mapfocus.diagnostics import Diagnostics, Mark, did_you_mean
-from mapfocus.focus.metrics import Param
+from mapfocus.focus.metrics import Param, ParamKind
 from mapfocus.lang import treespec as spec
+from mapfocus.lang.kinds import LAYERS, Layer
 from mapfocus.lang.manifests import DEFAULT_ACTIONS, ActionRegistry
+from mapfocus.lang.schema import (
+    INVALID,
+    MISSING,
+    Bool,
+    Custom,
+    Field,
+    Float,
+    Int,
+    List,
+    Map,
+    MapOf,
+    Null,
+    OneOf,
+    Ref,
+    Schema,
+    Str,
+    check_keys,
+)
+from mapfocus.lang.schema import Any as AnyValue
 from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, SeqNode
+from mapfocus.model.messages import HandshakeStep
 from mapfocus.model.objecttypes import TypeRegistry
 
-Layer = Literal["llb", "hlb", "cb"]
-LAYERS: tuple[Layer, ...] = ("llb", "hlb", "cb")
-PARAM_KINDS = ("float", "int", "bool", "str", "type", "message")
-COMPOSITE_ALIASES = {"sequence": "sequence", "selector": "selector", "fallback": "selector",
-                     "parallel": "parallel"}
+__all__ = [
+    "ABORT", "COMPOSITE_ALIASES", "COMPOSITE_BODIES", "CONDITION_NODE", "DECORATOR_BODIES",
+    "DEFINITIONS", "INLINE_ACTION", "LAYERS", "NODE", "PARAM_DECL", "PARAM_KINDS", "RECRUIT",
+    "RECRUIT_MESSAGES", "ROLE", "TREE_KEYWORDS", "TREE_NODE", "BehaviourDef", "BehaviourSet",
+    "Expander", "Layer", "ParamDecl", "Placeholder", "RoleDef", "parse_behaviour_sections",
+]
+
 _REQUIRED: Any = object()
+
+# -- the grammar, declared once ------------------------------------------------------------
+# The parser below reads these sections by hand (a tree's meaning depends on
+# the behaviours, parameters and actions around it), but every key it accepts
+# comes from these declarations, which mapfocus.lang.jsonschemas renders as
+# the JSON Schema of behaviour files: add a key here and both know it.
+
+#: The kinds a behaviour parameter can have (a subset of the metrics' kinds).
+PARAM_KINDS: Final[tuple[ParamKind, ...]] = ("float", "int", "bool", "str", "type", "message")
+#: Composite keywords and the py_trees composite each builds.
+COMPOSITE_ALIASES: Final[Mapping[str, spec.CompositeKind]] = {
+    "sequence": "sequence", "selector": "selector", "fallback": "selector",
+    "parallel": "parallel"}
+#: Words of the tree language: a behaviour cannot be named after one.
+TREE_KEYWORDS: Final = (*COMPOSITE_ALIASES, "condition", "action", *spec.DECORATORS)
+#: The handshake steps whose message kind a CB may name in ``recruit:``; an
+#: absent one is the handshake's own kind (rules/messages.yaml).
+RECRUIT_MESSAGES: Final[tuple[HandshakeStep, ...]] = (
+    "call", "accept", "refuse", "confirm", "dismiss")
+
+#: A tree node, wherever one is written (``tree``, ``children``, ``child``, ``runs``).
+NODE: Ref[Any] = Ref("node", lambda: TREE_NODE)
+_POSITIVE = Float(gt=0)
+_POLICIES: Final[tuple[spec.ParallelPolicy, ...]] = get_args(spec.ParallelPolicy)
+_LABEL = Field(Str(), doc="the node's name in traces and pictures")
+_CHILDREN = Field(List(NODE, min_len=1), required=True)
+
+CONDITION_NODE = Map({"condition": Field(Str(), required=True, doc="an expression")},
+                     name="condition")
+INLINE_ACTION = Map({
+    "action": Field(Str(), required=True, doc="a registered action"),
+    "with": Field(MapOf(AnyValue), doc="the action's arguments"),
+    "name": _LABEL,
+}, name="inline action")
+#: The body of each composite kind (``fallback`` is a ``selector``).
+COMPOSITE_BODIES: Final[Mapping[spec.CompositeKind, Map]] = {
+    **dict.fromkeys(("sequence", "selector"), Map({
+        "children": _CHILDREN,
+        "memory": Field(Bool(), required=True,
+                        doc="true: a RUNNING child is resumed; false: start again each tick"),
+        "name": _LABEL,
+    }, name="sequence or selector")),
+    "parallel": Map({
+        "children": _CHILDREN,
+        "policy": Field(Str(enum=_POLICIES), default="success_on_all"),
+        "synchronise": Field(Bool(), default=True),
+        "name": _LABEL,
+    }, name="parallel"),
+}
+#: The value of each decorator's parameter: retry and repeat count (whole numbers).
+_DECORATOR_PARAM: Mapping[str, Schema[Any]] = {
+    "retry": Int(min=1), "repeat": Int(min=1), "timeout": _POSITIVE}
+#: The body of each decorator: a node, or ``{PARAM: value, child: node}``.
+DECORATOR_BODIES: Final[Mapping[spec.DecoratorKind, Schema[Any]]] = {
+    kind: NODE if kind not in spec.DECORATOR_PARAMS else Map({
+        spec.DECORATOR_PARAMS[kind]: Field(_DECORATOR_PARAM[kind], required=True),
+        "child": Field(NODE, required=True),
+    }, name=kind)
+    for kind in spec.DECORATORS
+}
+_PARAM_BODIES: Final = {kind: body for kind, body in DECORATOR_BODIES.items()
+                        if isinstance(body, Map)}
+
+
+def _check_reference(node: Node, sink: Diagnostics, key_path: str) -> Any:
+    """``{Name: {arg: value}}`` (or ``{Name: null}``): a behaviour called with arguments."""
+    value = _REFERENCE_ARGS.check(node, sink, key_path)
+    if value is INVALID or (len(value) == 1 and not set(value) & set(TREE_KEYWORDS)):
+        return value
+    sink.error(node.mark, "tree-node", "a behaviour called with arguments is a mapping of "
+               "one behaviour name to its arguments", key_path=key_path or None)
+    return INVALID
+
+
+_REFERENCE_ARGS = MapOf(OneOf(MapOf(AnyValue), Null))
+_REFERENCE = Custom(_check_reference, name="behaviour with arguments", json={
+    "type": "object", "minProperties": 1, "maxProperties": 1,
+    "propertyNames": {"not": {"enum": list(TREE_KEYWORDS)}},
+    "additionalProperties": {"type": ["object", "null"]},
+    "description": "a behaviour called with arguments"})
+
+#: What a tree node can be, in the order the parser tries them.
+TREE_NODE: Final[OneOf] = OneOf(
+    Str(),
+    CONDITION_NODE,
+    INLINE_ACTION,
+    *(Map({key: Field(COMPOSITE_BODIES[kind], required=True)})
+      for key, kind in COMPOSITE_ALIASES.items()),
+    *(Map({kind: Field(body, required=True)}) for kind, body in DECORATOR_BODIES.items()),
+    _REFERENCE,
+    doc="a behaviour name, a reference with arguments, a condition, an action, "
+        "a composite or a decorator",
+)
+
+# The keys of tree-node mappings whose values hold nodes (children, child), and
+# those whose values never do (memory, with, ...): where references are looked for.
+_NODE_KEYS: Final = frozenset(
+    key for body in (*COMPOSITE_BODIES.values(), *DECORATOR_BODIES.values())
+    if isinstance(body, Map) for key, f in body.fields.items()
+    if f.schema is NODE or (isinstance(f.schema, List) and f.schema.item is NODE))
+_VALUE_KEYS: Final = frozenset(
+    key for body in (CONDITION_NODE, INLINE_ACTION, *COMPOSITE_BODIES.values(),
+                     *DECORATOR_BODIES.values())
+    if isinstance(body, Map) for key in body.fields) - _NODE_KEYS
+
+_PARAM_KIND = Str(enum=PARAM_KINDS)
+PARAM_DECL = Map({
+    "kind": Field(_PARAM_KIND, required=True),
+    "default": Field(AnyValue, doc="the value when a call gives none"),
+    "doc": Field(Str()),
+}, name="parameter")
+_PARAMS = Field(MapOf(OneOf(_PARAM_KIND, PARAM_DECL)),
+                doc="parameters, read as $name in 'with', arguments and conditions")
+_DOC = Field(Str(), doc="what the behaviour does")
+
+ROLE = Map({
+    "runs": Field(NODE, required=True, doc="the behaviour a robot in this role runs"),
+    "doc": Field(Str()),
+    "complete": Field(Str(), doc="condition: the CB is done for this role"),
+}, name="role")
+RECRUIT = Map({
+    "by": Field(Str(), required=True, doc="the role that calls for mates"),
+    **{step: Field(Str(), doc=f"the message kind of the handshake's '{step}' step")
+       for step in RECRUIT_MESSAGES},
+    "call_timeout": Field(_POSITIVE, default=10.0),
+    "confirm_timeout": Field(_POSITIVE, default=5.0),
+    "answer_window": Field(_POSITIVE, default=1.0),
+}, name="recruitment")
+#: A CB is run by several robots: two roles at least.
+_ROLES = MapOf(ROLE, min_len=2)
+ABORT = Map({
+    "mate_lost": Field(_POSITIVE, required=True, doc="seconds without news of the mate"),
+    "timeout": Field(_POSITIVE, doc="seconds before the CB gives up (impatience)"),
+}, name="abort")
+#: The body of an LLB, an HLB and a CB.
+DEFINITIONS: Final[Mapping[Layer, Map]] = {
+    "llb": Map({"doc": _DOC, "params": _PARAMS, "action": INLINE_ACTION.fields["action"],
+                "with": INLINE_ACTION.fields["with"]}, name="LLB"),
+    "hlb": Map({"doc": _DOC, "params": _PARAMS, "tree": Field(NODE, required=True)},
+               name="HLB"),
+    "cb": Map({
+        "doc": _DOC, "params": _PARAMS,
+        "roles": Field(_ROLES, required=True, doc="role name -> what it runs"),
+        "recruit": Field(RECRUIT, required=True, doc="how mates are called and commit"),
+        "abort": Field(ABORT, required=True),
+        "complete": Field(Str(), doc="condition: the CB is done"),
+    }, name="CB"),
+}
 
 
 @dataclass(frozen=True)
@@ -137,10 +317,9 @@ def _collect_refs(node: Node, out: list[str]) -> None:
             out.append(node.value)
     elif isinstance(node, MapNode):
         for key, value in node.items():
-            if key in ("condition", "action", "with", "memory", "policy", "synchronise",
-                       "attempts", "times", "seconds", "name"):
+            if key in _VALUE_KEYS:
                 continue
-            if key in COMPOSITE_ALIASES or key in spec.DECORATORS or key in ("children", "child"):
+            if key in COMPOSITE_ALIASES or key in spec.DECORATORS or key in _NODE_KEYS:
                 _collect_refs(value, out)
             elif key not in out:
                 out.append(key)
@@ -184,8 +363,7 @@ def parse_behaviour_sections(root: MapNode, path: str, into: BehaviourSet,
                            f"behaviour '{name}' is already defined at {other.mark}",
                            key_path=where)
                 continue
-            if name in COMPOSITE_ALIASES or name in spec.DECORATORS or name in (
-                    "condition", "action"):
+            if name in TREE_KEYWORDS:
                 sink.error(mark, "reserved-name", f"'{name}' is a keyword of the tree language",
                            key_path=where)
                 continue
@@ -194,19 +372,12 @@ def parse_behaviour_sections(root: MapNode, path: str, into: BehaviourSet,
                 into.defs[name] = parsed
 
 
-_DEF_KEYS: Mapping[Layer, tuple[str, ...]] = {
-    "llb": ("doc", "params", "action", "with"),
-    "hlb": ("doc", "params", "tree"),
-    "cb": ("doc", "params", "roles", "recruit", "abort", "complete"),
-}
-
-
 def _parse_def(name: str, layer: Layer, body: Node, path: str, mark: Mark, where: str,
                sink: Diagnostics) -> BehaviourDef | None:
     if not isinstance(body, MapNode):
         sink.error(body.mark, "type", f"{layer.upper()} '{name}' is a mapping", key_path=where)
         return None
-    misspelt = _unknown_keys(body, _DEF_KEYS[layer], where, sink)
+    misspelt = check_keys(body, DEFINITIONS[layer], sink, where)
     d = BehaviourDef(name, layer, path, mark, misspelt=misspelt)
     doc = body.get("doc")
     if isinstance(doc, ScalarNode) and isinstance(doc.value, str):
@@ -246,7 +417,7 @@ def _parse_llb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) ->
 
 def _parse_cb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) -> None:
     roles = body.get("roles")
-    if not isinstance(roles, MapNode) or len(roles) < 2:
+    if not isinstance(roles, MapNode) or len(roles) < _ROLES.min_len:
         sink.error(_at(roles, body), "cb-roles",
                    f"CB '{d.name}' needs 'roles' with two or more roles (e.g. leader, "
                    "supporter): a cooperative behaviour is run by several robots",
@@ -258,8 +429,7 @@ def _parse_cb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) -> 
             runs = spec_node.get("runs") if isinstance(spec_node, MapNode) else None
             done = spec_node.get("complete") if isinstance(spec_node, MapNode) else None
             if isinstance(spec_node, MapNode):
-                _unknown_keys(spec_node, ("runs", "doc", "complete"), f"{where}.roles.{role}",
-                              sink)
+                check_keys(spec_node, ROLE, sink, f"{where}.roles.{role}")
             if runs is None:
                 sink.error(rmark, "cb-role-without-behaviour",
                            f"role '{role}' of CB '{d.name}' runs no behaviour",
@@ -279,9 +449,9 @@ def _parse_cb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) -> 
         _parse_recruit(d, recruit, f"{where}.recruit", sink)
     abort = body.get("abort")
     if isinstance(abort, MapNode):
-        _unknown_keys(abort, ("mate_lost", "timeout"), f"{where}.abort", sink)
+        check_keys(abort, ABORT, sink, f"{where}.abort")
         for key, value in abort.items():
-            if key in ("mate_lost", "timeout"):
+            if key in ABORT.fields:
                 num = _number(value, f"{where}.abort.{key}", sink, positive=True)
                 if num is not None:
                     d.abort[key] = num
@@ -299,30 +469,29 @@ def _parse_cb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) -> 
                    key_path=f"{where}.complete")
 
 
-_RECRUIT_KEYS = {"by": "str", "call": "message", "accept": "message", "refuse": "message",
-                 "confirm": "message", "dismiss": "message", "call_timeout": "float",
-                 "confirm_timeout": "float", "answer_window": "float"}
-_RECRUIT_DEFAULTS = {"call": "help_call", "accept": "answer_yes", "refuse": "answer_no",
-                     "confirm": "confirm", "dismiss": "dismiss", "call_timeout": 10.0,
-                     "confirm_timeout": 5.0, "answer_window": 1.0}
-
-
 def _parse_recruit(d: BehaviourDef, node: MapNode, where: str, sink: Diagnostics) -> None:
-    _unknown_keys(node, tuple(_RECRUIT_KEYS), where, sink)
-    out: dict[str, Any] = dict(_RECRUIT_DEFAULTS)
+    check_keys(node, RECRUIT, sink, where)
+    # Message kinds left out are the handshake's own: only the timings have defaults.
+    out: dict[str, Any] = {key: decl.default for key, decl in RECRUIT.fields.items()
+                           if decl.default is not MISSING}
     for key, value in node.items():
-        kind = _RECRUIT_KEYS.get(key)
-        if kind == "float":
+        decl = RECRUIT.fields.get(key)
+        if decl is None:
+            continue
+        if isinstance(decl.schema, Float):  # a time: in the words of the other times
             num = _number(value, f"{where}.{key}", sink, positive=True)
             if num is not None:
                 out[key] = num
-        elif kind is not None:
-            if isinstance(value, ScalarNode) and isinstance(value.value, str):
-                out[key] = value.value
-                out[f"{key}@mark"] = value.mark
-            else:
-                sink.error(value.mark, "type", f"expected a name, got {_describe(value)}",
-                           key_path=f"{where}.{key}")
+        elif not isinstance(decl.schema, Str):  # what the declaration says, plainly
+            checked = decl.schema.check(value, sink, f"{where}.{key}")
+            if checked is not INVALID:
+                out[key] = checked
+        elif isinstance(value, ScalarNode) and isinstance(value.value, str):
+            out[key] = value.value  # a role or a message kind: checked by name later
+            out[f"{key}@mark"] = value.mark
+        else:
+            sink.error(value.mark, "type", f"expected a name, got {_describe(value)}",
+                       key_path=f"{where}.{key}")
     if "by" not in out:
         sink.error(node.mark, "missing-key", "say which role calls for mates: 'by: <role>'",
                    key_path=f"{where}.by")
@@ -351,7 +520,7 @@ def _parse_params(node: Node, where: str, sink: Diagnostics) -> dict[str, ParamD
             continue
         default: Any = _REQUIRED
         if isinstance(decl, MapNode):
-            _unknown_keys(decl, ("kind", "default", "doc"), f"{where}.{name}", sink)
+            check_keys(decl, PARAM_DECL, sink, f"{where}.{name}")
             dnode = decl.get("default")
             if dnode is not None:
                 default = _param_value(Param(kind), dnode, f"{where}.{name}.default", sink)
@@ -360,20 +529,6 @@ def _parse_params(node: Node, where: str, sink: Diagnostics) -> dict[str, ParamD
 
 
 # -- small helpers ----------------------------------------------------------------------
-def _unknown_keys(node: MapNode, allowed: tuple[str, ...], where: str,
-                  sink: Diagnostics) -> bool:
-    """Report keys outside ``allowed``; True if there were any."""
-    found = False
-    for key, _ in node.items():
-        if key not in allowed:
-            found = True
-            kn = node.key_node(key)
-            sink.error(kn.mark if kn else node.mark, "unknown-key", f"unknown key '{key}'",
-                       hint=did_you_mean(key, allowed) or "allowed keys: " + ", ".join(allowed),
-                       key_path=f"{where}.{key}")
-    return found
-
-
 def _describe(node: Node) -> str:
     if isinstance(node, ScalarNode):
         return f"{type(node.value).__name__} {node.value!r}"
@@ -622,8 +777,7 @@ class Expander:
                    scope: _Scope, where: str) -> spec.Node | None:
         d = self.b.defs.get(name)
         if d is None:
-            candidates = [*self.b.defs, *COMPOSITE_ALIASES, *spec.DECORATORS, "condition",
-                          "action"]
+            candidates = [*self.b.defs, *TREE_KEYWORDS]
             self.sink.error(mark, "unknown-behaviour", f"unknown behaviour '{name}'",
                             hint=did_you_mean(name, candidates), key_path=where)
             return None
@@ -653,7 +807,7 @@ class Expander:
         return self.expand(name, args, at=mark, stack=scope.stack)
 
     def _inline_action(self, node: MapNode, scope: _Scope, where: str) -> spec.Node | None:
-        _unknown_keys(node, ("action", "with", "name"), where, self.sink)
+        check_keys(node, INLINE_ACTION, self.sink, where)
         action = node.get("action")
         if not (isinstance(action, ScalarNode) and isinstance(action.value, str)):
             self.sink.error(node.mark, "type", "'action' names a primitive", key_path=where)
@@ -678,15 +832,14 @@ class Expander:
         return spec.Leaf(_short(body.value), "condition", body.value, dict(scope.bindings),
                          body.mark)
 
-    def _composite(self, kind: str, body: Node, mark: Mark, scope: _Scope,
+    def _composite(self, kind: spec.CompositeKind, body: Node, mark: Mark, scope: _Scope,
                    where: str) -> spec.Node | None:
         if not isinstance(body, MapNode):
             self.sink.error(body.mark, "type", f"'{kind}' takes a mapping with 'children'",
                             key_path=where)
             return None
-        allowed = ("children", "memory", "name") if kind != "parallel" else (
-            "children", "policy", "synchronise", "name")
-        _unknown_keys(body, allowed, where, self.sink)
+        declared = COMPOSITE_BODIES[kind]
+        check_keys(body, declared, self.sink, where)
         children = body.get("children")
         if not isinstance(children, SeqNode) or not children.items:
             self.sink.error(_at(children, body), "children-count",
@@ -695,15 +848,15 @@ class Expander:
             return None
         kwargs: dict[str, Any] = {}
         if kind == "parallel":
-            policy = getattr(body.get("policy"), "value", "success_on_all")
-            if policy not in ("success_on_all", "success_on_one"):
+            policy = getattr(body.get("policy"), "value", declared.fields["policy"].default)
+            if policy not in _POLICIES:
                 self.sink.error(body.get("policy").mark, "enum",  # type: ignore[union-attr]
-                                "policy is success_on_all or success_on_one",
-                                hint=did_you_mean(str(policy), ("success_on_all",
-                                                                "success_on_one")),
+                                "policy is " + " or ".join(_POLICIES),
+                                hint=did_you_mean(str(policy), _POLICIES),
                                 key_path=f"{where}.policy")
                 return None
-            sync = getattr(body.get("synchronise"), "value", True)
+            sync = getattr(body.get("synchronise"), "value",
+                           declared.fields["synchronise"].default)
             kwargs.update(policy=policy, synchronise=bool(sync))
         else:
             memory = body.get("memory")
@@ -720,7 +873,7 @@ class Expander:
         if any(b is None for b in built):
             return None
         label = getattr(body.get("name"), "value", None) or kind
-        return spec.Composite(str(label), kind, tuple(b for b in built if b is not None),  # type: ignore[arg-type]
+        return spec.Composite(str(label), kind, tuple(b for b in built if b is not None),
                               mark=mark, **kwargs)
 
     def _decorator(self, kind: spec.DecoratorKind, body: Node, mark: Mark, scope: _Scope,
@@ -739,7 +892,8 @@ class Expander:
                 self.sink.error(body.mark, "type", f"'{kind}' takes {{{pname}: ..., child: ...}}",
                                 key_path=where)
                 return None
-            _unknown_keys(body, (pname, "child"), where, self.sink)
+            declared = _PARAM_BODIES[kind]
+            check_keys(body, declared, self.sink, where)
             pnode = body.get(pname)
             if pnode is None:
                 self.sink.error(body.mark, "missing-param", f"'{kind}' needs '{pname}'",
@@ -748,7 +902,7 @@ class Expander:
             num = _number(pnode, f"{where}.{pname}", self.sink, positive=True)
             if num is None:
                 return None
-            if kind in ("retry", "repeat"):
+            if isinstance(declared.fields[pname].schema, Int):
                 if num != int(num):
                     self.sink.error(pnode.mark, "param-type", f"'{pname}' is a whole number",
                                     key_path=f"{where}.{pname}")
@@ -777,7 +931,7 @@ class Expander:
             return
         self._recruit_checked.add(d.name)
         declared = self.b.types.message_types
-        for key in ("call", "accept", "refuse", "confirm", "dismiss"):
+        for key in RECRUIT_MESSAGES:
             name, mark = d.recruit.get(key), d.recruit.get(f"{key}@mark")
             # Only names the author wrote: the defaults are the protocol's own kinds.
             if mark is not None and isinstance(name, str) and name not in declared:

@@ -39,6 +39,8 @@ from mapfocus.lang.schema import INVALID, Bool, Field, Float, Invalid, Map, vali
 from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, SeqNode
 from mapfocus.model.objecttypes import ObjectType, TypeRegistry
 
+__all__ = ["FOCUS_JSON_SCHEMA", "FOCUS_KEYS", "METRIC_JSON_SCHEMA", "parse_focus", "parse_metric"]
+
 _SETTINGS = Map(
     {
         "enabled": Field(Bool(), default=True, doc="false: IsLocal always true"),

@@ -131,6 +131,8 @@ import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
+__all__ = ["Assignment", "Capacity", "Utility", "blocking_pairs", "solve", "sort_charge"]
+
 #: ``u(player, option)``: how much ``player`` gains by taking ``option``.
 Utility = Callable[[str, str], float]
 #: One capacity for every option, or a capacity per option id (missing: 1).

@@ -7,175 +7,115 @@ completion and checking as they type. The schemas describe the shape;
 ``mapfocus validate`` checks everything else (references, types,
 conditions, cycles) with positions.
 
+Nothing here is written by hand: each schema is rendered from the
+declarations the loaders check with (:mod:`mapfocus.lang.schema` objects).
+The top-level keys of a kind are the loader's own
+(:data:`mapfocus.lang.rules.TOP_KEYS`), each section's shape comes from the
+module that parses it -- types (:data:`mapfocus.lang.rules.TYPE_SCHEMA`),
+messages (:mod:`mapfocus.lang.messagespec`), behaviours
+(:data:`mapfocus.lang.behaviourfiles.DEFINITIONS`), the Selector
+(:data:`mapfocus.lang.selector.SELECTOR`), scenarios
+(:data:`mapfocus.lang.scenario.SCENARIO_SCHEMA`) -- so a key added to a
+declaration is accepted by ``mapfocus validate`` and offered by editors
+alike. The committed ``schemas/KIND.json`` are this module's output
+(``mapfocus schema KIND > schemas/KIND.json``; a test compares them).
+
 >>> sorted(SCHEMAS)
 ['behaviours', 'rules', 'scenario']
 >>> SCHEMAS["rules"]["properties"]["kind"]
 {'const': 'rules'}
+>>> sorted(SCHEMAS["behaviours"]["$defs"]["node"])
+['anyOf', 'description']
 """
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Mapping, Sequence
+from typing import Final
 
+from mapfocus.lang.behaviourfiles import DEFINITIONS, NODE
 from mapfocus.lang.focusspec import FOCUS_JSON_SCHEMA
-from mapfocus.lang.rules import MESSAGE_SCHEMA, TYPE_SCHEMA
-from mapfocus.lang.scenario import SCENARIO_SCHEMA
-from mapfocus.lang.schema import MapOf
-from mapfocus.lang.treespec import DECORATOR_PARAMS, DECORATORS
+from mapfocus.lang.kinds import FILE_KINDS, LAYERS, FileKind
+from mapfocus.lang.messagespec import MESSAGE_SCHEMA
+from mapfocus.lang.rules import SUPPORTED_VERSIONS, TOP_KEYS, TYPE_SCHEMA
+from mapfocus.lang.scenario import SCENARIO_SCHEMA, SCENARIO_VERSIONS
+from mapfocus.lang.schema import JSON_SCHEMA_DIALECT, JSONSchema, List, MapOf, Str
+from mapfocus.lang.selector import SELECTOR
 
-_DIALECT = "https://json-schema.org/draft/2020-12/schema"
-# Types and messages are checked by the rule loader's own schemas: export those.
-_COMMON_DEFS: dict[str, Any] = {
-    "types": {**MapOf(TYPE_SCHEMA).to_json_schema(), "description": "object types"},
-    "messages": {**MapOf(MESSAGE_SCHEMA).to_json_schema(), "description": "message types"},
-    "imports": {"type": "array", "items": {"type": "string"},
-                "description": "files to import, relative to this one"},
+__all__ = ["SCHEMAS", "file_schema"]
+
+_TITLES: Final[Mapping[FileKind, str]] = {
+    "rules": "mapfocus rule file",
+    "behaviours": "mapfocus behaviour file",
+    "scenario": "mapfocus scenario file",
 }
 
 
-def _header(kind: str) -> dict[str, Any]:
+def _shared() -> dict[str, JSONSchema]:
+    """Sections every rule and behaviour file may hold: defined once per
+    document and referred to, as the loader reads them alike in both kinds."""
     return {
-        "version": {"const": 1, "description": "format version"},
-        "kind": {"const": kind},
-        "imports": {"$ref": "#/$defs/imports"},
-        "types": {"$ref": "#/$defs/types"},
-        "messages": {"$ref": "#/$defs/messages"},
+        "imports": {**List(Str()).to_json_schema(),
+                    "description": "files to import, relative to this one"},
+        "types": {**MapOf(TYPE_SCHEMA).to_json_schema(), "description": "object types"},
+        "messages": {**MapOf(MESSAGE_SCHEMA).to_json_schema(),
+                     "description": "message types"},
     }
 
 
-def _decorator_schemas() -> list[dict[str, Any]]:
-    out: list[dict[str, Any]] = []
-    for kind in DECORATORS:
-        pname = DECORATOR_PARAMS.get(kind)
-        if pname is None:
-            body: dict[str, Any] = {"$ref": "#/$defs/node"}
-        else:
-            body = {"type": "object", "required": [pname, "child"],
-                    "additionalProperties": False,
-                    "properties": {pname: {"type": "number", "exclusiveMinimum": 0},
-                                   "child": {"$ref": "#/$defs/node"}}}
-        out.append({"type": "object", "required": [kind], "additionalProperties": False,
-                    "properties": {kind: body}})
-    return out
+def _sections() -> dict[str, JSONSchema]:
+    """Each section's schema, rendered from the declaration its parser reads
+    (afresh on every call: what the declarations say now)."""
+    return {
+        **{key: {"$ref": f"#/$defs/{key}"} for key in _shared()},
+        "focus": FOCUS_JSON_SCHEMA,
+        "conditions": {**MapOf(Str()).to_json_schema(),
+                       "description": "named conditions: name -> expression"},
+        "selector": SELECTOR.to_json_schema(),
+        **{layer: MapOf(DEFINITIONS[layer]).to_json_schema() for layer in LAYERS},
+    }
 
 
-def _composite(kind: str) -> dict[str, Any]:
-    props: dict[str, Any] = {"children": {"type": "array", "minItems": 1,
-                                          "items": {"$ref": "#/$defs/node"}},
-                             "name": {"type": "string"}}
-    required = ["children"]
-    if kind == "parallel":
-        props["policy"] = {"enum": ["success_on_all", "success_on_one"]}
-        props["synchronise"] = {"type": "boolean"}
-    else:
-        props["memory"] = {"type": "boolean"}
-        required.append("memory")
-    return {"type": "object", "required": [kind], "additionalProperties": False,
-            "properties": {kind: {"type": "object", "required": required,
-                                  "additionalProperties": False, "properties": props}}}
+def _header(kind: FileKind, versions: Sequence[int]) -> JSONSchema:
+    version: JSONSchema = ({"const": versions[0]} if len(versions) == 1
+                           else {"enum": list(versions)})
+    return {"version": {**version, "description": "format version"}, "kind": {"const": kind}}
 
 
-_KEYWORDS = ["sequence", "selector", "fallback", "parallel", "condition", "action",
-             *DECORATORS]
-_NODE: dict[str, Any] = {
-    "description": "a behaviour name, a reference with arguments, a condition, an action, "
-                   "a composite or a decorator",
-    "anyOf": [
-        {"type": "string"},
-        {"type": "object", "required": ["condition"], "additionalProperties": False,
-         "properties": {"condition": {"type": "string"}}},
-        {"type": "object", "required": ["action"], "additionalProperties": False,
-         "properties": {"action": {"type": "string"}, "with": {"type": "object"},
-                        "name": {"type": "string"}}},
-        *(_composite(k) for k in ("sequence", "selector", "fallback", "parallel")),
-        *_decorator_schemas(),
-        {"type": "object", "minProperties": 1, "maxProperties": 1,
-         "propertyNames": {"not": {"enum": _KEYWORDS}},
-         "additionalProperties": {"type": ["object", "null"]},
-         "description": "a behaviour called with arguments"},
-    ],
-}
-_PARAMS = {"type": "object", "additionalProperties": {"oneOf": [
-    {"enum": ["float", "int", "bool", "str", "type", "message"]},
-    {"type": "object", "required": ["kind"], "additionalProperties": False,
-     "properties": {"kind": {"enum": ["float", "int", "bool", "str", "type", "message"]},
-                    "default": {}, "doc": {"type": "string"}}},
-]}}
-_LLB = {"type": "object", "required": ["action"], "additionalProperties": False,
-        "properties": {"doc": {"type": "string"}, "params": _PARAMS,
-                       "action": {"type": "string", "description": "a registered action"},
-                       "with": {"type": "object"}}}
-_HLB = {"type": "object", "required": ["tree"], "additionalProperties": False,
-        "properties": {"doc": {"type": "string"}, "params": _PARAMS,
-                       "tree": {"$ref": "#/$defs/node"}}}
-_CB = {
-    "type": "object", "required": ["roles", "recruit", "abort"],
-    "additionalProperties": False,
-    "properties": {
-        "doc": {"type": "string"}, "params": _PARAMS,
-        "roles": {"type": "object", "minProperties": 2, "additionalProperties": {
-            "type": "object", "required": ["runs"], "additionalProperties": False,
-            "properties": {"runs": {"$ref": "#/$defs/node"}, "doc": {"type": "string"},
-                           "complete": {"type": "string"}}}},
-        "recruit": {"type": "object", "required": ["by"], "additionalProperties": False,
-                    "properties": {
-                        "by": {"type": "string"},
-                        **{k: {"type": "string"} for k in ("call", "accept", "refuse",
-                                                           "confirm", "dismiss")},
-                        **{k: {"type": "number", "exclusiveMinimum": 0}
-                           for k in ("call_timeout", "confirm_timeout", "answer_window")}}},
-        "abort": {"type": "object", "required": ["mate_lost"], "additionalProperties": False,
-                  "properties": {"mate_lost": {"type": "number", "exclusiveMinimum": 0},
-                                 "timeout": {"type": "number", "exclusiveMinimum": 0}}},
-        "complete": {"type": "string", "description": "condition"},
-    },
-}
-_RULE = {"type": "object", "required": ["run"], "additionalProperties": False,
-         "properties": {"when": {"type": "string"}, "run": {"type": "string"},
-                        "role": {"type": "string"}, "choose": {"type": "object"}}}
-_SELECTOR = {
-    "type": "object", "required": ["initial", "states"], "additionalProperties": False,
-    "properties": {
-        "initial": {"type": "string"},
-        "states": {"type": "object", "minProperties": 1, "additionalProperties": {
-            "type": "object", "required": ["rules"], "additionalProperties": False,
-            "properties": {
-                "doc": {"type": "string"}, "final": {"type": "boolean"},
-                "rules": {"type": "array", "minItems": 1, "items": _RULE},
-                "transitions": {"type": "array", "items": {
-                    "type": "object", "required": ["when", "to"], "additionalProperties": False,
-                    "properties": {"when": {"type": "string"}, "to": {"type": "string"}}}},
-            }}},
-    },
-}
+def _rule_file(kind: FileKind) -> JSONSchema:
+    """A rule or behaviour file: the loader's top-level keys, each section's schema."""
+    properties = _header(kind, SUPPORTED_VERSIONS[kind])
+    sections = _sections()
+    for key in TOP_KEYS[kind]:
+        if key in properties:
+            continue
+        if key not in sections:  # a section the loader reads and no schema renders
+            raise KeyError(f"no JSON Schema for the '{key}' section of {kind} files")
+        properties[key] = sections[key]
+    defs = _shared()
+    if any(key in LAYERS for key in TOP_KEYS[kind]):
+        defs[NODE.name] = NODE.definition()
+    return {"$schema": JSON_SCHEMA_DIALECT, "title": _TITLES[kind], "type": "object",
+            "required": ["version", "kind"], "additionalProperties": False,
+            "properties": properties, "$defs": defs}
 
-def _scenario() -> dict[str, Any]:
+
+def _scenario() -> JSONSchema:
     """The scenario loader's own schema, with the header as the other kinds have it."""
     body = SCENARIO_SCHEMA.to_json_schema()
-    props = {**body["properties"], "version": {"const": 1, "description": "format version"},
-             "kind": {"const": "scenario"}}
-    return {"$schema": _DIALECT, **body, "title": "mapfocus scenario file",
-            "required": ["version", "kind", *body["required"]], "properties": props}
+    properties = {**body["properties"], **_header("scenario", SCENARIO_VERSIONS)}
+    return {"$schema": JSON_SCHEMA_DIALECT, **body, "title": _TITLES["scenario"],
+            "required": ["version", "kind", *body["required"]], "properties": properties}
 
 
-SCHEMAS: dict[str, dict[str, Any]] = {
-    "rules": {
-        "$schema": _DIALECT, "title": "mapfocus rule file", "type": "object",
-        "required": ["version", "kind"], "additionalProperties": False,
-        "properties": {**_header("rules"), "focus": FOCUS_JSON_SCHEMA,
-                       "conditions": {"type": "object",
-                                      "additionalProperties": {"type": "string"}},
-                       "selector": _SELECTOR},
-        "$defs": _COMMON_DEFS,
-    },
-    "behaviours": {
-        "$schema": _DIALECT, "title": "mapfocus behaviour file", "type": "object",
-        "required": ["version", "kind"], "additionalProperties": False,
-        "properties": {**_header("behaviours"),
-                       "llb": {"type": "object", "additionalProperties": _LLB},
-                       "hlb": {"type": "object", "additionalProperties": _HLB},
-                       "cb": {"type": "object", "additionalProperties": _CB}},
-        "$defs": {**_COMMON_DEFS, "node": _NODE},
-    },
-    "scenario": _scenario(),
-}
+def file_schema(kind: FileKind) -> JSONSchema:
+    """The JSON Schema document of files of ``kind``, rendered now.
+
+    >>> file_schema("behaviours")["properties"]["cb"]["additionalProperties"]["required"]
+    ['roles', 'recruit', 'abort']
+    """
+    return _scenario() if kind == "scenario" else _rule_file(kind)
+
+
+#: Every file kind's schema, by kind.
+SCHEMAS: Final[dict[str, JSONSchema]] = {kind: file_schema(kind) for kind in FILE_KINDS}

@@ -29,12 +29,13 @@ from __future__ import annotations
 import importlib
 import inspect
 import math
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 from mapfocus.errors import RegistryError
 from mapfocus.focus.metrics import Param
+from mapfocus.registry import Registry
 
 __all__ = [
     "BUILTIN_ACTION_MANIFESTS",
@@ -60,6 +61,9 @@ class ActionManifest:
     params: Mapping[str, Param] = field(default_factory=dict)
     doc: str = ""
     implementation: str | type = ""
+
+
+ActionT = TypeVar("ActionT")
 
 
 def _m(name: str, impl: str, doc: str, **params: Param) -> ActionManifest:
@@ -176,58 +180,66 @@ def resolve(manifest: ActionManifest) -> Any:
     return obj
 
 
-@dataclass
-class ActionRegistry:
+class ActionRegistry(Registry[ActionManifest]):
     """Named action manifests: what behaviour files may use, with typed parameters.
 
-    ``register`` takes a manifest or an action class (its ``primitive``,
-    ``params`` and docstring become the manifest).
+    A :class:`~mapfocus.registry.Registry` of :class:`ActionManifest`, filled
+    from the ``mapfocus.actions`` entry-point group. :meth:`register` takes a
+    manifest or an action class (its ``primitive``, ``params`` and docstring
+    become the manifest), so it serves as a class decorator:
+
+    >>> reg = ActionRegistry()
+    >>> @reg.register
+    ... class Beep:
+    ...     "Beep once."
+    ...     primitive = "beep"
+    ...     params = {"volume": Param("float", 1.0, min=0.0)}
+    >>> reg.names(), reg.doc("beep"), reg.implementation("beep") is Beep
+    (['beep'], 'Beep once.', True)
     """
 
-    manifests: dict[str, ActionManifest] = field(default_factory=dict)
+    kind = "action"
+    plugin_kind = "actions"
+
+    def __init__(self, manifests: Iterable[ActionManifest] = ()) -> None:
+        super().__init__()
+        for manifest in manifests:
+            self.register(manifest)
 
     @classmethod
     def with_builtins(cls) -> ActionRegistry:
-        reg = cls()
-        for manifest in BUILTIN_ACTION_MANIFESTS:
-            reg.register(manifest)
-        return reg
+        """A registry of the built-in actions only (no installed plugins)."""
+        return cls(BUILTIN_ACTION_MANIFESTS)
 
-    def register(self, action: Any) -> Any:
+    def register(self, action: ActionT) -> ActionT:
         """Register a manifest, or an action class under its ``primitive`` name;
         returns its argument, so it serves as a class decorator."""
         manifest = action if isinstance(action, ActionManifest) else manifest_of(action)
-        if manifest.name in self.manifests:
-            raise RegistryError(f"action '{manifest.name}' is already registered")
-        self.manifests[manifest.name] = manifest
+        self.add(manifest.name, manifest)
         return action
 
-    def names(self) -> list[str]:
-        return sorted(self.manifests)
-
-    def __contains__(self, name: object) -> bool:
-        return name in self.manifests
-
-    def __iter__(self) -> Iterator[ActionManifest]:
-        return iter(self.manifests[n] for n in self.names())
-
     def manifest(self, name: str) -> ActionManifest:
-        try:
-            return self.manifests[name]
-        except KeyError:
-            raise RegistryError(f"unknown action '{name}'") from None
+        """The manifest of action ``name`` (:class:`RegistryError` if unknown)."""
+        return self.get(name)
+
+    def manifests(self) -> list[ActionManifest]:
+        """Every manifest, sorted by name."""
+        return [m for _, m in self.items()]
 
     def spec(self, name: str) -> Mapping[str, Param] | None:
-        m = self.manifests.get(name)
+        """The typed parameters of action ``name``, or None if there is no such action."""
+        m = self.find(name)
         return None if m is None else m.params
 
     def doc(self, name: str) -> str:
-        return self.manifests[name].doc
+        return self.get(name).doc
 
     def implementation(self, name: str) -> Any:
         """The class that builds action ``name`` (imported now if named by a string)."""
         return resolve(self.manifest(name))
 
 
-DEFAULT_ACTIONS = ActionRegistry.with_builtins()
-"""The built-in actions; registries of your own start from ``ActionRegistry.with_builtins()``."""
+DEFAULT_ACTIONS = ActionRegistry.with_builtins().defer_plugins()
+"""The actions of the default bundle (:meth:`mapfocus.lang.plugins.Plugins.default`):
+the built-ins and, loaded on first use, the installed plugins'. Do not register
+into it; pass a bundle of your own instead (``Plugins.builtin()`` and register)."""

@@ -36,70 +36,58 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from functools import cache
-from importlib.resources import files
 from typing import Any
 
 from mapfocus.diagnostics import Diagnostics, Mark, did_you_mean
 from mapfocus.errors import ConfigError
 from mapfocus.focus.config import FocusConfig
-from mapfocus.focus.metrics import DEFAULT_REGISTRY, MetricRegistry
+from mapfocus.focus.metrics import MetricRegistry
 from mapfocus.lang.behaviourfiles import BehaviourSet, Expander, parse_behaviour_sections
-from mapfocus.lang.conditions import compile_condition
+from mapfocus.lang.conditions import DEFAULT_FUNCTIONS, FunctionRegistry, compile_condition
 from mapfocus.lang.focusspec import parse_focus
+from mapfocus.lang.kinds import LAYERS, FileKind
+from mapfocus.lang.manifests import ActionRegistry
+from mapfocus.lang.plugins import Plugins, bundle
 from mapfocus.lang.schema import (
     INVALID,
-    Field,
     List,
-    Map,
-    MapOf,
-    OneOf,
     Str,
     describe_node,
     validate,
 )
 from mapfocus.lang.selector import SelectorContext, SelectorSpec, parse_selector
+from mapfocus.lang.typespec import _TYPE, builtin_types, declare_sections
 from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, load_yaml
-from mapfocus.model.objecttypes import (
-    ATTR_KINDS,
-    PLACEMENTS,
-    AttributeSpec,
-    MessageType,
-    ObjectType,
-    TypeRegistry,
-)
-from mapfocus.robot.actions import DEFAULT_ACTIONS, ActionRegistry
+from mapfocus.model.objecttypes import TypeRegistry
+
+__all__ = [
+    "KINDS",
+    "SUPPORTED_VERSIONS",
+    "TOP_KEYS",
+    "TYPE_SCHEMA",
+    "RuleSet",
+    "builtin_types",
+    "check_header",
+    "check_rules",
+    "check_semantics",
+    "compile_expression",
+    "load_rules",
+    "load_rules_text",
+]
 
 #: Format versions this release reads, per file kind.
-SUPPORTED_VERSIONS = {"rules": (1,), "behaviours": (1,)}
+SUPPORTED_VERSIONS: dict[FileKind, tuple[int, ...]] = {"rules": (1,), "behaviours": (1,)}
 #: File kinds known so far (later releases add behaviours and scenarios).
 KINDS = tuple(SUPPORTED_VERSIONS)
 
-_ATTR = OneOf(
-    Str(enum=list(ATTR_KINDS)),
-    Map({"kind": Field(Str(enum=list(ATTR_KINDS)), required=True),
-         "doc": Field(Str(), default="")}, name="attribute"),
-)
-_TYPE = Map(
-    {
-        "placement": Field(Str(enum=list(PLACEMENTS)), default="any",
-                           doc="where objects of the type are located"),
-        "doc": Field(Str(), default=""),
-        "attributes": Field(MapOf(_ATTR), default={}),
-    },
-    name="object type",
-)
-_MESSAGE = Map({"doc": Field(Str(), default=""), "fields": Field(MapOf(_ATTR), default={})},
-               name="message type")
-#: The shapes of a ``types:`` entry and a ``messages:`` entry (also exported
-#: as JSON Schema by :mod:`mapfocus.lang.jsonschemas`).
-TYPE_SCHEMA, MESSAGE_SCHEMA = _TYPE, _MESSAGE
+#: The shape of a ``types:`` entry (see :mod:`mapfocus.lang.typespec`).
+TYPE_SCHEMA = _TYPE
 
 _COMMON_KEYS = ("version", "kind", "imports", "types", "messages")
 #: The top-level keys each file kind may hold.
 TOP_KEYS: dict[str, tuple[str, ...]] = {
     "rules": (*_COMMON_KEYS, "focus", "conditions", "selector"),
-    "behaviours": (*_COMMON_KEYS, "llb", "hlb", "cb"),
+    "behaviours": (*_COMMON_KEYS, *LAYERS),
 }
 
 
@@ -116,12 +104,6 @@ class RuleSet:
     conditions: dict[str, ScalarNode] = field(default_factory=dict)
     selector_node: Node | None = None
     selector: SelectorSpec | None = None
-
-
-def _attr_spec(name: str, value: Any) -> AttributeSpec:
-    if isinstance(value, str):
-        return AttributeSpec(name, value)  # type: ignore[arg-type]
-    return AttributeSpec(name, value["kind"], value.get("doc", ""))
 
 
 def check_header(root: Node, path: str, sink: Diagnostics) -> str | None:
@@ -161,9 +143,8 @@ def check_header(root: Node, path: str, sink: Diagnostics) -> str | None:
 
 
 class _Loader:
-    def __init__(self, registry: MetricRegistry, sink: Diagnostics,
-                 actions: ActionRegistry = DEFAULT_ACTIONS) -> None:
-        self.registry, self.sink, self.actions = registry, sink, actions
+    def __init__(self, plugins: Plugins, sink: Diagnostics) -> None:
+        self.plugins, self.sink = plugins, sink
         # An import failed: references to what it would have declared are not
         # reported again as unknown (the import error says what is wrong).
         self.incomplete = False
@@ -202,8 +183,9 @@ class _Loader:
                                 f"unknown key '{key}' in a {kind} file", hint=hint,
                                 key_path=key)
         top = len(self.stack) == 1
-        rules = RuleSet(path, builtin_types().copy() if self.stack[0] != _BUILTIN_KEY
-                        else TypeRegistry(), FocusConfig(), [path], kind)
+        # Every file starts from the bundle's types (the six built-ins, and a
+        # plugin's) and merges its own declarations in.
+        rules = RuleSet(path, self.plugins.types.copy(), FocusConfig(), [path], kind)
         rules.behaviours.types = rules.types
         base: FocusConfig | None = None
         imports_node = root.get("imports")
@@ -216,7 +198,7 @@ class _Loader:
         focus_node = root.get("focus")
         if focus_node is not None:
             parsed = parse_focus(focus_node, self.sink, types=rules.types,
-                                 registry=self.registry, base=base)
+                                 registry=self.plugins.metrics, base=base)
             if isinstance(parsed, FocusConfig):
                 rules.focus = parsed
         parse_behaviour_sections(root, path, rules.behaviours, self.sink)
@@ -224,7 +206,7 @@ class _Loader:
         if root.get("selector") is not None:
             rules.selector_node = root.get("selector")
         if top:
-            check_semantics(rules, self.sink, actions=self.actions,
+            check_semantics(rules, self.sink, plugins=self.plugins,
                             incomplete=self.incomplete)
         if len(self.sink.items) > before:
             return None
@@ -251,35 +233,7 @@ class _Loader:
                 rules.conditions[name] = expr
 
     def _sections(self, root: MapNode, types: TypeRegistry) -> None:
-        for key, schema in (("types", MapOf(_TYPE)), ("messages", MapOf(_MESSAGE))):
-            node = root.get(key)
-            if node is None:
-                continue
-            value = validate(node, schema, self.sink, key)
-            if value is INVALID:
-                continue
-            for name, decl in value.items():
-                if decl is INVALID:
-                    continue
-                # Declare what did validate, so one bad attribute does not make
-                # every later use of the type an "unknown type" as well.
-                attr_key = "attributes" if key == "types" else "fields"
-                attrs = decl.get(attr_key)
-                decl[attr_key] = {} if not isinstance(attrs, dict) else {
-                    a: v for a, v in attrs.items() if v is not INVALID}
-                for k, default in (("placement", "any"), ("doc", "")):
-                    if decl.get(k, INVALID) is INVALID:
-                        decl[k] = default
-                self._declare(types, key, name, decl)
-
-    @staticmethod
-    def _declare(types: TypeRegistry, section: str, name: str, decl: dict[str, Any]) -> None:
-        if section == "types":
-            attrs = {a: _attr_spec(a, v) for a, v in decl["attributes"].items()}
-            types.add_object_type(ObjectType(name, attrs, decl["placement"], decl["doc"]))
-        else:
-            fields = {a: _attr_spec(a, v) for a, v in decl["fields"].items()}
-            types.add_message_type(MessageType(name, fields, decl["doc"]))
+        declare_sections(root, types, self.sink)
 
     def _imports(self, node: Node, path: str) -> Iterable[RuleSet]:
         names = validate(node, List(Str()), self.sink, "imports")
@@ -328,13 +282,14 @@ def _merge_into(rules: RuleSet, imported: RuleSet, base: FocusConfig | None,
     return imported.focus if base is None else _merge_focus(base, imported.focus)
 
 
-def check_semantics(rules: RuleSet, sink: Diagnostics, *,
-                    actions: ActionRegistry = DEFAULT_ACTIONS, incomplete: bool = False) -> None:
+def check_semantics(rules: RuleSet, sink: Diagnostics, *, plugins: Plugins | None = None,
+                    actions: ActionRegistry | None = None, incomplete: bool = False) -> None:
     """The checks that need the whole document: expand every behaviour (unknown
     references, parameters, cycles, arities), compile every condition against
-    the declared types, and check the Selector's automaton."""
+    the declared types and the bundle's functions, and check the Selector's
+    automaton. (``actions=`` is deprecated: pass ``plugins=``.)"""
     first = len(sink.items)
-    _check_semantics(rules, sink, actions)
+    _check_semantics(rules, sink, bundle(plugins, caller="check_semantics", actions=actions))
     # An LLB is expanded alone and inside every tree that uses it: report once.
     seen: set[tuple[Mark, str, str]] = set()
     kept = []
@@ -349,8 +304,9 @@ def check_semantics(rules: RuleSet, sink: Diagnostics, *,
     sink.items.extend(kept)
 
 
-def _check_semantics(rules: RuleSet, sink: Diagnostics, actions: ActionRegistry) -> None:
-    expander = Expander(rules.behaviours, sink, actions=actions)
+def _check_semantics(rules: RuleSet, sink: Diagnostics, plugins: Plugins) -> None:
+    expander = Expander(rules.behaviours, sink, actions=plugins.actions)
+    functions = plugins.conditions
     for d in rules.behaviours.defs.values():
         if d.layer == "cb":
             for role in d.roles:
@@ -363,8 +319,9 @@ def _check_semantics(rules: RuleSet, sink: Diagnostics, actions: ActionRegistry)
         if key not in compiled:
             params = {k: p.kind for k, p in scope.behaviour.params.items()}
             compiled[key] = compile_expression(str(node.value), node, where, rules.types,
-                                               sink, params=params)
-    named = {name: compile_expression(str(n.value), n, f"conditions.{name}", rules.types, sink)
+                                               sink, params=params, functions=functions)
+    named = {name: compile_expression(str(n.value), n, f"conditions.{name}", rules.types, sink,
+                                      functions=functions)
              for name, n in rules.conditions.items()}
     if rules.selector_node is not None:
         ctx = SelectorContext(
@@ -372,8 +329,8 @@ def _check_semantics(rules: RuleSet, sink: Diagnostics, actions: ActionRegistry)
             roles={n: tuple(d.roles) for n, d in rules.behaviours.defs.items()
                    if d.layer == "cb"},
             named=dict(rules.conditions),
-            compile=lambda text, node, where: compile_expression(text, node, where,
-                                                                 rules.types, sink),
+            compile=lambda text, node, where: compile_expression(
+                text, node, where, rules.types, sink, functions=functions),
             failed=frozenset(n for n, c in named.items() if c is None),
             types=rules.types.object_types,
         )
@@ -381,25 +338,22 @@ def _check_semantics(rules: RuleSet, sink: Diagnostics, actions: ActionRegistry)
 
 
 def compile_expression(text: str, node: ScalarNode, where: str, types: TypeRegistry,
-                       sink: Diagnostics, *, params: Mapping[str, str] | None = None) -> Any:
-    """Compile a condition written at ``node`` (None after recording diagnostics)."""
-    indent = _block_indent(node) if node.style in ("|", ">") else None
-    return compile_condition(text, origin=node.mark, style=node.style, types=types,
-                             params=dict(params or {}), diagnostics=sink, key_path=where,
-                             block_indent=indent)
+                       sink: Diagnostics, *, params: Mapping[str, str] | None = None,
+                       functions: FunctionRegistry = DEFAULT_FUNCTIONS) -> Any:
+    """Compile a condition written at ``node`` (None after recording diagnostics).
 
-
-def _block_indent(node: ScalarNode) -> int | None:
-    """The indentation of a block scalar's first content line, read from its file
-    (the node knows only where its indicator is), so that errors get exact columns."""
-    try:
-        with open(node.mark.path, encoding="utf-8") as f:
-            for number, line in enumerate(f, start=1):
-                if number > node.mark.line and line.strip():
-                    return len(line) - len(line.lstrip(" "))
-    except OSError:
-        return None
-    return None
+    Diagnostics inside the text are placed from the scalar's source as the
+    loader kept it (:class:`~mapfocus.lang.yamlsource.SourceSpan`: where it
+    starts, its quotes and escapes, a block's indentation), never by reading
+    its file again: rules from a string or a bundle get the same columns.
+    """
+    span = node.span  # None for a node made in code: the documented default rule
+    return compile_condition(text, origin=node.mark if span is None else span.mark,
+                             style=node.style, types=types, functions=functions,
+                             params=dict(params or {}),
+                             diagnostics=sink, key_path=where,
+                             block_indent=None if span is None else span.indent,
+                             source=None if span is None else span.text)
 
 
 def _merge_types(into: TypeRegistry, other: TypeRegistry) -> None:
@@ -415,34 +369,41 @@ def _merge_focus(base: FocusConfig, other: FocusConfig) -> FocusConfig:
 
 
 def check_rules(path: str | os.PathLike[str], sink: Diagnostics, *,
-                text: str | bytes | None = None,
-                registry: MetricRegistry = DEFAULT_REGISTRY,
-                actions: ActionRegistry = DEFAULT_ACTIONS) -> RuleSet | None:
+                text: str | bytes | None = None, plugins: Plugins | None = None,
+                registry: MetricRegistry | None = None,
+                actions: ActionRegistry | None = None) -> RuleSet | None:
     """Load and check a rule or behaviour file; None (diagnostics in ``sink``) if invalid.
 
-    ``registry`` holds the locality metrics and ``actions`` the action
-    primitives that the files may name.
+    ``plugins`` is what the files may name: actions, condition functions,
+    locality metrics, and the object types every file starts from
+    (:class:`~mapfocus.lang.plugins.Plugins`; default: the built-ins and the
+    installed plugins). ``registry=`` (metrics) and ``actions=`` are
+    deprecated: pass a bundle.
     """
-    return _Loader(registry, sink, actions).load(os.fspath(path), text)
+    chosen = bundle(plugins, caller="check_rules", registry=registry, actions=actions)
+    return _Loader(chosen, sink).load(os.fspath(path), text)
 
 
-def load_rules(path: str | os.PathLike[str], *,
-               registry: MetricRegistry = DEFAULT_REGISTRY,
-               actions: ActionRegistry = DEFAULT_ACTIONS) -> RuleSet:
-    """Load a rule file, raising :class:`~mapfocus.errors.ConfigError` if invalid."""
+def load_rules(path: str | os.PathLike[str], *, plugins: Plugins | None = None,
+               registry: MetricRegistry | None = None,
+               actions: ActionRegistry | None = None) -> RuleSet:
+    """Load a rule file, raising :class:`~mapfocus.errors.ConfigError` if invalid
+    (``plugins``: as for :func:`check_rules`)."""
     sink = Diagnostics()
-    rules = check_rules(path, sink, registry=registry, actions=actions)
+    chosen = bundle(plugins, caller="load_rules", registry=registry, actions=actions)
+    rules = check_rules(path, sink, plugins=chosen)
     if rules is None or sink.has_errors:
         raise ConfigError(sink.sorted() or [_generic(os.fspath(path))])
     return rules
 
 
-def load_rules_text(text: str, name: str = "<rules>", *,
-                    registry: MetricRegistry = DEFAULT_REGISTRY,
-                    actions: ActionRegistry = DEFAULT_ACTIONS) -> RuleSet:
+def load_rules_text(text: str, name: str = "<rules>", *, plugins: Plugins | None = None,
+                    registry: MetricRegistry | None = None,
+                    actions: ActionRegistry | None = None) -> RuleSet:
     """Like :func:`load_rules`, from a string (imports resolve from the cwd)."""
     sink = Diagnostics()
-    rules = check_rules(name, sink, text=text, registry=registry, actions=actions)
+    chosen = bundle(plugins, caller="load_rules_text", registry=registry, actions=actions)
+    rules = check_rules(name, sink, text=text, plugins=chosen)
     if rules is None or sink.has_errors:
         raise ConfigError(sink.sorted() or [_generic(name)])
     return rules
@@ -452,19 +413,3 @@ def _generic(path: str) -> Any:
     from mapfocus.diagnostics import Diagnostic
 
     return Diagnostic(Mark(path), "invalid", "invalid rule file")
-
-
-_BUILTIN_KEY = "<builtin_types.yaml>"
-
-
-@cache
-def builtin_types() -> TypeRegistry:
-    """The registry of the six built-in object types, read from package data."""
-    text = files("mapfocus").joinpath("data/builtin_types.yaml").read_text("utf-8")
-    sink = Diagnostics()
-    loader = _Loader(DEFAULT_REGISTRY, sink)
-    rules = loader.load(_BUILTIN_KEY, text)
-    if rules is None:  # a broken installation, not a user error
-        raise ConfigError(sink.sorted())
-    return rules.types
-

@@ -30,7 +30,9 @@ from typing import Any, Literal, get_args
 
 from mapfocus.diagnostics import Diagnostic, Diagnostics, Mark, did_you_mean
 from mapfocus.errors import ConfigError
-from mapfocus.focus.metrics import DEFAULT_REGISTRY, MetricRegistry
+from mapfocus.focus.metrics import MetricRegistry
+from mapfocus.lang.manifests import ActionRegistry
+from mapfocus.lang.plugins import Plugins, bundle
 from mapfocus.lang.rules import RuleSet, check_rules
 from mapfocus.lang.schema import (
     INVALID,
@@ -50,7 +52,32 @@ from mapfocus.lang.schema import (
 )
 from mapfocus.lang.schema import Any as AnyValue
 from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, SeqNode, load_yaml
-from mapfocus.robot.actions import DEFAULT_ACTIONS, ActionRegistry
+from mapfocus.model.perception import DEFAULT_FOV_DEGREES, CameraSpec
+
+__all__ = [
+    "CORNERS",
+    "SCENARIO_SCHEMA",
+    "SCENARIO_VERSIONS",
+    "AblationSpec",
+    "ArenaSpec",
+    "ComputeSpec",
+    "Corner",
+    "FocusSpec",
+    "GpsSpec",
+    "GripperSpec",
+    "ItemsSpec",
+    "RadioSpec",
+    "RangeSpec",
+    "RobotEntry",
+    "RobotType",
+    "Scenario",
+    "TaskSpec",
+    "TeamSpec",
+    "check_scenario",
+    "load_scenario",
+    "load_scenario_text",
+    "resolve_path",
+]
 
 Corner = Literal["sw", "se", "nw", "ne"]
 #: The corners the home area can be in.
@@ -105,19 +132,6 @@ class RangeSpec:
     range: float = 1.0
     period: float = 0.05
     noise: float = 0.0
-
-
-@dataclass(frozen=True)
-class CameraSpec:
-    """Camera and frame grabber: recognises items, the home area and robots
-    within ``range`` m and ``fov`` degrees (full angle around the heading);
-    interpreting a frame takes ``latency`` s (in parallel with the other sensors)."""
-
-    period: float = 0.2
-    latency: float = 0.2
-    range: float = 3.0
-    fov: float = 120.0
-    forget: tuple[str, ...] = ("item",)
 
 
 @dataclass(frozen=True)
@@ -419,7 +433,7 @@ _RANGE = Map({
     "noise": Field(_NON_NEGATIVE, default=_RG.noise, doc="Gaussian sd (m)"),
 }, name="range scanners")
 _CAMERA = Map({
-    "fov": Field(_number(gt=0, le=360), default=_C.fov,
+    "fov": Field(_number(gt=0, le=360), default=DEFAULT_FOV_DEGREES,
                  doc="full field of view around the heading (degrees)"),
     "range": Field(_POSITIVE, default=_C.range, doc="m"),
     "period": Field(_POSITIVE, default=_C.period, doc="s"),
@@ -582,9 +596,9 @@ class _Checker:
     """The checks that need the whole document, on the values that validated."""
 
     def __init__(self, root: MapNode, path: str, value: dict[str, Any], sink: Diagnostics,
-                 registry: MetricRegistry, actions: ActionRegistry) -> None:
+                 plugins: Plugins) -> None:
         self.root, self.path, self.v, self.sink = root, path, value, sink
-        self.registry, self.actions = registry, actions
+        self.plugins = plugins
         self.rule_sets: dict[str, RuleSet | None] = {}
 
     def error(self, steps: tuple[str | int, ...], code: str, message: str,
@@ -785,8 +799,7 @@ class _Checker:
             self.error(steps, "rules-missing", f"rule file not found: {name}")
             return None
         if target not in self.rule_sets:
-            self.rule_sets[target] = check_rules(target, self.sink, registry=self.registry,
-                                                 actions=self.actions)
+            self.rule_sets[target] = check_rules(target, self.sink, plugins=self.plugins)
             rules = self.rule_sets[target]
             if rules is not None and rules.kind != "rules":
                 self.error(steps, "rules-kind", f"{name} is a {rules.kind} file; a scenario "
@@ -819,6 +832,8 @@ def _build(path: str, v: dict[str, Any]) -> Scenario:
         camera = dict(sensors.get("camera", {}))
         if "forget" in camera:
             camera["forget"] = tuple(camera["forget"])
+        if "fov" in camera:  # files say degrees; the library works in radians
+            camera["fov"] = math.radians(camera["fov"])
         types[name] = RobotType(
             name, radius=t["radius"], mass=t["mass"], max_speed=t["max_speed"],
             avoidance=t["avoidance"],
@@ -857,9 +872,9 @@ def _build(path: str, v: dict[str, Any]) -> Scenario:
 
 
 def check_scenario(path: str | os.PathLike[str], sink: Diagnostics, *,
-                   text: str | bytes | None = None,
-                   registry: MetricRegistry = DEFAULT_REGISTRY,
-                   actions: ActionRegistry = DEFAULT_ACTIONS) -> Scenario | None:
+                   text: str | bytes | None = None, plugins: Plugins | None = None,
+                   registry: MetricRegistry | None = None,
+                   actions: ActionRegistry | None = None) -> Scenario | None:
     """Load and check a scenario file; None (diagnostics in ``sink``) if invalid.
 
     Every problem is recorded at once: the YAML, the shape (with did-you-mean
@@ -867,7 +882,9 @@ def check_scenario(path: str | os.PathLike[str], sink: Diagnostics, *,
     (robot types the team names, ids, positions inside the arena, whether the
     items fit) and the rule files it names, which are checked in turn; their
     own errors are reported in those files, as a rule file's imports are.
-    ``registry`` and ``actions`` are what the rule files may name.
+    ``plugins`` is what the rule files may name (see
+    :func:`~mapfocus.lang.rules.check_rules`; ``registry=`` and ``actions=``
+    are deprecated).
 
     >>> sink = Diagnostics()
     >>> check_scenario("s.yaml", sink, text="version: 1\\nkind: scenario\\nname: x\\n"
@@ -888,15 +905,16 @@ def check_scenario(path: str | os.PathLike[str], sink: Diagnostics, *,
     value = SCENARIO_SCHEMA.check(root, sink, "")
     if value is INVALID:  # pragma: no cover - the header check saw a mapping
         return None
-    _Checker(root, path, value, sink, registry, actions).run()
+    chosen = bundle(plugins, caller="check_scenario", registry=registry, actions=actions)
+    _Checker(root, path, value, sink, chosen).run()
     if sink.dropped > dropped or any(d.severity == "error" for d in sink.items[first:]):
         return None
     return _build(path, value)
 
 
-def load_scenario(path: str | os.PathLike[str], *,
-                  registry: MetricRegistry = DEFAULT_REGISTRY,
-                  actions: ActionRegistry = DEFAULT_ACTIONS) -> Scenario:
+def load_scenario(path: str | os.PathLike[str], *, plugins: Plugins | None = None,
+                  registry: MetricRegistry | None = None,
+                  actions: ActionRegistry | None = None) -> Scenario:
     """Load a scenario file, raising :class:`~mapfocus.errors.ConfigError` (with
     every diagnostic, those of the rule files it names included) if invalid.
 
@@ -905,7 +923,8 @@ def load_scenario(path: str | os.PathLike[str], *,
     ('foraging', 4, 'rules/foraging.yaml')
     """
     sink = Diagnostics()
-    scenario = check_scenario(path, sink, registry=registry, actions=actions)
+    chosen = bundle(plugins, caller="load_scenario", registry=registry, actions=actions)
+    scenario = check_scenario(path, sink, plugins=chosen)
     if scenario is None or sink.has_errors:
         raise ConfigError(sink.sorted() or [
             Diagnostic(Mark(os.fspath(path)), "invalid", "invalid scenario file")])
@@ -913,12 +932,14 @@ def load_scenario(path: str | os.PathLike[str], *,
 
 
 def load_scenario_text(text: str, name: str = "<scenario>", *,
-                       registry: MetricRegistry = DEFAULT_REGISTRY,
-                       actions: ActionRegistry = DEFAULT_ACTIONS) -> Scenario:
+                       plugins: Plugins | None = None,
+                       registry: MetricRegistry | None = None,
+                       actions: ActionRegistry | None = None) -> Scenario:
     """Like :func:`load_scenario`, from a string (``rules`` paths resolve from the
     directory part of ``name``, so from the cwd by default)."""
     sink = Diagnostics()
-    scenario = check_scenario(name, sink, text=text, registry=registry, actions=actions)
+    chosen = bundle(plugins, caller="load_scenario_text", registry=registry, actions=actions)
+    scenario = check_scenario(name, sink, text=text, plugins=chosen)
     if scenario is None or sink.has_errors:
         raise ConfigError(sink.sorted() or [Diagnostic(Mark(name), "invalid",
                                                        "invalid scenario file")])

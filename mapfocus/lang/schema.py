@@ -31,6 +31,14 @@ through :class:`Custom`, and :class:`Tagged` picks a variant by a ``type:``
 key. Every schema also renders itself as JSON Schema (draft 2020-12) with
 :func:`json_schema`, so editors can complete and check the files.
 
+A schema is also a *declaration* that hand-written parsers read. Sections
+whose values need context a schema lacks (the behaviour trees, the
+Selector) are parsed by code, but that code takes the keys it accepts from
+a :class:`Map` with :func:`check_keys`, and :mod:`mapfocus.lang.jsonschemas`
+renders the same :class:`Map`: a key added to the declaration is accepted by
+``mapfocus validate`` and offered by editors alike. :class:`Ref` names a
+schema that contains itself (a tree node holds tree nodes).
+
 Error codes
     =========== ===========================================================
     code        meaning
@@ -77,9 +85,11 @@ __all__ = [
     "MapOf",
     "Null",
     "OneOf",
+    "Ref",
     "Schema",
     "Str",
     "Tagged",
+    "check_keys",
     "describe_node",
     "json_schema",
     "validate",
@@ -152,6 +162,38 @@ def json_schema(schema: Schema[object], *, title: str | None = None) -> JSONSche
     if title is not None:
         out["title"] = title
     return out
+
+
+def check_keys(node: MapNode, schema: Map, sink: Diagnostics, key_path: str) -> bool:
+    """Report each key of ``node`` that ``schema`` does not declare; True if any.
+
+    For a parser that reads a mapping by hand, because its values need
+    context a schema lacks, but takes the keys from the declaration that
+    :func:`json_schema` renders, so that the two never disagree. The hint
+    lists the allowed keys in the order they are declared:
+
+    >>> from mapfocus.lang.yamlsource import load_yaml_text
+    >>> ABORT = Map({"mate_lost": Field(Float()), "timeout": Field(Float())})
+    >>> sink = Diagnostics()
+    >>> check_keys(load_yaml_text("{mate_lost: 5, tiemout: 9, x: 1}"), ABORT, sink, "abort")
+    True
+    >>> for d in sink.items:
+    ...     print(d.mark, d.key_path, d.hint)
+    <string>:1:16 abort.tiemout did you mean 'timeout'?
+    <string>:1:28 abort.x allowed keys: mate_lost, timeout
+    """
+    allowed = tuple(schema.fields)
+    found = False
+    for key, _ in node.items():
+        if key in schema.fields:
+            continue
+        found = True
+        where = node.key_node(key)
+        hint = did_you_mean(key, allowed) or "allowed keys: " + ", ".join(allowed)
+        sink.error(where.mark if where is not None else node.mark, "unknown-key",
+                   f"unknown key '{key}'", hint=hint,
+                   key_path=f"{key_path}.{key}" if key_path else key)
+    return found
 
 
 class Schema(ABC, Generic[T_co]):
@@ -353,11 +395,20 @@ class Float(Schema[float]):
     >>> Float().check(load_yaml_text("2"), sink, "x"), Float(allow_int=False).check(
     ...     load_yaml_text("2"), sink, "x")
     (2.0, INVALID)
+
+    ``gt`` is an open lower bound, for quantities that must be positive:
+
+    >>> Float(gt=0).check(load_yaml_text("0"), sink, "seconds")
+    INVALID
+    >>> print(sink.items[-1].message)
+    expected a number > 0, got 0
     """
 
     min: float | None = None
     max: float | None = None
     allow_int: bool = True
+    #: An open lower bound: the number must be greater (a duration, a rate).
+    gt: float | None = None
 
     def check(self, node: Node, sink: Diagnostics, key_path: str) -> float | Invalid:
         _, value = _scalar_value(node)
@@ -366,13 +417,20 @@ class Float(Schema[float]):
             return _type_error(sink, node, "float", key_path)
         if not _check_range(value, self.min, self.max, node, sink, key_path):
             return INVALID
+        if self.gt is not None and not value > self.gt:
+            message = f"expected a number > {self.gt}, got {value}"
+            sink.error(node.mark, "range", message, key_path=_where(key_path))
+            return INVALID
         return float(value)
 
     def describe(self) -> str:
         return "float"
 
     def to_json_schema(self) -> JSONSchema:
-        return _bounds({"type": "number"}, self.min, self.max)
+        out = _bounds({"type": "number"}, self.min, self.max)
+        if self.gt is not None:
+            out["exclusiveMinimum"] = self.gt
+        return out
 
 
 @dataclass(frozen=True)
@@ -513,12 +571,18 @@ class MapOf(Schema[dict[str, V_co | Invalid]], Generic[V_co]):
 
     value: Schema[V_co]
     key: Schema[str] = field(default_factory=Str)
+    #: The fewest entries allowed (a cooperative behaviour has two roles or more).
+    min_len: int = 0
 
     def check(
         self, node: Node, sink: Diagnostics, key_path: str
     ) -> dict[str, V_co | Invalid] | Invalid:
         if not isinstance(node, MapNode):
             return _type_error(sink, node, self.describe(), key_path)
+        if len(node.entries) < self.min_len:
+            message = f"expected at least {self.min_len} entries, got {len(node.entries)}"
+            sink.error(node.mark, "length", message, key_path=_where(key_path))
+            return INVALID
         out: dict[str, V_co | Invalid] = {}
         for key_node, value_node in node.entries:
             key = str(key_node.value)
@@ -536,6 +600,8 @@ class MapOf(Schema[dict[str, V_co | Invalid]], Generic[V_co]):
         names = {k: v for k, v in self.key.to_json_schema().items() if k != "type"}
         if names:
             out["propertyNames"] = names
+        if self.min_len:
+            out["minProperties"] = self.min_len
         return out
 
 
@@ -679,10 +745,11 @@ class OneOf(Schema[typing.Any]):
     <string>:1:1: error[type]: expected float or list of float, got str 'big' (at size)
     """
 
-    def __init__(self, *schemas: Schema[typing.Any]) -> None:
+    def __init__(self, *schemas: Schema[typing.Any], doc: str = "") -> None:
         if not schemas:
             raise ValueError("OneOf needs at least one schema")
         self.schemas: tuple[Schema[typing.Any], ...] = schemas
+        self.doc = doc
 
     def __repr__(self) -> str:
         return f"OneOf{self.schemas!r}"
@@ -721,7 +788,56 @@ class OneOf(Schema[typing.Any]):
 
     def to_json_schema(self) -> JSONSchema:
         # anyOf, not oneOf: the first match wins, overlaps are fine.
-        return {"anyOf": [schema.to_json_schema() for schema in self.schemas]}
+        out: JSONSchema = {"anyOf": [schema.to_json_schema() for schema in self.schemas]}
+        if self.doc:
+            out["description"] = self.doc
+        return out
+
+
+class Ref(Schema[T_co]):
+    """A named schema that may contain itself: ``{"$ref": "#/$defs/NAME"}``.
+
+    A tree node holds tree nodes, so its declaration must name the node
+    before the node exists: ``target`` is called on first use. A document
+    that uses a Ref holds its :meth:`definition` under ``$defs``.
+
+    >>> from mapfocus.lang.yamlsource import load_yaml_text
+    >>> TREE = Ref("tree", lambda: OneOf(Str(), List(TREE)))
+    >>> TREE.check(load_yaml_text("[a, [b, c]]"), Diagnostics(), "")
+    ['a', ['b', 'c']]
+    >>> TREE.to_json_schema(), TREE.describe()
+    ({'$ref': '#/$defs/tree'}, 'tree')
+    >>> TREE.definition()
+    {'anyOf': [{'type': 'string'}, {'type': 'array', 'items': {'$ref': '#/$defs/tree'}}]}
+    """
+
+    def __init__(self, name: str, target: Callable[[], Schema[T_co]]) -> None:
+        self.name = name
+        self._target = target
+        self._resolved: Schema[T_co] | None = None
+
+    def __repr__(self) -> str:
+        return f"Ref({self.name!r})"
+
+    @property
+    def target(self) -> Schema[T_co]:
+        """The schema this names (built on first use, then kept)."""
+        if self._resolved is None:
+            self._resolved = self._target()
+        return self._resolved
+
+    def check(self, node: Node, sink: Diagnostics, key_path: str) -> T_co | Invalid:
+        return self.target.check(node, sink, key_path)
+
+    def describe(self) -> str:
+        return self.name
+
+    def to_json_schema(self) -> JSONSchema:
+        return {"$ref": f"#/$defs/{self.name}"}
+
+    def definition(self) -> JSONSchema:
+        """The JSON Schema of the target, for the document's ``$defs``."""
+        return self.target.to_json_schema()
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ Selector's current state, one behaviour is triggered. In a rule file::
 
 ``when`` is a named condition, ``not`` and a named condition, or an
 expression of :mod:`mapfocus.lang.conditions`. A decision
-(:meth:`Selector.decide`) is computed apart from ticking the chosen
+(:meth:`SelectorFSA.decide`) is computed apart from ticking the chosen
 behaviour, and returns the work it counted (conditions and objects
 evaluated), so that a simulation can charge it the time bounded on-board
 computing needs while the current behaviour goes on.
@@ -40,12 +40,35 @@ from __future__ import annotations
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, Final, Protocol
 
 import networkx as nx
 
+from mapfocus._compat import deprecated_names
 from mapfocus.diagnostics import Diagnostics, Mark, did_you_mean
+from mapfocus.lang.schema import Bool, Field, Float, List, Map, MapOf, OneOf, Str, check_keys
 from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, SeqNode
+
+__all__ = [
+    "CHOICE",
+    "OPTIONS",
+    "RULE",
+    "SELECTOR",
+    "STATE",
+    "TRANSITION",
+    "Choice",
+    "CompiledCondition",
+    "ConditionCompiler",
+    "Decision",
+    "Guard",
+    "Rule",
+    "SelectorContext",
+    "SelectorFSA",
+    "SelectorSpec",
+    "State",
+    "Transition",
+    "parse_selector",
+]
 
 
 class CompiledCondition(Protocol):
@@ -206,8 +229,11 @@ class Decision:
         return self.behaviour if self.role is None else f"{self.behaviour}@{self.role}"
 
 
-class Selector:
-    """The running automaton of one robot."""
+class SelectorFSA:
+    """The running automaton of one robot (the Selector of the paper, section 4.3).
+
+    Named for what it is: a finite-state automaton, not the py_trees
+    composite :class:`py_trees.composites.Selector` (:mod:`mapfocus.bt.lean` has both)."""
 
     def __init__(self, spec: SelectorSpec, *, counter_factory: Callable[[], Any]) -> None:
         self.spec = spec
@@ -250,6 +276,51 @@ class Selector:
                         counter.objects, None, games)
 
 
+# -- the grammar, declared once ------------------------------------------------------------
+# parse_selector reads the section by hand (guards compile against the rule
+# set's conditions and types), but takes every key it accepts from these
+# declarations, which mapfocus.lang.jsonschemas renders for editors.
+
+_WHEN = Str()
+OPTIONS = Map({
+    "type": Field(Str(), required=True, doc="the object type of the options"),
+    "where": Field(Str(), doc="condition each option must pass"),
+}, name="options")
+#: The utilities a game can use (one, so far), and what each one's argument is.
+_UTILITIES: Final = {
+    "closer": "a point attribute of the option, or location: utility is minus the "
+              "distance from a player to it",
+}
+_UTILITY = OneOf(*(Map({name: Field(Str(), required=True, doc=doc)}, name=f"{name} utility")
+                   for name, doc in _UTILITIES.items()))
+CHOICE = Map({
+    "options": Field(OPTIONS, required=True),
+    "utility": Field(_UTILITY, required=True),
+    "threshold": Field(Float(), default=-1e9, doc="options worth less are chosen by nobody"),
+}, name="choose")
+RULE = Map({
+    "when": Field(_WHEN, doc="a named condition, 'not' and a named condition, or an "
+                             "expression; left out: always"),
+    "run": Field(Str(), required=True, doc="the behaviour to run"),
+    "role": Field(Str(), doc="the role to run a CB in"),
+    "choose": Field(CHOICE, doc="the game among me and my mates that picks an option"),
+}, name="rule")
+TRANSITION = Map({"when": Field(_WHEN, required=True), "to": Field(Str(), required=True)},
+                 name="transition")
+STATE = Map({
+    "rules": Field(List(RULE, min_len=1), required=True,
+                   doc="condition -> behaviour, by priority: the first true one wins"),
+    "transitions": Field(List(TRANSITION), doc="checked first: the first true one fires"),
+    "final": Field(Bool(), default=False, doc="true: a state that need not be left"),
+    "doc": Field(Str()),
+}, name="state")
+#: The ``selector:`` section of a rule file.
+SELECTOR = Map({
+    "initial": Field(Str(), required=True, doc="the first state"),
+    "states": Field(MapOf(STATE, min_len=1), required=True),
+}, name="selector")
+
+
 # -- parsing and checking -------------------------------------------------------------------
 @dataclass
 class SelectorContext:
@@ -270,7 +341,7 @@ def parse_selector(node: Node, ctx: SelectorContext, sink: Diagnostics) -> Selec
         sink.error(node.mark, "type", "'selector' is a mapping with 'initial' and 'states'",
                    key_path="selector")
         return None
-    _unknown(node, ("initial", "states"), "selector", sink)
+    check_keys(node, SELECTOR, sink, "selector")
     states_node = node.get("states")
     if not isinstance(states_node, MapNode) or len(states_node) == 0:
         sink.error(_at(states_node, node), "missing-key",
@@ -312,9 +383,9 @@ def _state(name: str, body: Node, mark: Mark, names: list[str], ctx: SelectorCon
     if not isinstance(body, MapNode):
         sink.error(body.mark, "type", f"state '{name}' is a mapping with 'rules'", key_path=where)
         return state
-    _unknown(body, ("rules", "transitions", "final", "doc"), where, sink)
+    check_keys(body, STATE, sink, where)
     final = body.get("final")
-    state.final = bool(getattr(final, "value", False))
+    state.final = bool(getattr(final, "value", STATE.fields["final"].default))
     rules = body.get("rules")
     if not isinstance(rules, SeqNode) or not rules.items:
         sink.error(_at(rules, body), "missing-key",
@@ -407,7 +478,7 @@ def _rule(node: Node, where: str, ctx: SelectorContext, guards: dict[str, Guard 
         sink.error(node.mark, "type", "a rule is a mapping {when, run[, role]}", key_path=where)
         return None
     before = len(sink.items)
-    _unknown(node, ("when", "run", "role", "choose"), where, sink)
+    check_keys(node, RULE, sink, where)
     if len(sink.items) > before:
         return None  # a misspelt key (e.g. 'if' for 'when') must not read as "always"
     run = node.get("run")
@@ -432,16 +503,13 @@ def _rule(node: Node, where: str, ctx: SelectorContext, guards: dict[str, Guard 
     return Rule(when, name, role, node.mark, choose)
 
 
-_UTILITIES = ("closer",)
-
-
 def _choice(node: Node, where: str, ctx: SelectorContext, sink: Diagnostics) -> Choice | None:
     if not isinstance(node, MapNode):
         sink.error(node.mark, "type", "'choose' is a mapping {options, utility[, threshold]}",
                    key_path=where)
         return None
     before = len(sink.items)
-    _unknown(node, ("options", "utility", "threshold"), where, sink)
+    check_keys(node, CHOICE, sink, where)
     options = node.get("options")
     otype, filt = None, None
     if not isinstance(options, MapNode) or not isinstance(getattr(options.get("type"), "value",
@@ -450,7 +518,7 @@ def _choice(node: Node, where: str, ctx: SelectorContext, sink: Diagnostics) -> 
                    "'choose.options' needs {type: <object type>[, where: <condition>]}",
                    key_path=f"{where}.options")
     else:
-        _unknown(options, ("type", "where"), f"{where}.options", sink)
+        check_keys(options, OPTIONS, sink, f"{where}.options")
         type_node = options.get("type")
         otype = str(type_node.value)  # type: ignore[union-attr]
         if otype not in ctx.types:
@@ -459,7 +527,7 @@ def _choice(node: Node, where: str, ctx: SelectorContext, sink: Diagnostics) -> 
                        key_path=f"{where}.options.type")
         filt = _option_filter(options.get("where"), otype, f"{where}.options.where", ctx, sink)
     attribute = _utility(node.get("utility"), node, where, sink)
-    threshold = getattr(node.get("threshold"), "value", -1e9)
+    threshold = getattr(node.get("threshold"), "value", CHOICE.fields["threshold"].default)
     if isinstance(threshold, bool) or not isinstance(threshold, int | float):
         sink.error(_at(node.get("threshold"), node), "type", "'threshold' is a number",
                    key_path=f"{where}.threshold")
@@ -522,7 +590,7 @@ def _transition(node: Node, where: str, names: list[str], ctx: SelectorContext,
     if not isinstance(node, MapNode):
         sink.error(node.mark, "type", "a transition is a mapping {when, to}", key_path=where)
         return None
-    _unknown(node, ("when", "to"), where, sink)
+    check_keys(node, TRANSITION, sink, where)
     to = node.get("to")
     target = getattr(to, "value", None)
     if to is None or target not in names:
@@ -555,15 +623,10 @@ def _check_graph(spec: SelectorSpec, sink: Diagnostics) -> None:
                        key_path=where)
 
 
-def _unknown(node: MapNode, allowed: tuple[str, ...], where: str, sink: Diagnostics) -> None:
-    for key, _ in node.items():
-        if key not in allowed:
-            kn = node.key_node(key)
-            sink.error(kn.mark if kn else node.mark, "unknown-key", f"unknown key '{key}'",
-                       hint=did_you_mean(key, allowed) or "allowed keys: " + ", ".join(allowed),
-                       key_path=f"{where}.{key}")
-
-
 def _at(node: Node | None, fallback: Node) -> Mark:
     """Where to report: ``node`` when it exists (even an empty mapping), else ``fallback``."""
     return fallback.mark if node is None else node.mark
+
+
+# 0.1 called the automaton ``Selector``, the name of py_trees' composite.
+__getattr__ = deprecated_names(__name__, {"Selector": "SelectorFSA"}, globals())

@@ -21,6 +21,21 @@ from typing import Any, Literal, TypeAlias
 
 from mapfocus.diagnostics import Mark
 
+__all__ = [
+    "COMPOSITES",
+    "DECORATORS",
+    "DECORATOR_PARAMS",
+    "Composite",
+    "CompositeKind",
+    "Decorator",
+    "DecoratorKind",
+    "Leaf",
+    "LeafKind",
+    "Node",
+    "ParallelPolicy",
+    "count_nodes",
+]
+
 CompositeKind: TypeAlias = Literal["sequence", "selector", "parallel"]
 DecoratorKind: TypeAlias = Literal[
     "inverter",

@@ -21,17 +21,32 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from mapfocus.diagnostics import DEFAULT_CAP, Diagnostic, Diagnostics, Mark, did_you_mean
-from mapfocus.focus.metrics import DEFAULT_REGISTRY, MetricRegistry
-from mapfocus.lang.rules import KINDS, check_rules
+from mapfocus.errors import MapFocusError
+from mapfocus.focus.metrics import MetricRegistry
+from mapfocus.lang.kinds import FILE_KINDS
+from mapfocus.lang.plugins import Plugins, bundle
+from mapfocus.lang.rules import check_rules
 from mapfocus.lang.scenario import check_scenario
-from mapfocus.lang.yamlsource import MapNode, load_yaml
+from mapfocus.lang.yamlsource import MapNode, Node, load_yaml
+from mapfocus.model import layout
+
+__all__ = [
+    "ALL_KINDS",
+    "YAML_SUFFIXES",
+    "UsageError",
+    "ValidationReport",
+    "check_file",
+    "format_report",
+    "validate_paths",
+    "yaml_files",
+]
 
 YAML_SUFFIXES = (".yaml", ".yml")
 #: Every file kind validate knows.
-ALL_KINDS = (*KINDS, "scenario")
+ALL_KINDS = FILE_KINDS
 
 
-class UsageError(Exception):
+class UsageError(MapFocusError):
     """A path that does not exist: the caller's mistake, exit status 2."""
 
 
@@ -72,29 +87,50 @@ def yaml_files(path: str) -> list[str]:
     return found
 
 
-def check_file(path: str, sink: Diagnostics, *,
-               registry: MetricRegistry = DEFAULT_REGISTRY) -> None:
+def check_file(path: str, sink: Diagnostics, *, plugins: Plugins | None = None,
+               registry: MetricRegistry | None = None) -> None:
     """Check one file as the kind it declares, recording problems in ``sink``.
 
     Rule and behaviour files load through :func:`~mapfocus.lang.rules.check_rules`,
     which checks the header (version, kind) itself: one parse per file. Only
     a file whose kind the rule loader does not know is read again, to send a
     scenario to :func:`~mapfocus.lang.scenario.check_scenario` or to suggest the
-    right kind among all of them.
+    right kind among all of them. ``plugins`` is what the files may name
+    (see :func:`~mapfocus.lang.rules.check_rules`; ``registry=`` is deprecated).
     """
+    plugins = bundle(plugins, caller="check_file", registry=registry)
     before = len(sink.items)
-    check_rules(path, sink, registry=registry)
+    check_rules(path, sink, plugins=plugins)
     for i, d in enumerate(sink.items[before:], start=before):
         if d.code == "unknown-kind" and d.mark.path == path:
             kind = _declared_kind(path)
             if kind == "scenario":
                 del sink.items[before:]
-                check_scenario(path, sink, registry=registry)
+                scenario = check_scenario(path, sink, plugins=plugins)
+                if scenario is not None:
+                    _check_layout(scenario, sink)
                 return
             if isinstance(kind, str):
                 hint = did_you_mean(kind, ALL_KINDS) or "one of: " + ", ".join(ALL_KINDS)
                 sink.items[i] = dataclasses.replace(d, hint=hint)
             return
+
+
+def _check_layout(scenario: layout.LayoutScenario, sink: Diagnostics) -> None:
+    """Whether the items and the team can be laid out, by the simulator's own
+    seeded draws (:func:`mapfocus.model.layout.check`); a failure is reported
+    at the items' count or the team's size (the key that asks for too much)."""
+    problem = layout.check(scenario)
+    if problem is None:
+        return
+    node: Node | None = load_yaml(scenario.path, diagnostics=Diagnostics())
+    mark = node.mark if node is not None else Mark(scenario.path)
+    for key in ("items", "count") if problem.part == "items" else ("team", "size"):
+        node = node.get(key) if isinstance(node, MapNode) else None
+        mark = node.mark if node is not None else mark
+    sink.error(mark, f"{problem.part}-do-not-fit", problem.reason,
+               hint="bodies are placed at random, each clear of the walls and of those "
+                    "placed before it: ask for fewer or smaller ones, or a larger arena")
 
 
 def _declared_kind(path: str) -> object:
@@ -104,12 +140,15 @@ def _declared_kind(path: str) -> object:
 
 
 def validate_paths(paths: Sequence[str | os.PathLike[str]], *, cap: int = DEFAULT_CAP,
-                   registry: MetricRegistry = DEFAULT_REGISTRY) -> ValidationReport:
-    """Check every YAML file under ``paths``.
+                   plugins: Plugins | None = None,
+                   registry: MetricRegistry | None = None) -> ValidationReport:
+    """Check every YAML file under ``paths`` against ``plugins`` (default: the
+    built-ins and the installed plugins; ``registry=`` is deprecated).
 
     Raises :class:`UsageError` for a path that does not exist. A folder with
     no YAML file in it is an error (``no-yaml-files``): nothing was checked.
     """
+    plugins = bundle(plugins, caller="validate_paths", registry=registry)
     sink = Diagnostics(cap=cap)
     report = ValidationReport()
     for raw in paths:
@@ -122,7 +161,7 @@ def validate_paths(paths: Sequence[str | os.PathLike[str]], *, cap: int = DEFAUL
         for f in files:
             if f not in report.files:
                 report.files.append(f)
-                check_file(f, sink, registry=registry)
+                check_file(f, sink, plugins=plugins)
     report.diagnostics = _unique(sink.sorted())
     report.dropped = sink.dropped
     return report

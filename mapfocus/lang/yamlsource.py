@@ -14,6 +14,15 @@ that remember where they started in the file, so that later checks (see
     >>> to_python(root)
     {'name': 'scout', 'speed': 1.5}
 
+A scalar also keeps its exact source text (:class:`SourceSpan`), so that a
+check can place a problem *inside* a value -- a condition's typo behind an
+escaped quote, on the second line of a block scalar -- without reading the
+file again, and exactly as well when the text came from a string::
+
+    >>> when = load_yaml_text(r'when: "kind == \\"help\\""').get("when")
+    >>> when.value, when.span.text, str(when.span.mark)
+    ('kind == "help"', '"kind == \\\\"help\\\\""', '<string>:1:7')
+
 Bad input never raises: every problem becomes a
 :class:`~mapfocus.diagnostics.Diagnostic` and the function returns ``None``::
 
@@ -75,6 +84,7 @@ and every ambiguous boolean of a file.
 from __future__ import annotations
 
 import os
+import string
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Final, TypeAlias
@@ -97,6 +107,7 @@ __all__ = [
     "Scalar",
     "ScalarNode",
     "SeqNode",
+    "SourceSpan",
     "load_yaml",
     "load_yaml_text",
     "to_python",
@@ -130,6 +141,10 @@ _SCALAR_MAKERS: Final[dict[str, _ScalarMaker]] = {
 _ALLOWED_TAGS_HINT: Final = "allowed tags: !!str, !!int, !!float, !!bool, !!null, !!seq, !!map"
 _BOOL_HINT: Final = "write true or false, or quote it if you mean the string"
 _UTF8_BOM: Final = b"\xef\xbb\xbf"
+# PyYAML's line breaks ('\r\n' is one); str.splitlines() splits on the same
+# ones in any text PyYAML's reader accepts (it refuses \v, \f and \x1c-\x1e).
+_BREAKS: Final = "\r\n\x85\u2028\u2029"
+_ANCHOR_CHARS: Final = frozenset(string.ascii_letters + string.digits + "-_")
 
 
 @dataclass(frozen=True, slots=True)
@@ -163,12 +178,37 @@ DEFAULT_LIMITS: Final = Limits()
 
 
 @dataclass(frozen=True, slots=True)
+class SourceSpan:
+    """A scalar exactly as its source holds it, and where.
+
+    ``text`` is the scalar as written: with its quotes and escapes, or a
+    block scalar's indicator line and content lines, indentation included;
+    the anchor and tag that may precede it are not part of it. ``mark`` is
+    the position of its first character (the node's own mark is where its
+    anchor or tag starts, when it has one). ``indent`` is the indentation
+    of a block scalar's content -- the spaces YAML strips from each line --
+    and None for other styles and for an empty block.
+
+    >>> text = "key: &k |\\n    first\\n      more\\n"
+    >>> span = load_yaml_text(text, "a.yaml").get("key").span
+    >>> str(span.mark), span.indent, span.text.splitlines()
+    ('a.yaml:1:9', 4, ['|', '    first', '      more'])
+    """
+
+    mark: Mark
+    text: str
+    indent: int | None = None
+
+
+@dataclass(frozen=True, slots=True)
 class ScalarNode:
     """A scalar with its resolved Python ``value``, full ``tag`` and ``style``.
 
     ``style`` is ``None`` for a plain scalar, else the indicator that
     introduced it: ``'`` or ``"`` for quoted, ``|`` or ``>`` for block scalars.
     That is how a check can tell ``1`` (an int) from ``'1'`` (a string).
+    ``span`` is its exact source text (None for a node not read from YAML
+    text); it takes no part in comparing nodes.
 
     >>> ScalarNode(Mark("a.yaml"), 3, INT_TAG).value
     3
@@ -178,6 +218,7 @@ class ScalarNode:
     value: Scalar
     tag: str = STR_TAG
     style: str | None = None
+    span: SourceSpan | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True, slots=True)
@@ -364,6 +405,7 @@ class _Loader:
         self.open_anchors: dict[str, int] = {}  # anchor -> line, collection not closed yet
         self.resolver = Resolver()
         self.constructor = SafeConstructor()
+        self.text = ""  # the decoded text being composed, for the scalars' spans
 
     # -- reporting -------------------------------------------------------
 
@@ -427,6 +469,7 @@ class _Loader:
 
     def compose(self, text: str) -> Node | None:
         """Feed PyYAML's events to the handlers; map its exceptions to diagnostics."""
+        self.text = text
         try:
             self._run_parser(text)
         except _AbortError:
@@ -556,14 +599,15 @@ class _Loader:
         if len(raw) > self.limits.max_scalar_len:
             limit = self.limits.max_scalar_len
             self.error(mark, "yaml-scalar-too-long", f"scalar is longer than {limit} characters")
+        span = self._span(event)
         if event.tag is not None and event.tag != "!":
-            return self._make_tagged_scalar(event, mark), False
+            return self._make_tagged_scalar(event, mark, span), False
         # PyYAML treats the non-specific tag "!" like no tag at all.
         tag = self._resolve(event)
         if tag not in _SCALAR_MAKERS:
             # timestamp, merge ("<<") and value ("=") are kept as text.
-            return ScalarNode(mark, raw, STR_TAG, event.style), False
-        node = ScalarNode(mark, self._construct(tag, event), tag, event.style)
+            return ScalarNode(mark, raw, STR_TAG, event.style, span), False
+        node = ScalarNode(mark, self._construct(tag, event), tag, event.style, span)
         ambiguous = tag == BOOL_TAG and raw.lower() not in ("true", "false")
         if ambiguous:
             self.error(
@@ -574,11 +618,13 @@ class _Loader:
             )
         return node, ambiguous
 
-    def _make_tagged_scalar(self, event: yaml.ScalarEvent, mark: Mark) -> ScalarNode:
+    def _make_tagged_scalar(
+        self, event: yaml.ScalarEvent, mark: Mark, span: SourceSpan | None
+    ) -> ScalarNode:
         tag = str(event.tag)
         if tag not in _SCALAR_MAKERS:
             self._report_bad_tag(tag, "a scalar", mark)
-            return ScalarNode(mark, event.value, STR_TAG, event.style)
+            return ScalarNode(mark, event.value, STR_TAG, event.style, span)
         try:
             value = self._construct(tag, event)
         except (ValueError, KeyError, IndexError, TypeError):
@@ -587,8 +633,26 @@ class _Loader:
                 "yaml-tag-value",
                 f"'{event.value}' is not a valid {_short_tag(tag)} value",
             )
-            return ScalarNode(mark, event.value, STR_TAG, event.style)
-        return ScalarNode(mark, value, tag, event.style)
+            return ScalarNode(mark, event.value, STR_TAG, event.style, span)
+        return ScalarNode(mark, value, tag, event.style, span)
+
+    def _span(self, event: yaml.ScalarEvent) -> SourceSpan | None:
+        """The scalar's exact source text, from PyYAML's marks into the text.
+
+        The start mark includes the scalar's properties (anchor, tag); the
+        span starts after them, at the scalar's own first character.
+        """
+        start, end = event.start_mark, event.end_mark
+        if start is None or end is None:  # pragma: no cover - PyYAML always marks scalars
+            return None
+        text = self.text[start.index: end.index]
+        line, col = start.line, start.column
+        if event.anchor is not None or event.tag is not None:
+            skip = _skip_properties(text)
+            line, col = _advance(line, col, text[:skip])
+            text = text[skip:]
+        indent = _content_indent(text, event.value) if event.style in ("|", ">") else None
+        return SourceSpan(self.mark(line, col), text, indent)
 
     def _resolve(self, event: yaml.ScalarEvent) -> str:
         """The tag PyYAML's resolver gives an untagged scalar (plain or quoted)."""
@@ -728,6 +792,64 @@ class _Loader:
             "yaml-not-text",
             f"special character #x{int(exc.character):04x} is not allowed in YAML text",
         )
+
+
+def _skip_properties(text: str) -> int:
+    """Where a scalar's own text starts in ``text``, which starts with its
+    properties: past the anchor (``&name``; PyYAML allows only letters,
+    digits, ``-`` and ``_``), the tag (up to a space or line break) and the
+    blanks and comments after each.
+
+    >>> _skip_properties("&a !!str  # why\\n  'x'")
+    18
+    """
+    i, n = 0, len(text)
+    while i < n and text[i] in "&!":
+        i += 1
+        if text[i - 1] == "&":
+            while i < n and text[i] in _ANCHOR_CHARS:
+                i += 1
+        else:
+            while i < n and text[i] != " " and text[i] not in _BREAKS:
+                i += 1
+        while i < n and (text[i] in " \t" or text[i] in _BREAKS or text[i] == "#"):
+            if text[i] == "#":  # a comment (a '#' here always follows a blank)
+                while i < n and text[i] not in _BREAKS:
+                    i += 1
+            else:
+                i += 1
+    return i
+
+
+def _advance(line: int, col: int, chunk: str) -> tuple[int, int]:
+    """PyYAML's 0-based line and column after reading ``chunk`` from ``(line, col)``."""
+    parts = chunk.splitlines(keepends=True)
+    if not parts:
+        return line, col
+    breaks = len(parts) if parts[-1][-1:] in _BREAKS else len(parts) - 1
+    if breaks == 0:
+        return line, col + len(chunk)
+    return line + breaks, 0 if breaks == len(parts) else len(parts[-1])
+
+
+def _content_indent(text: str, value: str) -> int | None:
+    """The indentation of a block scalar's content, from its source ``text``
+    and its ``value``: the first content line less whatever indentation the
+    value kept of it (a first line more indented than the content, under an
+    explicit indentation indicator such as ``|2``). None for an empty block.
+
+    >>> _content_indent("|\\n    a\\n    b\\n", "a\\nb\\n")
+    4
+    >>> _content_indent("|2\\n    a\\n  b\\n", "  a\\nb\\n")  # the first line is indented more
+    2
+    """
+    rest = value.lstrip("\n")
+    kept = len(rest) - len(rest.lstrip(" "))
+    for line in text.splitlines()[1:]:  # the first line holds the indicator
+        if line.strip(" "):
+            indent = len(line) - len(line.lstrip(" ")) - kept
+            return indent if indent >= 0 and rest.startswith(line[indent:]) else None
+    return None
 
 
 def _next_event(parser: yaml.SafeLoader) -> yaml.Event:

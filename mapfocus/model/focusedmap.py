@@ -23,6 +23,8 @@ from collections.abc import Callable, Iterator, Sequence
 from mapfocus.model.worldmodel import Change, Snapshot, VersionedStore
 from mapfocus.model.worldobject import WorldObject
 
+__all__ = ["FocusEvent", "FocusedMap", "Listener"]
+
 #: A focused-map event is a change record: version, kind and object.
 FocusEvent = Change
 Listener = Callable[[FocusEvent], None]
@@ -95,6 +97,8 @@ class FocusedMap:
         self._listeners.append(listener)
 
     def unsubscribe(self, listener: Listener) -> None:
+        """Stop calling ``listener`` (subscribed before); a viewer that closes
+        must not keep being called, nor keep the map's listeners growing."""
         self._listeners.remove(listener)
 
     # -- writing: the Map Focuser only ----------------------------------------------

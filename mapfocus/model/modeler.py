@@ -32,12 +32,14 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any, ClassVar, Protocol, TypeAlias, runtime_checkable
+from typing import Any, Protocol, TypeAlias, runtime_checkable
 
 from mapfocus.errors import DuplicateObjectError, ObjectNotFoundError, UnknownTypeError
 from mapfocus.model.objecttypes import TypeRegistry
 from mapfocus.model.worldmodel import DEFAULT_HISTORY, Snapshot, WorldModel, WorldModelView
 from mapfocus.model.worldobject import WorldObject
+
+__all__ = ["Delete", "Insert", "Op", "SensorProcessor", "Update", "Upsert", "WorldModeler"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -103,9 +105,6 @@ class WorldModeler:
     the declared types and attributes, and a bad one is refused with
     :class:`~mapfocus.errors.UnknownTypeError` before anything is written.
     """
-
-    #: Prefix of ``WorldObject.source`` for sensed objects.
-    SENSOR_SOURCE: ClassVar[str] = "sensor:"
 
     def __init__(
         self,

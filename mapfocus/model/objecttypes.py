@@ -8,7 +8,7 @@ file position, and the World Modeler uses it to refuse malformed objects.
 
 The six types of the paper's case study are declared in
 ``mapfocus/data/builtin_types.yaml`` and read by the rule language
-(:func:`mapfocus.lang.rules.builtin_types`); rule files add their own types,
+(:func:`mapfocus.lang.typespec.builtin_types`); rule files add their own types,
 and may add attributes to existing ones.
 
 >>> from mapfocus.model.space import Point
@@ -23,13 +23,28 @@ and may add attributes to existing ones.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, Self
 
+from mapfocus.model.messages import HandshakeStep, Intention
 from mapfocus.model.space import EVERYWHERE, Everywhere
 from mapfocus.model.worldobject import WorldObject
+from mapfocus.registry import Registry
+
+__all__ = [
+    "ATTR_KINDS",
+    "PLACEMENTS",
+    "AttrKind",
+    "AttributeSpec",
+    "MessageType",
+    "ObjectType",
+    "Placement",
+    "TypeRegistry",
+    "value_matches",
+]
 
 AttrKind = Literal["str", "int", "float", "bool", "id", "point", "any"]
 Placement = Literal["point", "everywhere", "any"]
@@ -87,22 +102,49 @@ class ObjectType:
 
 @dataclass(frozen=True)
 class MessageType:
-    """A declared message type with its fields."""
+    """A declared message type with its fields; the handshake's own say which
+    step they are and what they tell of their sender's intention."""
 
     name: str
     fields: Mapping[str, AttributeSpec] = field(default_factory=dict)
     doc: str = ""
+    handshake: HandshakeStep | None = None
+    intention: Intention | None = None
 
 
 @dataclass
-class TypeRegistry:
-    """Object and message types known to a robot's rules."""
+class TypeRegistry(Registry[ObjectType]):
+    """Object and message types known to a robot's rules.
+
+    A :class:`~mapfocus.registry.Registry` of the object types (names,
+    ``get``, ``in``, ...: the entries live in :attr:`object_types`), filled
+    from the ``mapfocus.types`` entry-point group; a plugin's hook declares
+    with :meth:`add_object_type` and :meth:`add_message_type`. Unlike the
+    other kinds, declaring a type again is no error: its attributes are
+    merged, which is how a rule file adds attributes to a built-in type.
+    (:meth:`~mapfocus.registry.Registry.add` still refuses a name twice.)
+
+    >>> reg = TypeRegistry()
+    >>> reg.add_object_type(ObjectType("crate", {"kg": AttributeSpec("kg", "float")}))
+    >>> reg.add_object_type(ObjectType("crate", {"fragile": AttributeSpec("fragile", "bool")}))
+    >>> reg.names(), sorted(reg.get("crate").attributes)
+    (['crate'], ['fragile', 'kg'])
+    """
+
+    kind = "object type"
+    plugin_kind = "types"
 
     object_types: dict[str, ObjectType] = field(default_factory=dict)
     message_types: dict[str, MessageType] = field(default_factory=dict)
 
-    def copy(self) -> TypeRegistry:
-        return TypeRegistry(dict(self.object_types), dict(self.message_types))
+    def _table(self) -> dict[str, ObjectType]:
+        return self.object_types
+
+    def copy(self) -> Self:
+        """An independent registry with the same declarations (plugins loaded if due)."""
+        self._ready()
+        return dataclasses.replace(self, object_types=dict(self.object_types),
+                                   message_types=dict(self.message_types))
 
     def add_object_type(self, otype: ObjectType) -> None:
         """Declare ``otype``; an existing type gains its attributes (merged)."""

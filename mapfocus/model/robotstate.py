@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 from mapfocus.model.space import Point
 
+__all__ = ["RobotState"]
+
 
 @dataclass(frozen=True, slots=True)
 class RobotState:

@@ -33,6 +33,20 @@ from typing import Final, NamedTuple, TypeAlias
 
 from mapfocus.errors import GeometryError
 
+__all__ = [
+    "EVERYWHERE",
+    "Everywhere",
+    "Location",
+    "Point",
+    "angle_diff",
+    "as_location",
+    "bearing",
+    "distance",
+    "distance2d",
+    "is_everywhere",
+    "within",
+]
+
 
 class Point(NamedTuple):
     """A point of R^3; ``Point(x, y)`` is the 2D point ``(x, y, 0)``."""

@@ -56,6 +56,23 @@ from mapfocus.errors import (
 from mapfocus.model.space import Everywhere, Point
 from mapfocus.model.worldobject import WorldObject
 
+__all__ = [
+    "DEFAULT_HISTORY",
+    "Batch",
+    "BoolArray",
+    "Cell",
+    "Change",
+    "ChangeKind",
+    "ColumnarView",
+    "FloatArray",
+    "IntArray",
+    "Snapshot",
+    "TypeTable",
+    "VersionedStore",
+    "WorldModel",
+    "WorldModelView",
+]
+
 BoolArray: TypeAlias = npt.NDArray[np.bool_]
 FloatArray: TypeAlias = npt.NDArray[np.float64]
 IntArray: TypeAlias = npt.NDArray[np.intp]

@@ -27,6 +27,8 @@ from typing import Any
 
 from mapfocus.model.space import EVERYWHERE, Location, Point
 
+__all__ = ["WorldObject"]
+
 _EMPTY: Mapping[str, Any] = MappingProxyType({})
 
 

@@ -32,6 +32,9 @@ import py_trees
 from py_trees.common import Status
 
 from mapfocus.bt.lean import LeanBehaviour
+from mapfocus.bt.status import FAILURE as _FAILURE
+from mapfocus.bt.status import RUNNING as _RUNNING
+from mapfocus.bt.status import SUCCESS as _SUCCESS
 from mapfocus.focus.metrics import Param
 from mapfocus.lang.manifests import ActionRegistry, builtin_params
 from mapfocus.model.focusedmap import FocusedMap
@@ -41,8 +44,20 @@ from mapfocus.model.space import Everywhere, Point, distance2d
 from mapfocus.model.worldobject import WorldObject
 from mapfocus.robot.adapter import RobotAdapter
 
-# Module constants: an enum member read through its class costs ~20 globals' reads.
-_SUCCESS, _FAILURE, _RUNNING = Status.SUCCESS, Status.FAILURE, Status.RUNNING
+__all__ = [
+    "Action",
+    "CatchItem",
+    "FollowPartner",
+    "MoveToHome",
+    "MoveToNearest",
+    "ReleaseItem",
+    "RobotContext",
+    "SendMessage",
+    "StopMoving",
+    "Wait",
+    "Wander",
+    "build_action",
+]
 
 
 @dataclass(slots=True)
@@ -56,6 +71,9 @@ class RobotContext:
     rng: np.random.Generator
     state_override: Callable[[], RobotState] | None = None
     extras: dict[str, Any] = field(default_factory=dict)  # per-robot state of primitives
+    # The option the Selector's game gave this robot on the decision now running
+    # (``choose:``), e.g. the id of the call to answer; None without a game.
+    choice: str | None = None
     _seq: int = field(default=0, init=False)
     _partner: str | None = field(default=None, init=False)
     # One robot state per clock reading: many leaves ask for it in one tick.

@@ -26,6 +26,8 @@ from mapfocus.model.messages import Message
 from mapfocus.model.modeler import SensorProcessor
 from mapfocus.model.robotstate import RobotState
 
+__all__ = ["RobotAdapter"]
+
 
 @runtime_checkable
 class RobotAdapter(Protocol):

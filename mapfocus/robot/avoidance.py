@@ -34,6 +34,8 @@ from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import Point
 from mapfocus.robot.adapter import RobotAdapter
 
+__all__ = ["RANGE_SOURCE", "AvoidingAdapter", "bend"]
+
 #: Where the range scanners' hits come from.
 RANGE_SOURCE = "sensor:range"
 

@@ -2,7 +2,7 @@
 
 For each robot the compiler builds
 
-* the :class:`~mapfocus.lang.selector.Selector` (the FSA), whose decisions are
+* the :class:`~mapfocus.lang.selector.SelectorFSA`, whose decisions are
   computed apart from ticking and count their work;
 * one py_trees tree whose root is a py_trees ``Selector`` (no memory) over
   one guarded branch per behaviour the FSA can trigger::
@@ -32,22 +32,36 @@ from py_trees.common import Access, Status
 from mapfocus.bt.build import build_tree
 from mapfocus.bt.lean import LeanBehaviour
 from mapfocus.bt.lean import behaviour_tree as lean_tree
+from mapfocus.bt.status import FAILURE as _FAILURE
+from mapfocus.bt.status import RUNNING as _RUNNING
+from mapfocus.bt.status import SUCCESS as _SUCCESS
 from mapfocus.diagnostics import Diagnostics, Mark
 from mapfocus.errors import ConfigError, MapFocusError
 from mapfocus.lang import treespec as spec
 from mapfocus.lang.behaviourfiles import Expander
 from mapfocus.lang.conditions import Condition, WorkCounter, compile_condition
 from mapfocus.lang.manifests import DEFAULT_ACTIONS, ActionRegistry
+from mapfocus.lang.plugins import Plugins, bundle
 from mapfocus.lang.rules import RuleSet
-from mapfocus.lang.selector import Decision, Selector
+from mapfocus.lang.selector import Decision, SelectorFSA
 from mapfocus.model.focusedmap import FocusedMap
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.worldobject import WorldObject
 from mapfocus.robot.actions import RobotContext, build_action
 
+__all__ = [
+    "DECISION_KEY",
+    "ConditionLeaf",
+    "DecisionCell",
+    "DecisionIs",
+    "Idle",
+    "RobotBrain",
+    "RobotView",
+    "compile_robot",
+    "robot_spec",
+]
+
 DECISION_KEY = "decision"
-# Module constants: an enum member lookup costs more than the rest of a leaf's tick.
-_SUCCESS, _FAILURE, _RUNNING = Status.SUCCESS, Status.FAILURE, Status.RUNNING
 
 
 class RobotView:
@@ -168,7 +182,7 @@ class RobotBrain:
     """One robot's compiled Selector and behaviour tree."""
 
     robot_id: str
-    selector: Selector
+    selector: SelectorFSA
     tree: py_trees.trees.BehaviourTree
     view: RobotView
     blackboard: py_trees.blackboard.Client
@@ -185,7 +199,7 @@ class RobotBrain:
         by the time bounded on-board computing would need)."""
         self.commit_key(decision.key)
         # The game's choice (``choose:``) is what the answering primitives act on.
-        self.view.context.extras["choice"] = decision.choice
+        self.view.context.choice = decision.choice
 
     def commit_key(self, key: str) -> None:
         """Switch the tree to the branch ``key`` (``BEHAVIOUR`` or ``CB@role``)."""
@@ -204,8 +218,15 @@ class RobotBrain:
 
 
 def compile_robot(rules: RuleSet, ctx: RobotContext, *, lean: bool = True,
-                  actions: ActionRegistry = DEFAULT_ACTIONS) -> RobotBrain:
-    """Build ``ctx.robot_id``'s brain from ``rules`` (which must hold a selector)."""
+                  plugins: Plugins | None = None,
+                  actions: ActionRegistry | None = None) -> RobotBrain:
+    """Build ``ctx.robot_id``'s brain from ``rules`` (which must hold a selector).
+
+    ``plugins`` builds the action leaves and compiles the condition leaves:
+    pass the bundle the rules were loaded with (default: the built-ins and
+    the installed plugins; ``actions=`` is deprecated).
+    """
+    plugins = bundle(plugins, caller="compile_robot", actions=actions)
     if rules.selector is None:
         raise MapFocusError(f"{rules.path}: no 'selector:' section to compile")
     sink = Diagnostics()
@@ -219,28 +240,28 @@ def compile_robot(rules: RuleSet, ctx: RobotContext, *, lean: bool = True,
         if leaf.key == _IDLE:
             return Idle(leaf.name)
         if leaf.kind == "action":
-            return build_action(actions, leaf.key, leaf.name, ctx, leaf.params)
+            return build_action(plugins.actions, leaf.key, leaf.name, ctx, leaf.params)
         params = dict(leaf.params)
         kinds = {k: _kind_of(v) for k, v in params.items()}
         key = (leaf.key, repr(sorted(kinds.items())))
         if key not in cache:
             compiled = compile_condition(leaf.key, origin=leaf.mark or Mark("<compiled>"),
                                          style=None, types=rules.types, params=kinds,
-                                         diagnostics=sink)
+                                         functions=plugins.conditions, diagnostics=sink)
             if compiled is None:
                 raise ConfigError(sink.sorted())
             cache[key] = compiled
         return ConditionLeaf(leaf.name, cache[key], view.with_params(params))
 
-    root = build_tree(robot_spec(rules, ctx.robot_id, actions=actions), make_leaf=make_leaf,
-                      clock=ctx.now, lean=lean)
+    root = build_tree(robot_spec(rules, ctx.robot_id, actions=plugins.actions),
+                      make_leaf=make_leaf, clock=ctx.now, lean=lean)
     bb = ctx.blackboard("selector")
     bb.register_key(DECISION_KEY, access=Access.WRITE)
     bb.set(DECISION_KEY, "")
     # lean.behaviour_tree is a py_trees BehaviourTree (a subclass) that lets
     # lean nodes skip py_trees' per-node bookkeeping when nobody watches.
     tree = lean_tree(root) if lean else py_trees.trees.BehaviourTree(root)
-    selector = Selector(rules.selector, counter_factory=WorkCounter)
+    selector = SelectorFSA(rules.selector, counter_factory=WorkCounter)
     return RobotBrain(ctx.robot_id, selector, tree, view, bb, cell)
 
 

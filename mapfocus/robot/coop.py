@@ -34,6 +34,9 @@ from typing import Any
 
 from py_trees.common import Status
 
+from mapfocus.bt.status import FAILURE as _FAILURE
+from mapfocus.bt.status import RUNNING as _RUNNING
+from mapfocus.bt.status import SUCCESS as _SUCCESS
 from mapfocus.errors import HistoryTruncatedError
 from mapfocus.lang.game import solve
 from mapfocus.lang.manifests import builtin_params
@@ -43,9 +46,21 @@ from mapfocus.model.worldobject import WorldObject
 from mapfocus.robot.actions import Action, RobotContext
 from mapfocus.robot.protocol import Caller, CallerState, Timing, Volunteer, VolunteerState
 
+__all__ = [
+    "COOP_ACTIONS",
+    "AnswerCall",
+    "CallForHelp",
+    "CoopSession",
+    "EnterHome",
+    "GiveUp",
+    "GoToMate",
+    "Support",
+    "WaitForMate",
+    "WatchMate",
+]
+
 _FIELDS = ("call", "utility", "concerns", "position")
-# Module constants: an enum member read through its class costs ~20 globals' reads.
-_SUCCESS, _FAILURE, _RUNNING = Status.SUCCESS, Status.FAILURE, Status.RUNNING
+
 _IDLE, _CONFIRMED, _BACKOFF = CallerState.IDLE, CallerState.CONFIRMED, CallerState.BACKOFF
 _WAITING, _COMMITTED = VolunteerState.WAITING, VolunteerState.COMMITTED
 _BUSY = (_WAITING, _COMMITTED)
@@ -215,7 +230,7 @@ class AnswerCall(_Coop):
 
     def _chosen(self, calls: dict[str, Message]) -> tuple[str | None, float] | None:
         """The call the Selector's game chose (``choose:`` on its rule), if any."""
-        picked = self.ctx.extras.get("choice")
+        picked = self.ctx.choice
         obj = None if picked is None else self.ctx.focused_map.get(str(picked))
         if obj is None:
             return None

@@ -29,27 +29,32 @@ Messages
 Every message of the handshake carries ``call``, the **call id**
 ``"<caller id>/<n>"`` (``n`` counts the caller's calls from 1), so that
 answers to an old call are recognised as stale. Messages are left
-unnumbered (``seq`` 0): the communication device numbers them. The fields,
-as a rule file will declare them under ``messages:``:
+unnumbered (``seq`` 0): the communication device numbers them.
 
-==============  ==========  =============================================
-kind            addressee   fields
-==============  ==========  =============================================
-``help_call``   broadcast   ``call: id``, ``concerns: id`` (the item),
-                            ``position: point`` (where help is needed)
-``answer_yes``  the caller  ``call: id``, ``utility: float`` (how well the
-                            volunteer fits: the caller picks the best)
-``answer_no``   the caller  ``call: id``
-``confirm``     volunteer   ``call: id``, ``concerns: id`` -- *you* are my
-                            mate; sent at most once per call id
-``dismiss``     volunteer   ``call: id`` -- thanks, someone else comes
-``release``     the mate    ``call: id`` -- the partnership is over (item
-                            delivered, mate lost, or "I am not your mate")
-``heartbeat``   the mate    ``call: id`` -- I am still with you
-==============  ==========  =============================================
+The code names the handshake's *steps* (:data:`~mapfocus.model.messages.HandshakeStep`);
+which message kind each step is, its fields and what it tells the
+receiver of its sender's intention are declared once, in
+``rules/messages.yaml`` (installed as ``mapfocus/data/messages.yaml``), and
+read here through the rule language (:data:`HANDSHAKE`):
 
-:func:`declare_messages` adds them (and the attributes they give
-``communication`` objects) to a :class:`~mapfocus.model.objecttypes.TypeRegistry`.
+>>> for kind, m in HANDSHAKE.messages.items():
+...     fields = ", ".join(f"{f}: {a.kind}" for f, a in m.fields.items())
+...     print(f"{m.handshake:9} {kind:10} {fields}")
+call      help_call  call: id, concerns: id, position: point
+accept    answer_yes call: id, utility: float
+refuse    answer_no  call: id
+confirm   confirm    call: id, concerns: id
+dismiss   dismiss    call: id
+release   release    call: id
+heartbeat heartbeat  call: id
+
+The call is broadcast; a yes or no goes to the caller, a confirm or a
+dismissal to a volunteer, a release or a heartbeat to the mate. The caller
+picks the yes with the best ``utility``; a confirm says *you* are my mate
+(sent at most once per call id); a release ends the partnership (item
+delivered, mate lost, or "I am not your mate"). :func:`declare_messages`
+adds the messages (and the attributes they give ``communication`` objects)
+to a :class:`~mapfocus.model.objecttypes.TypeRegistry`.
 
 Caller states
 -------------
@@ -151,51 +156,126 @@ from __future__ import annotations
 
 import functools
 import math
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import StrEnum
+from importlib.resources import files
 from typing import Any, Final
 
-from mapfocus.errors import MapFocusError
-from mapfocus.model.messages import Message
-from mapfocus.model.objecttypes import (
-    AttributeSpec,
-    AttrKind,
-    MessageType,
-    ObjectType,
-    TypeRegistry,
-)
+from mapfocus.diagnostics import Diagnostics
+from mapfocus.errors import ConfigError, MapFocusError
+from mapfocus.lang.plugins import Plugins
+from mapfocus.lang.rules import check_rules
+from mapfocus.model.messages import HANDSHAKE_STEPS, HandshakeStep, Intention, Message
+from mapfocus.model.objecttypes import MessageType, TypeRegistry
 
-HELP_CALL: Final = "help_call"
-ANSWER_YES: Final = "answer_yes"
-ANSWER_NO: Final = "answer_no"
-CONFIRM: Final = "confirm"
-DISMISS: Final = "dismiss"
-RELEASE: Final = "release"
-HEARTBEAT: Final = "heartbeat"
+__all__ = [
+    "ACCEPT", "CALL", "CONFIRM", "DECLARATION", "DEFAULT_TIMING", "DISMISS", "HANDSHAKE",
+    "HEARTBEAT", "REFUSE", "RELEASE", "Caller", "CallerState", "Handshake", "ProtocolError",
+    "Timing", "Volunteer", "VolunteerState", "call_number", "declare_messages",
+    "load_handshake",
+]
 
-#: Every message kind of the handshake: its fields and their value kinds.
-MESSAGE_FIELDS: Final[Mapping[str, Mapping[str, AttrKind]]] = {
-    HELP_CALL: {"call": "id", "concerns": "id", "position": "point"},
-    ANSWER_YES: {"call": "id", "utility": "float"},
-    ANSWER_NO: {"call": "id"},
-    CONFIRM: {"call": "id", "concerns": "id"},
-    DISMISS: {"call": "id"},
-    RELEASE: {"call": "id"},
-    HEARTBEAT: {"call": "id"},
-}
+#: The package's copy of ``rules/messages.yaml``, relative to ``mapfocus``.
+DECLARATION: Final = "data/messages.yaml"
 
 
 class ProtocolError(MapFocusError):
-    """A state machine was asked for something its state does not allow."""
+    """A state machine was asked for something its state does not allow, or
+    a declaration leaves a step of the handshake without a message kind."""
+
+
+@dataclass(frozen=True)
+class Handshake:
+    """The handshake's messages, as a rule file declares them.
+
+    ``types`` is everything the file declares (the message types, and the
+    attributes their fields give ``communication`` objects, on top of the
+    built-in types); ``kinds`` names the message kind of each step;
+    ``intentions`` maps the kinds that declare their sender's intention to
+    it, and ``ends`` lists the kinds that end it.
+    """
+
+    types: TypeRegistry
+    kinds: Mapping[HandshakeStep, str]
+    intentions: Mapping[str, Intention]
+    ends: tuple[str, ...]
+
+    @classmethod
+    def from_types(cls, types: TypeRegistry) -> Handshake:
+        """Read the steps and intentions off the declared message types;
+        every step must be the ``handshake:`` of exactly one of them."""
+        by_step: dict[str, list[str]] = {}
+        for mtype in types.message_types.values():
+            if mtype.handshake is not None:
+                by_step.setdefault(mtype.handshake, []).append(mtype.name)
+        problems = [f"no message is the handshake's '{step}'" for step in HANDSHAKE_STEPS
+                    if step not in by_step]
+        problems += [f"'{step}' is the handshake step of {', '.join(kinds)}: of one only"
+                     for step, kinds in by_step.items() if len(kinds) > 1]
+        if problems:
+            raise ProtocolError("; ".join(problems))
+        told = {m.name: m.intention for m in types.message_types.values()
+                if m.intention is not None}
+        return cls(types, {step: by_step[step][0] for step in HANDSHAKE_STEPS},
+                   {kind: it for kind, it in told.items() if not it.ends},
+                   tuple(kind for kind, it in told.items() if it.ends))
+
+    def kind(self, step: HandshakeStep) -> str:
+        """The message kind of ``step``.
+
+        >>> HANDSHAKE.kind("accept")
+        'answer_yes'
+        """
+        return self.kinds[step]
+
+    @property
+    def messages(self) -> dict[str, MessageType]:
+        """The handshake's message types by kind, in the order of the steps."""
+        return {kind: self.types.message_types[kind] for kind in self.kinds.values()}
+
+
+def load_handshake(path: str | os.PathLike[str] | None = None) -> Handshake:
+    """The handshake declared by the rule file ``path``; by default the
+    package's copy of ``rules/messages.yaml`` (:data:`DECLARATION`).
+
+    A declaration that does not load raises
+    :class:`~mapfocus.errors.ConfigError`; one that leaves a step without a
+    message kind, :class:`ProtocolError`. Only the built-in types and
+    primitives are in scope (:meth:`~mapfocus.lang.plugins.Plugins.builtin`):
+    installed plugins cannot change the protocol.
+    """
+    sink = Diagnostics()
+    if path is None:
+        text = files("mapfocus").joinpath(DECLARATION).read_text("utf-8")
+        rules = check_rules(f"<mapfocus/{DECLARATION}>", sink, text=text,
+                            plugins=Plugins.builtin())
+    else:
+        rules = check_rules(path, sink, plugins=Plugins.builtin())
+    if rules is None or sink.has_errors:
+        raise ConfigError(sink.sorted())
+    return Handshake.from_types(rules.types)
+
+
+#: The handshake as the package declares it (read once, on import).
+HANDSHAKE: Final = load_handshake()
+# Module constants, read by the machines on every message: the kind of each step.
+CALL: Final = HANDSHAKE.kind("call")
+ACCEPT: Final = HANDSHAKE.kind("accept")
+REFUSE: Final = HANDSHAKE.kind("refuse")
+CONFIRM: Final = HANDSHAKE.kind("confirm")
+DISMISS: Final = HANDSHAKE.kind("dismiss")
+RELEASE: Final = HANDSHAKE.kind("release")
+HEARTBEAT: Final = HANDSHAKE.kind("heartbeat")
 
 
 def declare_messages(types: TypeRegistry) -> TypeRegistry:
     """Declare the handshake's messages in ``types`` and return it.
 
     Received messages become ``communication`` objects whose attributes are
-    the fields, so the fields are added to that type too (a typed World
-    Modeler would refuse them otherwise).
+    the fields, so the declaration's ``communication`` attributes are added
+    to that type too (a typed World Modeler would refuse them otherwise).
 
     >>> reg = declare_messages(TypeRegistry())
     >>> sorted(reg.message_types["answer_yes"].fields)
@@ -203,12 +283,9 @@ def declare_messages(types: TypeRegistry) -> TypeRegistry:
     >>> reg.object_types["communication"].attributes["utility"].kind
     'float'
     """
-    attrs: dict[str, AttributeSpec] = {}
-    for kind, fields in MESSAGE_FIELDS.items():
-        specs = {name: AttributeSpec(name, value_kind) for name, value_kind in fields.items()}
-        types.add_message_type(MessageType(kind, specs, f"CB handshake: {kind}"))
-        attrs.update(specs)
-    types.add_object_type(ObjectType("communication", attrs, "everywhere"))
+    for mtype in HANDSHAKE.messages.values():
+        types.add_message_type(mtype)
+    types.add_object_type(HANDSHAKE.types.object_types["communication"])
     return types
 
 
@@ -438,15 +515,15 @@ class Caller:
         self.state, self.mate, self._since = _CALLING, None, now
         self._yes, self._no, self._dismissed = {}, set(), set()
         fields = {"call": self.call_id, "concerns": self.concerns, "position": self.position}
-        return Message(HELP_CALL, self.robot_id, None, fields, sent_at=now)
+        return Message(CALL, self.robot_id, None, fields, sent_at=now)
 
     def _collect(self, msg: Message) -> None:
         who = msg.sender
         if who in self._yes or who in self._no:
             return  # a duplicate, or a change of mind: the first answer counts
-        if msg.kind == ANSWER_YES:
+        if msg.kind == ACCEPT:
             self._yes[who] = _utility(msg.fields.get("utility"))
-        elif msg.kind == ANSWER_NO:
+        elif msg.kind == REFUSE:
             self._no.add(who)
 
     def _partnered(self, msg: Message, now: float) -> None:
@@ -455,7 +532,7 @@ class Caller:
             self._last_heard = now
             if msg.kind == RELEASE:  # the mate gave up (or was never ours)
                 self._back_off(now)
-        elif msg.kind == ANSWER_YES and who not in self._dismissed:
+        elif msg.kind == ACCEPT and who not in self._dismissed:
             self._dismissed.add(who)  # a late yes: free it at once
             self._outbox.append(self._to(who, DISMISS, now))
 
@@ -552,7 +629,7 @@ class Volunteer:
     def consider(self, call_msg: Message, now: float) -> bool:
         """Take ``call_msg`` under consideration; False if it cannot be answered
         (not a call, its own, stale, already answered, or busy with another)."""
-        if call_msg.kind != HELP_CALL or call_msg.sender == self.robot_id:
+        if call_msg.kind != CALL or call_msg.sender == self.robot_id:
             return False
         if self.state in _BUSY:
             return False  # at most one call at a time
@@ -572,16 +649,16 @@ class Volunteer:
         self._answered[leader] = call_number(call_id) or 0
         if yes:
             self.state, self._since = _WAITING, now
-            return Message(ANSWER_YES, self.robot_id, leader,
+            return Message(ACCEPT, self.robot_id, leader,
                            {"call": call_id, "utility": float(utility)}, sent_at=now)
         self._free()
-        return Message(ANSWER_NO, self.robot_id, leader, {"call": call_id}, sent_at=now)
+        return Message(REFUSE, self.robot_id, leader, {"call": call_id}, sent_at=now)
 
     def on_message(self, msg: Message, now: float) -> None:
         """Take in a received message; what to send comes out of :meth:`poll`."""
         if msg.sender == self.robot_id or not msg.is_for(self.robot_id):
             return
-        if msg.kind == HELP_CALL:
+        if msg.kind == CALL:
             self._heard_call(msg, now)
         elif msg.kind == CONFIRM:
             self._confirmed(msg, now)

@@ -2,40 +2,219 @@
 
 This is the glue of the architecture for one robot, repeated per robot:
 sensors -> World Modeler -> world model -> Map Focuser -> focused map ->
-Selector -> behaviour tree -> adapter. :class:`Team` runs it in lockstep on
-simulated time over any backend whose robots implement
-:class:`~mapfocus.robot.adapter.RobotAdapter` (here the scripted kinematic
-backend; the pymunk simulator and real robots plug in the same way).
+Selector -> behaviour tree -> adapter. :class:`Team` builds it over any
+:class:`~mapfocus.model.world.World` whose robots are
+:class:`~mapfocus.robot.adapter.RobotAdapter` s -- the scripted kinematic
+backend and the pymunk simulator are two -- and steps every robot together
+on the world's clock.
+
+Each robot's sensors and Map Focuser run on a runtime that
+``runtime_factory`` makes:
+
+* :func:`simulated_runtime` (the default): the deterministic
+  :class:`~mapfocus.runtime.simulated.SimulatedRuntime`, in lockstep with the
+  world on simulated time -- every trace is reproducible bit for bit;
+* :func:`threaded_runtime`: the :class:`~mapfocus.runtime.threaded.ThreadedRuntime`
+  a real robot runs, one thread per sensor and one for the Map Focuser, on
+  the wall clock; each team step waits until the wall clock has caught up
+  with the world's (:class:`WallClockRuntime`). The Selector and the
+  behaviour tree still tick in the caller's thread, once per step, and runs
+  are no longer reproducible. Stop the threads with :meth:`Team.close` (or
+  use the team as a context manager).
+
+What is true of "real robots plug in the same way": the team, the brains,
+the World Modeler and the Map Focuser run unchanged on the threaded runtime,
+which the tests show over the kinematic backend (whose sensors tolerate
+reading the world while it steps). A real robot needs its own
+:class:`~mapfocus.robot.adapter.RobotAdapter` (hardware behind the same
+methods) and a :class:`~mapfocus.model.world.World` that holds it (whose
+``step`` only keeps the clock); neither ships with mapfocus.
 
 >>> from mapfocus.sim.kinematic import RobotSpec, ScriptedWorld
 >>> from mapfocus.lang.rules import load_rules
 >>> world = ScriptedWorld(items={"i0": (3, 3)}, robots=[RobotSpec("r0", (5, 5)),
 ...                                                   RobotSpec("r1", (6, 5))], seed=1)
->>> team = Team.build(load_rules("rules/foraging.yaml"), world, seed=1)
+>>> team = Team.build(load_rules("rules/foraging.yaml"), world, seed=1,
+...                   options=TeamOptions(focuser_period=0.1))
 >>> team.run(20)
->>> sorted(team.brains)
-['r0', 'r1']
+>>> sorted(team.brains), team.members["r0"].focuser.period
+(['r0', 'r1'], 0.1)
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterable, Mapping
+import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from types import TracebackType
+from typing import TYPE_CHECKING, Generic, Protocol, TypeAlias, TypeVar, runtime_checkable
 
 import numpy as np
 
 from mapfocus.focus.config import FocusConfig
 from mapfocus.focus.focuser import MapFocuser
+from mapfocus.lang.plugins import Plugins
 from mapfocus.lang.rules import RuleSet
 from mapfocus.lang.selector import Decision
 from mapfocus.model.focusedmap import FocusedMap
-from mapfocus.model.modeler import WorldModeler
+from mapfocus.model.modeler import SensorProcessor, WorldModeler
+from mapfocus.model.world import World
 from mapfocus.robot.actions import RobotContext
+from mapfocus.robot.adapter import RobotAdapter
 from mapfocus.robot.avoidance import AvoidingAdapter
 from mapfocus.robot.compiler import RobotBrain, compile_robot
+from mapfocus.runtime import PeriodicEntity
 from mapfocus.runtime.simulated import SimulatedRuntime
+from mapfocus.runtime.threaded import ThreadedRuntime
+
+if TYPE_CHECKING:
+    from mapfocus.lang.scenario import Scenario
+
+__all__ = [
+    "Avoidance",
+    "Member",
+    "MemberRuntime",
+    "RuntimeFactory",
+    "Team",
+    "TeamOptions",
+    "WallClockRuntime",
+    "simulated_runtime",
+    "threaded_runtime",
+]
+
+
+# -- runtimes ------------------------------------------------------------------------------
+class MemberRuntime(Protocol):
+    """What a team needs of a robot's runtime: run it until its clock reads ``t_end``."""
+
+    def run_until(self, t_end: float) -> None:
+        """Let the sensors and the Map Focuser run until ``t_end`` (s)."""
+        ...
+
+
+@runtime_checkable
+class _Stoppable(Protocol):
+    def stop(self) -> None: ...
+
+
+#: ``factory(modeler, sensors, entities)``: the runtime of one robot, whose
+#: sensors write ``modeler`` and whose ``entities`` (its Map Focuser) read it.
+RuntimeFactory: TypeAlias = Callable[
+    [WorldModeler, Sequence[SensorProcessor], Sequence[PeriodicEntity]], MemberRuntime]
+
+
+def simulated_runtime(modeler: WorldModeler, sensors: Sequence[SensorProcessor],
+                      entities: Sequence[PeriodicEntity]) -> SimulatedRuntime:
+    """The deterministic runtime on simulated time (no event trace kept)."""
+    return SimulatedRuntime(modeler, sensors, entities, record=False)
+
+
+class WallClockRuntime:
+    """A :class:`~mapfocus.runtime.threaded.ThreadedRuntime` paced by a team's steps.
+
+    The first :meth:`run_until` starts the threads, and the runtime's clock
+    (wall-clock seconds since then) is taken to read that first call's time;
+    every call then waits until the clock reads ``t_end``. The threads run
+    all along, so a step that takes long is not made up for: the world's
+    clock and the runtime's agree to within one step plus the time a step
+    takes. A fault in a thread is raised by the next :meth:`run_until` (or
+    by :meth:`stop`).
+    """
+
+    def __init__(self, modeler: WorldModeler, sensors: Sequence[SensorProcessor],
+                 entities: Sequence[PeriodicEntity]) -> None:
+        self.threads = ThreadedRuntime(modeler, sensors, entities)
+        self._origin: float | None = None  # the team's time when the threads started
+
+    def run_until(self, t_end: float) -> None:
+        if self._origin is None:
+            self._origin = t_end
+            self.threads.start()
+        while (delay := t_end - self._origin - self.threads.now) > 0:
+            time.sleep(delay)
+        if self.threads.errors:
+            self.stop()  # raises the first fault as a RuntimeFaultError
+
+    def stop(self) -> None:
+        """Stop and join the threads; raise the first fault of any."""
+        self.threads.stop()
+
+
+def threaded_runtime(modeler: WorldModeler, sensors: Sequence[SensorProcessor],
+                     entities: Sequence[PeriodicEntity]) -> WallClockRuntime:
+    """The real-time runtime (threads on the wall clock), paced by the team."""
+    return WallClockRuntime(modeler, sensors, entities)
+
+
+# -- options -------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Avoidance:
+    """Range-scanner obstacle avoidance under every drive
+    (:class:`~mapfocus.robot.avoidance.AvoidingAdapter`): the robot's
+    ``radius`` and the clearance ``gap`` it keeps from the robots its range
+    scanners see (m)."""
+
+    radius: float
+    gap: float
+
+
+@dataclass(frozen=True)
+class TeamOptions:
+    """How :meth:`Team.build` sets every robot up (the defaults change nothing).
+
+    Focus: ``focus`` replaces every rule set's focus; otherwise each rule
+    set's metrics are kept and ``focus_on`` / ``strength`` (unless None)
+    set its on/off switch and strength. Objects of the ``exempt`` types are
+    never filtered. The Map Focuser refocuses every ``focuser_period`` s.
+
+    Robots: ``robots`` (None: all of the world's) are the ids to build;
+    ``avoidance`` gives robots, by id, obstacle avoidance; ``lean`` picks the
+    lean behaviour-tree build (:mod:`mapfocus.bt.lean`) over stock py_trees.
+
+    Computing: with a ``compute_rate`` (work units per second) each decision
+    takes ``decision.work / compute_rate`` seconds: the robot goes on
+    running its committed behaviour until the new decision is done (bounded
+    on-board computing); None: decisions are instantaneous.
+    """
+
+    focus: FocusConfig | None = None
+    focus_on: bool | None = None
+    strength: float | None = None
+    exempt: frozenset[str] = frozenset()
+    focuser_period: float = 0.05
+    robots: tuple[str, ...] | None = None
+    avoidance: Mapping[str, Avoidance] = field(default_factory=dict, hash=False)
+    lean: bool = True
+    compute_rate: float | None = None
+
+    @classmethod
+    def for_scenario(cls, scenario: Scenario) -> TeamOptions:
+        """The options a scenario file sets: its focus switch and strength,
+        the ablation's exempt types, each robot type's avoidance clearance,
+        the computing rate."""
+        avoidance = {}
+        for entry in scenario.robots():
+            kind = scenario.robot_types[entry.type]
+            if kind.avoidance > 0:
+                avoidance[entry.id] = Avoidance(kind.radius, kind.avoidance)
+        return cls(focus_on=scenario.focus.enabled, strength=scenario.focus.strength,
+                   exempt=frozenset(scenario.ablation.focus_exempt), avoidance=avoidance,
+                   compute_rate=scenario.compute.rate)
+
+    def focus_for(self, rules: RuleSet) -> FocusConfig:
+        """The focus a robot running ``rules`` gets."""
+        cfg = self.focus or rules.focus
+        if self.focus is None and (self.focus_on is not None or self.strength is not None):
+            cfg = dataclasses.replace(
+                cfg, enabled=cfg.enabled if self.focus_on is None else self.focus_on,
+                strength=cfg.strength if self.strength is None else self.strength)
+        return cfg.exempting(self.exempt) if self.exempt else cfg
+
+
+# -- the team ------------------------------------------------------------------------------
+#: The world a team runs over (its type is kept: ``Team[ScriptedWorld]``).
+W = TypeVar("W", bound="World[RobotAdapter]")
 
 
 @dataclass
@@ -44,16 +223,16 @@ class Member:
 
     modeler: WorldModeler
     focuser: MapFocuser
-    runtime: SimulatedRuntime
+    runtime: MemberRuntime
     ctx: RobotContext
     brain: RobotBrain
 
 
 @dataclass
-class Team:
+class Team(Generic[W]):
     """Robots of one world, stepped together on the world's clock."""
 
-    world: Any
+    world: W
     members: dict[str, Member]
     decisions: list[tuple[float, str, Decision]] = field(default_factory=list)
     record: bool = False
@@ -67,36 +246,24 @@ class Team:
         return {rid: m.brain for rid, m in self.members.items()}
 
     @classmethod
-    def build(cls, rules: RuleSet | Mapping[str, RuleSet], world: Any, *, seed: int,
-              focus: FocusConfig | None = None, focus_switch: tuple[bool, float | None] | None
-              = None, lean: bool = True, robots: Iterable[str] | None = None,
-              avoidance: Mapping[str, tuple[float, float]] | None = None,
-              exempt: Iterable[str] = (), compute_rate: float | None = None) -> Team:
+    def build(cls, rules: RuleSet | Mapping[str, RuleSet], world: W, *,
+              seed: int, options: TeamOptions | None = None,
+              runtime_factory: RuntimeFactory = simulated_runtime,
+              plugins: Plugins | None = None) -> Team[W]:
         """Compile ``rules`` (one set for all, or a set per robot id) for every
-        robot of ``world`` (in id order).
-
-        ``focus`` replaces every rule set's focus; ``focus_switch``
-        ``(enabled, strength)`` keeps each rule set's metrics and sets only the
-        on/off switch and (unless None) the strength. ``avoidance`` gives
-        robots ``(radius, gap)`` of the range-scanner obstacle avoidance
-        (:class:`~mapfocus.robot.avoidance.AvoidingAdapter`) under every drive.
-        Objects of the ``exempt`` types are never filtered by focus. With a
-        ``compute_rate`` (work units per second) each decision takes
-        ``decision.work / compute_rate`` seconds: the robot goes on running
-        its committed behaviour until the new decision is done (bounded
-        on-board computing); None: decisions are instantaneous.
-        """
+        robot of ``world`` (in id order), set up as ``options`` say, each with
+        a runtime from ``runtime_factory``. ``seed`` seeds every robot's own
+        generator (with its rank). ``plugins`` builds the leaves: the bundle
+        the rules were loaded with (see :func:`~mapfocus.robot.compiler.compile_robot`)."""
+        opts = options or TeamOptions()
         members: dict[str, Member] = {}
-        ids = sorted(robots) if robots is not None else sorted(r.robot_id for r in world.robots)
+        ids = sorted(opts.robots) if opts.robots is not None else sorted(
+            r.robot_id for r in world.robots)
         for k, rid in enumerate(ids):
-            robot = world.robot(rid)
             own = rules if isinstance(rules, RuleSet) else rules[rid]
-            cfg = focus or _switched(own.focus, focus_switch)
-            if exempt:
-                cfg = cfg.exempting(frozenset(exempt))
-            members[rid] = _member(own, rid, robot, k, seed=seed, focus=cfg, lean=lean,
-                                   avoid=(avoidance or {}).get(rid))
-        return cls(world, members, compute_rate=compute_rate)
+            members[rid] = _member(own, world.robot(rid), k, seed=seed, options=opts,
+                                   runtime_factory=runtime_factory, plugins=plugins)
+        return cls(world, members, compute_rate=opts.compute_rate)
 
     def step(self) -> list[tuple[str, Decision]]:
         """Sense and focus up to now, decide and tick every robot, move the world;
@@ -139,24 +306,40 @@ class Team:
         for _ in range(steps):
             self.step()
 
+    def close(self) -> None:
+        """Stop every runtime that runs threads (all of them, even if one
+        raises; then the first fault is raised). Simulated runtimes need nothing."""
+        first: BaseException | None = None
+        for m in self.members.values():
+            if isinstance(m.runtime, _Stoppable):
+                try:
+                    m.runtime.stop()
+                except Exception as exc:  # stop the others before reporting it
+                    first = first or exc
+        if first is not None:
+            raise first
 
-def _switched(focus: FocusConfig, switch: tuple[bool, float | None] | None) -> FocusConfig:
-    if switch is None:
-        return focus
-    enabled, strength = switch
-    return dataclasses.replace(focus, enabled=enabled,
-                               strength=focus.strength if strength is None else strength)
+    def __enter__(self) -> Team[W]:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.close()
 
 
-def _member(rules: RuleSet, rid: str, robot: Any, k: int, *, seed: int, focus: FocusConfig,
-            lean: bool, avoid: tuple[float, float] | None = None) -> Member:
+def _member(rules: RuleSet, robot: RobotAdapter, k: int, *, seed: int, options: TeamOptions,
+            runtime_factory: RuntimeFactory, plugins: Plugins | None = None) -> Member:
+    rid = robot.robot_id
     modeler = WorldModeler(types=rules.types)
     focused = FocusedMap()
-    adapter = robot if avoid is None else AvoidingAdapter(robot, focused, radius=avoid[0],
-                                                          gap=avoid[1])
+    avoid = options.avoidance.get(rid)
+    adapter = robot if avoid is None else AvoidingAdapter(robot, focused, radius=avoid.radius,
+                                                          gap=avoid.gap)
     ctx = RobotContext(rid, adapter, focused, np.random.default_rng([seed, k]))
     # ctx.state includes the partner the handshake set: partner metrics see it.
-    focuser = MapFocuser(modeler.view, focus, ctx.state, period=0.05,
-                         name=f"focuser-{rid}", focused_map=focused)
-    runtime = SimulatedRuntime(modeler, robot.sensors(), [focuser], record=False)
-    return Member(modeler, focuser, runtime, ctx, compile_robot(rules, ctx, lean=lean))
+    focuser = MapFocuser(modeler.view, options.focus_for(rules), ctx.state,
+                         period=options.focuser_period, name=f"focuser-{rid}",
+                         focused_map=focused)
+    runtime = runtime_factory(modeler, robot.sensors(), [focuser])
+    return Member(modeler, focuser, runtime, ctx,
+                  compile_robot(rules, ctx, lean=options.lean, plugins=plugins))

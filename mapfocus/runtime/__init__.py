@@ -16,6 +16,14 @@ world model through the :class:`~mapfocus.model.modeler.WorldModeler`, and
 :class:`PeriodicEntity` s (the Map Focuser, the Selector), which only read it.
 Either kind may carry an optional ``phase`` attribute (s, default 0): the
 offset of its first run, to stagger entities that share a period.
+
+What it may import
+    :mod:`mapfocus.errors`, :mod:`mapfocus.diagnostics`, ``model`` and
+    ``focus``; the standard library (threading, heapq).
+
+What it must never import
+    ``lang`` and every layer above it: a runtime runs whatever entities it is
+    given, built from YAML or not.
 """
 
 from __future__ import annotations

@@ -60,6 +60,8 @@ from typing import Literal, TypeAlias
 from mapfocus.model.modeler import Op, SensorProcessor, WorldModeler
 from mapfocus.runtime.base import PeriodicEntity, ScheduleError, _check_timing, _phase
 
+__all__ = ["Event", "EventKind", "SimulatedRuntime"]
+
 EventKind: TypeAlias = Literal["acquire", "apply", "drop", "step"]
 
 _NS_PER_S = 1_000_000_000

@@ -30,6 +30,8 @@ from types import TracebackType
 from mapfocus.model.modeler import SensorProcessor, WorldModeler
 from mapfocus.runtime.base import PeriodicEntity, RuntimeFaultError, _check_timing, _phase
 
+__all__ = ["ThreadedRuntime"]
+
 
 def _next_run(run: int, elapsed: float, period: float) -> int:
     """Index of the next run after ``run``, skipping boundaries already past."""

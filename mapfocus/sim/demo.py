@@ -10,11 +10,26 @@ each at its own rate, in the deterministic simulated runtime:
 * a radio that receives the other robots' help calls (communications located
   EVERYWHERE) and intentions ("I am going to item i-7").
 
+The arena is a :class:`DemoWorld`, a :class:`~mapfocus.model.world.World`
+stepped by the runtime as a periodic entity (each step moves ``r1`` one
+controller period); its robot is a :class:`DemoRobot`, which senses but takes
+no commands (it is a :class:`~mapfocus.model.world.SensingRobot`, not a
+:class:`~mapfocus.robot.adapter.RobotAdapter`: no behaviour tree drives it).
+The camera and range scanners are the model layer's
+(:mod:`mapfocus.model.perception`): this module gives them only what they
+acquire.
+
 The World Modeler turns readings into world-model objects; the Map Focuser
 (every 50 ms) filters them by the rule file's metrics. Every simulated second
 the demo prints the sizes of the world model and of the focused map, and at
 the end the focused map itself. No physics here: the foraging simulation on
 pymunk comes with ``mapfocus run``.
+
+>>> world = DemoWorld(Arena.random(seed=1), seed=1)
+>>> [r.robot_id for r in world.robots], [s.name for s in world.robot("r1").sensors()]
+(['r1'], ['camera', 'range', 'radio'])
+>>> world.step(); world.now, world.robot("r1").state().pose != Point(5.0, 5.0)
+(0.05, True)
 """
 
 from __future__ import annotations
@@ -22,7 +37,7 @@ from __future__ import annotations
 import math
 import os
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -31,11 +46,15 @@ import numpy as np
 from mapfocus.focus.focuser import MapFocuser
 from mapfocus.lang.rules import RuleSet, load_rules, load_rules_text
 from mapfocus.model.modeler import Op, SensorProcessor, Upsert, WorldModeler
+from mapfocus.model.perception import Camera, CameraSpec, Frame, RangeScanners, Sighting
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import EVERYWHERE, Point, angle_diff, bearing, distance2d
 from mapfocus.model.worldmodel import Snapshot
 from mapfocus.model.worldobject import WorldObject
 from mapfocus.runtime.simulated import SimulatedRuntime
+
+__all__ = ["DEFAULT_RULES", "Arena", "DemoRobot", "DemoWorld", "Radio", "Reporter", "Wanderer",
+           "run_demo"]
 
 ARENA = 10.0
 SPEED = 0.5
@@ -87,9 +106,9 @@ def _bounce(v: float) -> float:
 
 
 class Wanderer:
-    """r1's controller: random waypoints (seeded); an entity of the runtime."""
+    """r1's controller: random waypoints (seeded), one move per ``period``."""
 
-    name, period = "controller", 0.05
+    period = 0.05
 
     def __init__(self, seed: int) -> None:
         self.rng = np.random.default_rng(seed + 1000)
@@ -109,50 +128,88 @@ class Wanderer:
                                 heading=h, time=t)
 
 
-@dataclass
-class Camera:
-    """Recognises items, home and robots in a 90 deg, 3 m cone; slow to interpret."""
-
-    arena: Arena
-    robot: Wanderer
-    name: str = "camera"
-    period: float = 0.2
-    latency: float = 0.2
-
-    def read(self, t: float) -> list[tuple[str, str, Point]]:
-        s = self.robot.state
-        seen = [("item", i, p) for i, p in self.arena.items.items()]
-        seen += [("robot", r, self.arena.other_at(r, t)) for r in self.arena.others]
-        seen.append(("home", "home", self.arena.home))
-        return [(k, i, p) for k, i, p in seen
-                if distance2d(s.pose, p) <= 3.0
-                and angle_diff(bearing(s.pose, p), s.heading) <= math.radians(45)]
-
-    def interpret(self, reading: list[tuple[str, str, Point]], world: Snapshot,
-                  t: float) -> Iterable[Op]:
-        return [Upsert(WorldObject(i, k, p, timestamp=t, source="sensor:camera"))
-                for k, i, p in reading]
+#: The demo camera: 90 deg, 3 m, a frame every 0.2 s taking 0.2 s to
+#: interpret; it forgets nothing.
+CAMERA = CameraSpec(period=0.2, latency=0.2, range=3.0, fov=math.radians(90), forget=())
 
 
-@dataclass
-class RangeScanners:
-    """12 range scanners: other robots within 1 m (not walls); fast."""
+class DemoRobot:
+    """r1 as its world's robot: a camera, 12 range scanners and a radio, and its
+    own state. It takes no commands: it wanders (:class:`Wanderer`)."""
 
-    arena: Arena
-    robot: Wanderer
-    name: str = "range"
-    period: float = 0.02
-    latency: float = 0.001
+    robot_id = "r1"
 
-    def read(self, t: float) -> list[tuple[str, Point]]:
-        pose = self.robot.state.pose
-        return [(r, p) for r in self.arena.others
-                if distance2d(pose, p := self.arena.other_at(r, t)) <= 1.0]
+    def __init__(self, world: DemoWorld, seed: int) -> None:
+        self.world = world
+        self.controller = Wanderer(seed)
+        self._sensors: tuple[SensorProcessor, ...] = (
+            Camera(CAMERA, self._frame),
+            RangeScanners(self.robot_id, self._near, period=0.02, latency=0.001),
+            Radio(world.arena, seed))
 
-    def interpret(self, reading: list[tuple[str, Point]], world: Snapshot,
-                  t: float) -> Iterable[Op]:
-        return [Upsert(WorldObject(r, "robot", p, timestamp=t, source="sensor:range"))
-                for r, p in reading]
+    def sensors(self) -> Sequence[SensorProcessor]:
+        """Camera, range scanners and radio, in that order."""
+        return self._sensors
+
+    def state(self) -> RobotState:
+        return self.controller.state
+
+    def now(self) -> float:
+        return self.world.now
+
+    def _frame(self, t: float) -> Frame:
+        """Items, robots and home within the camera's 3 m and 45 deg either side."""
+        s, arena = self.controller.state, self.world.arena
+        seen = [Sighting("item", i, p) for i, p in arena.items.items()]
+        seen += [Sighting("robot", r, arena.other_at(r, t)) for r in arena.others]
+        seen.append(Sighting("home", "home", arena.home))
+        return Frame(s.pose, s.heading, tuple(
+            x for x in seen if distance2d(s.pose, x.location) <= CAMERA.range
+            and angle_diff(bearing(s.pose, x.location), s.heading) <= math.radians(45)))
+
+    def _near(self, t: float) -> tuple[Sighting, ...]:
+        """The other robots within 1 m (not walls)."""
+        pose, arena = self.controller.state.pose, self.world.arena
+        return tuple(Sighting("robot", r, p) for r in arena.others
+                     if distance2d(pose, p := arena.other_at(r, t)) <= 1.0)
+
+
+class DemoWorld:
+    """The demo's arena with r1 in it, as a :class:`~mapfocus.model.world.World`.
+
+    A periodic entity of the runtime (``period`` = r1's controller period):
+    each :meth:`step` moves r1 one period; the other robots' paths are
+    functions of time (:meth:`Arena.other_at`).
+    """
+
+    name = "demo-world"
+
+    def __init__(self, arena: Arena, seed: int) -> None:
+        self.arena = arena
+        self._r1 = DemoRobot(self, seed)
+        self.period = self._r1.controller.period
+        self._tick = 0
+
+    @property
+    def robots(self) -> tuple[DemoRobot, ...]:
+        return (self._r1,)
+
+    def robot(self, robot_id: str) -> DemoRobot:
+        if robot_id != self._r1.robot_id:
+            raise KeyError(robot_id)
+        return self._r1
+
+    @property
+    def now(self) -> float:
+        """Simulated time: ``steps * period``."""
+        return self._tick * self.period
+
+    def step(self, t: float | None = None) -> None:
+        """Move r1 one period; ``t`` (from a runtime) must be :attr:`now`."""
+        if t is not None and abs(t - self.now) > self.period / 2:
+            raise ValueError(f"the world is at {self.now} s, stepped at {t} s")
+        self._r1.controller.step(self.now if t is None else t)
+        self._tick += 1
 
 
 @dataclass
@@ -217,16 +274,15 @@ def run_demo(*, rules_path: str | None = None, seed: int = 1, duration: float = 
     rules = _rules(rules_path)
     cfg = rules.focus if strength is None else rules.focus.with_strength(strength)
     cfg = cfg.switched_off() if focus == "off" else cfg.switched_on()
-    arena = Arena.random(seed)
-    robot = Wanderer(seed)
+    world = DemoWorld(Arena.random(seed), seed)
+    r1 = world.robot("r1")
     modeler = WorldModeler(types=rules.types)
-    focuser = MapFocuser(modeler.view, cfg, lambda: robot.state, period=0.05)
+    focuser = MapFocuser(modeler.view, cfg, r1.state, period=0.05)
     reporter = Reporter(modeler, focuser)
     events: Counter[str] = Counter()
     focuser.focused_map.subscribe(lambda e: events.update([e.kind]))
-    sensors: list[SensorProcessor] = [Camera(arena, robot), RangeScanners(arena, robot),
-                                      Radio(arena, seed)]
-    runtime = SimulatedRuntime(modeler, sensors, [robot, focuser, reporter])
+    # The world first: at each instant it moves r1 before the focuser looks.
+    runtime = SimulatedRuntime(modeler, r1.sensors(), [world, focuser, reporter])
     runtime.run_until(duration + 1e-9)
     return _report(rules, cfg.off, strength, seed, reporter, focuser, events, runtime)
 

@@ -8,6 +8,9 @@ a square in a corner of a rectangular arena whose walls clamp positions.
 ``latency_ticks`` steps after they were sent, and may lose, delay (jitter),
 reorder or duplicate them, all drawn from one seeded generator. The same
 configuration and seed give the same :meth:`~ScriptedWorld.trace_sha256`.
+:class:`ScriptedWorld` is a :class:`~mapfocus.model.world.World` whose robots
+are :class:`~mapfocus.robot.adapter.RobotAdapter` s, so a
+:class:`~mapfocus.robot.team.Team` runs on it as on the pymunk simulator.
 
 >>> world = ScriptedWorld(arena=(10, 10), home=HomeArea.corner(1.5),
 ...                       items={"i-1": (3.0, 1.0)},
@@ -37,12 +40,15 @@ provide, method by method:
   scan, drain the radio queue) and return quickly, None when there is
   nothing; ``interpret(reading, snapshot, t)`` turns the reading into
   Upsert/Delete ops, may consult the snapshot, and must not touch the
-  device. Here: a camera (:class:`Camera`: items, home, robots within range
-  and field of view, source ``sensor:camera``), range scanners
-  (:class:`RangeScanners`: robots within 1 m, ``sensor:range``) and the
-  radio (:class:`RadioSensor`: every received message, once, as a
-  ``communication`` object by :func:`~mapfocus.model.messages.as_world_object`).
-  A real camera needs a recogniser where this one reads ground truth.
+  device. Here: a camera (:class:`~mapfocus.model.perception.Camera`: items,
+  home, robots within range and field of view, source ``sensor:camera``),
+  range scanners (:class:`~mapfocus.model.perception.RangeScanners`: robots
+  within 1 m, ``sensor:range``) and the radio (:class:`RadioSensor`: every
+  received message, once, as a ``communication`` object by
+  :func:`~mapfocus.model.messages.as_world_object`). The camera and range
+  scanners are the model layer's, which interprets their readings for every
+  world alike; this backend gives them its acquisition (``look``). A real
+  camera needs a recogniser where this one reads ground truth.
 * ``state()`` -- a fresh :class:`~mapfocus.model.robotstate.RobotState`: pose from
   the GPS-like device, heading, the robot's clock, and the held item from
   the gripper sensor. It must not block (the focuser calls it every pass).
@@ -69,7 +75,6 @@ provide, method by method:
 
 from __future__ import annotations
 
-import hashlib
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -78,14 +83,29 @@ from typing import Literal, Protocol
 import numpy as np
 
 from mapfocus.model.messages import Message, as_world_object
-from mapfocus.model.modeler import Delete, Op, SensorProcessor, Upsert
+from mapfocus.model.modeler import Op, SensorProcessor, Upsert
+from mapfocus.model.perception import HOME_ID, Camera, CameraSpec, Frame, RangeScanners, Sighting
 from mapfocus.model.robotstate import RobotState
-from mapfocus.model.space import Point, angle_diff, bearing, distance2d
+from mapfocus.model.space import Point, distance2d
+from mapfocus.model.world import Delivery
 from mapfocus.model.worldmodel import Snapshot
-from mapfocus.model.worldobject import WorldObject
+from mapfocus.sim.trace import trace_sha256
 
-#: The id of the home area's world object.
-HOME_ID = "home"
+# HOME_ID, CameraSpec and Delivery are the model's (mapfocus.model.perception and
+# .world), named here too for the code that imported them from this backend.
+__all__ = [
+    "HOME_ID",
+    "CameraSpec",
+    "Delivery",
+    "HomeArea",
+    "RadioModel",
+    "RadioSensor",
+    "RangeSpec",
+    "RobotSpec",
+    "ScriptedRobot",
+    "ScriptedWorld",
+    "StepRecord",
+]
 
 
 # -- configuration ---------------------------------------------------------------------
@@ -152,19 +172,6 @@ class HomeArea:
 
 
 @dataclass(frozen=True)
-class CameraSpec:
-    """A camera: ``range`` (m), optional ``fov`` (full angle, rad, around the
-    heading; None sees all round), and which types it forgets when an object
-    of them should be in view but is not (``forget``)."""
-
-    period: float = 0.2
-    latency: float = 0.2
-    range: float = 3.0
-    fov: float | None = None
-    forget: tuple[str, ...] = ("item",)
-
-
-@dataclass(frozen=True)
 class RangeSpec:
     """The ring of range scanners: other robots within ``range`` (m)."""
 
@@ -176,25 +183,18 @@ class RangeSpec:
 @dataclass(frozen=True)
 class RobotSpec:
     """One robot: id, start position, speed limit (m/s), gripper reach (m),
-    and its sensors (``radio_period`` None: every world step)."""
+    and its sensors (``radio_period`` None: every world step). The camera
+    (:class:`~mapfocus.model.perception.CameraSpec`) sees all round unless
+    given a field of view."""
 
     robot_id: str
     position: tuple[float, float]
     max_speed: float = 0.5
     heading: float = 0.0
     reach: float = 0.3
-    camera: CameraSpec = field(default_factory=CameraSpec)
+    camera: CameraSpec = field(default_factory=lambda: CameraSpec(fov=None))
     ranger: RangeSpec = field(default_factory=RangeSpec)
     radio_period: float | None = None
-
-
-@dataclass(frozen=True)
-class Delivery:
-    """An item brought into the home area."""
-
-    item: str
-    robot: str
-    time: float
 
 
 @dataclass(frozen=True)
@@ -373,12 +373,9 @@ class ScriptedWorld:
         return list(self._records)
 
     def trace_sha256(self) -> str:
-        """A digest of :meth:`trace`: equal for equal runs, bit for bit."""
-        h = hashlib.sha256()
-        for rec in self._records:
-            h.update(rec.line().encode())
-            h.update(b"\n")
-        return h.hexdigest()
+        """A digest of :meth:`trace` (:func:`~mapfocus.sim.trace.trace_sha256`
+        of the records' lines): equal for equal runs, bit for bit."""
+        return trace_sha256(rec.line() for rec in self._records)
 
     # -- what robots do (called by ScriptedRobot) ----------------------------------
     def _move(self, b: _Body) -> None:
@@ -420,8 +417,9 @@ class ScriptedWorld:
         self._events.append(f"release {robot_id} {item}")
         if self.home.contains(Point(body.x, body.y)):
             del self._items[item]
-            self.delivered.append(Delivery(item, robot_id, self.now))
-            self._events.append(f"home {item} by {robot_id}")
+            delivery = Delivery(item, robot_id, self.now)
+            self.delivered.append(delivery)
+            self._events.append(delivery.event)
 
     def _send(self, msg: Message) -> None:
         to = "*" if msg.broadcast else msg.addressee
@@ -489,8 +487,11 @@ class ScriptedRobot:
         self._received = 0  # receive()'s cursor into the inbox
         self._seq = 0
         radio_period = world.dt if spec.radio_period is None else spec.radio_period
+        ranger = spec.ranger
         self._sensors: tuple[SensorProcessor, ...] = (
-            Camera(self, spec.camera), RangeScanners(self, spec.ranger),
+            Camera(spec.camera, self._frame),
+            RangeScanners(self.robot_id, self._near, period=ranger.period,
+                          latency=ranger.latency),
             RadioSensor(self, radio_period))
 
     @property
@@ -545,96 +546,35 @@ class ScriptedRobot:
         self._received = len(self._inbox)
         return new
 
-
-# -- sensors ---------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Sighting:
-    """One thing the camera or range scanners saw."""
-
-    type: str
-    id: str
-    location: Point
-    attributes: Mapping[str, object] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class Frame:
-    """One camera frame: where the robot was looking from, and what it saw."""
-
-    pose: Point
-    heading: float
-    seen: tuple[Sighting, ...]
-
-
-def _in_view(pose: Point, heading: float, p: Point, rng: float, fov: float | None) -> bool:
-    if distance2d(pose, p) > rng:
-        return False
-    return fov is None or pose == p or angle_diff(bearing(pose, p), heading) <= fov / 2
-
-
-class Camera:
-    """Ideal recognition of items, the home area and the other robots in view."""
-
-    name = "camera"
-
-    def __init__(self, robot: ScriptedRobot, spec: CameraSpec) -> None:
-        self.robot, self.spec = robot, spec
-        self.period, self.latency = spec.period, spec.latency
-
-    def read(self, t: float) -> Frame:
-        world, me, spec = self.robot.world, self.robot.robot_id, self.spec
-        s = self.robot.state()
+    # -- what the sensors acquire (the model's sensor processors interpret it) ----
+    def _frame(self, t: float) -> Frame:
+        """The camera: ideal recognition of items, the home area and the other
+        robots in view (ground truth)."""
+        world, me, spec = self._world, self.robot_id, self.spec.camera
+        s = self.state()
         seen: list[Sighting] = []
-        for i, it in world._items.items():
-            if _in_view(s.pose, s.heading, Point(it.x, it.y), spec.range, spec.fov):
+        # Copied first: a runtime's sensor thread may read while the world steps.
+        for i, it in list(world._items.items()):
+            if spec.sees(s.pose, s.heading, Point(it.x, it.y)):
                 seen.append(Sighting("item", i, Point(it.x, it.y), {"held_by": it.held_by}))
-        for r, b in world._bodies.items():
-            if r != me and _in_view(s.pose, s.heading, Point(b.x, b.y), spec.range, spec.fov):
+        for r, b in list(world._bodies.items()):
+            if r != me and spec.sees(s.pose, s.heading, Point(b.x, b.y)):
                 seen.append(Sighting("robot", r, Point(b.x, b.y),
                                      {"heading": b.heading, "holding": b.held}))
         home = world.home
-        if home.contains(s.pose) or _in_view(s.pose, s.heading, home.center,
-                                             spec.range + home.radius, spec.fov):
+        if home.contains(s.pose) or spec.sees(s.pose, s.heading, home.center,
+                                              reach=spec.range + home.radius):
             seen.append(Sighting("home", HOME_ID, home.center, {"radius": home.radius}))
         return Frame(s.pose, s.heading, tuple(seen))
 
-    def interpret(self, reading: Frame, world: Snapshot, t: float) -> Iterable[Op]:
-        ops: list[Op] = [_upsert(s, t, "sensor:camera") for s in reading.seen]
-        ops += self._forget(reading, world)
-        return ops
-
-    def _forget(self, frame: Frame, world: Snapshot) -> list[Op]:
-        """Objects the model puts in view that the frame does not show have moved
-        (or were delivered): delete them, using the world model as section 3.1
-        allows."""
-        seen = {s.id for s in frame.seen}
-        spec, out = self.spec, list[Op]()
-        for oid in sorted(world):
-            obj = world[oid]
-            if obj.type in spec.forget and oid not in seen and isinstance(obj.location, Point) \
-                    and _in_view(frame.pose, frame.heading, obj.location, spec.range, spec.fov):
-                out.append(Delete(oid, missing_ok=True))
-        return out
-
-
-class RangeScanners:
-    """The ring of range scanners: other robots within range (not walls)."""
-
-    name = "range"
-
-    def __init__(self, robot: ScriptedRobot, spec: RangeSpec) -> None:
-        self.robot, self.spec = robot, spec
-        self.period, self.latency = spec.period, spec.latency
-
-    def read(self, t: float) -> tuple[Sighting, ...] | None:
-        world, me = self.robot.world, self.robot.robot_id
-        near = world.robots_near(world.position(me), self.spec.range, exclude=me)
+    def _near(self, t: float) -> tuple[Sighting, ...] | None:
+        """The range scanners: the other robots within range, recognised."""
+        world, me = self._world, self.robot_id
+        near = world.robots_near(world.position(me), self.spec.ranger.range, exclude=me)
         return tuple(Sighting("robot", r, world.position(r)) for r in near) or None
 
-    def interpret(self, reading: tuple[Sighting, ...], world: Snapshot, t: float) -> Iterable[Op]:
-        return [_upsert(s, t, "sensor:range") for s in reading]
 
-
+# -- the radio receiver -------------------------------------------------------------
 class RadioSensor:
     """The radio as a sensor: messages received since the last reading, each
     once, become ``communication`` objects (Communication@EveryWhere)."""
@@ -655,7 +595,3 @@ class RadioSensor:
     def interpret(self, reading: tuple[Message, ...], world: Snapshot, t: float) -> Iterable[Op]:
         return [Upsert(as_world_object(m)) for m in reading]
 
-
-def _upsert(s: Sighting, t: float, source: str) -> Upsert:
-    return Upsert(WorldObject(s.id, s.type, s.location, s.attributes, timestamp=t,
-                              source=source))

@@ -30,7 +30,13 @@ from __future__ import annotations
 
 import math
 
-import pymunk
+from mapfocus.extras import require
+
+require("sim", "pymunk")  # a one-line install hint, not a traceback, when it is missing
+
+import pymunk  # noqa: E402
+
+__all__ = ["ITEM_DAMPING", "Physics"]
 
 #: Collision categories: walls, robots, items.
 _WALL, _ROBOT, _ITEM = 1, 2, 3

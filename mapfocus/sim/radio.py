@@ -30,6 +30,8 @@ import numpy as np
 from mapfocus.lang.scenario import RadioSpec
 from mapfocus.model.messages import Message
 
+__all__ = ["Radio"]
+
 
 class Radio:
     """All robots' communication devices and the air between them."""

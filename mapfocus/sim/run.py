@@ -24,7 +24,8 @@ The trace
     in force at any time explains that robot's choice then. A final
     ``summary`` line repeats the run's summary. ``trace_sha256`` is the
     SHA-256 of every line before the summary (exact float reprs, sorted
-    keys): the same scenario, rules and seed give the same digest.
+    keys; :mod:`mapfocus.sim.trace`): the same scenario, rules and seed give
+    the same digest.
 
 >>> from mapfocus.lang.scenario import load_scenario
 >>> sc = load_scenario("scenarios/foraging.yaml").with_overrides(robots=2, items=1)
@@ -38,7 +39,6 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import hashlib
 import json
 import math
 import time
@@ -50,8 +50,12 @@ from typing import IO, Any
 from mapfocus.lang.rules import RuleSet, load_rules
 from mapfocus.lang.scenario import Scenario
 from mapfocus.lang.selector import Decision
-from mapfocus.robot.team import Team
-from mapfocus.sim.world import SimWorld, trace_line
+from mapfocus.robot.team import Team, TeamOptions
+from mapfocus.sim.trace import TraceDigest, trace_line
+from mapfocus.sim.world import SimWorld
+
+__all__ = ["SNAPSHOT_AT", "RunResult", "focus_snapshot", "format_summary", "load_team_rules",
+           "run_scenario"]
 
 #: Seconds of simulated time at which the focus snapshot (Fig. 5) is taken by default.
 SNAPSHOT_AT = 60.0
@@ -124,13 +128,12 @@ class _Trace:
     """Streams trace lines to a digest and, optionally, a file."""
 
     def __init__(self, sink: IO[str] | None) -> None:
-        self.sha = hashlib.sha256()
+        self.digest = TraceDigest()
         self.sink = sink
 
     def write(self, record: dict[str, Any]) -> None:
         line = trace_line(record)
-        self.sha.update(line.encode())
-        self.sha.update(b"\n")
+        self.digest.add(line)
         if self.sink is not None:
             self.sink.write(line + "\n")
 
@@ -158,12 +161,8 @@ def run_scenario(scenario: Scenario, *, out_dir: str | Path | None = None,
     is called about once per simulated second."""
     limit = scenario.time_limit if time_limit is None else time_limit
     world = SimWorld(scenario)
-    avoidance = {r.robot_id: (r.kind.radius, r.kind.avoidance) for r in world.robots
-                 if r.kind.avoidance > 0}
     team = Team.build(load_team_rules(scenario), world, seed=scenario.seed,
-                      focus_switch=(scenario.focus.enabled, scenario.focus.strength),
-                      avoidance=avoidance, exempt=scenario.ablation.focus_exempt,
-                      compute_rate=scenario.compute.rate)
+                      options=TeamOptions.for_scenario(scenario))
     watched = snapshot_robot or min(team.members)
     if watched not in team.members:
         raise ValueError(f"no robot {watched!r} in the team (robots: {sorted(team.members)})")
@@ -185,7 +184,7 @@ def run_scenario(scenario: Scenario, *, out_dir: str | Path | None = None,
                 progress(world.now, len(world.delivered))
         if snap is None:
             snap = focus_snapshot(team, watched)
-        result = _result(scenario, world, loop, trace.sha.hexdigest(),
+        result = _result(scenario, world, loop, trace.digest.hexdigest(),
                          time.perf_counter() - wall0, limit)
         if sink is not None:
             sink.write(trace_line({"type": "summary", **result.summary()}) + "\n")
@@ -198,7 +197,7 @@ def run_scenario(scenario: Scenario, *, out_dir: str | Path | None = None,
 class _Loop:
     """One step of the team and its trace records."""
 
-    def __init__(self, team: Team, world: SimWorld, trace: _Trace) -> None:
+    def __init__(self, team: Team[SimWorld], world: SimWorld, trace: _Trace) -> None:
         self.team, self.world, self.trace = team, world, trace
         self.last: dict[str, tuple[Any, ...]] = {}
         self.active: dict[str, str] = {}
@@ -233,7 +232,7 @@ class _Loop:
                           "work": d.work})
 
 
-def focus_snapshot(team: Team, robot: str) -> dict[str, Any]:
+def focus_snapshot(team: Team[SimWorld], robot: str) -> dict[str, Any]:
     """One robot's world model and focused map now, as plain data (Fig. 5)."""
     m = team.members[robot]
     state = m.ctx.adapter.state()
@@ -262,7 +261,7 @@ def _plain(v: Any) -> Any:
 def _header(sc: Scenario, world: SimWorld) -> dict[str, Any]:
     robots = [{"id": r.robot_id, "type": next(e.type for e in sc.robots() if e.id == r.robot_id),
                "radius": r.kind.radius, "range": r.kind.range.range,
-               "camera_range": r.kind.camera.range, "camera_fov": r.kind.camera.fov}
+               "camera_range": r.kind.camera.range, "camera_fov": r.kind.camera.fov_degrees}
               for r in world.robots]
     return {"type": "header", "scenario": sc.name, "seed": sc.seed, "dt": sc.dt,
             "arena": {"width": sc.arena.width, "height": sc.arena.height,

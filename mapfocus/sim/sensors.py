@@ -6,15 +6,21 @@ into world-model changes; the runtime runs each sensor on its own period and
 charges its ``latency`` to the interpretation only, so a slow camera never
 delays the range scanners (the World Modeler's sensors run in parallel).
 
-* :class:`Camera` -- camera and frame grabber: items, the home area and
-  robots within range and field of view; positions are measured relative to
-  the robot and placed with its GPS fix (so GPS noise shows in the map). An
-  item the model puts in view that the frame does not show is forgotten.
-* :class:`RangeScanners` -- ``count`` rays evenly around the perimeter that
-  measure the distance to other robots only (not walls, not items); each
-  hit becomes an ``obstacle`` object at the hit point (``<me>:range<k>``),
-  a ray with no hit deletes its object. All robots' rays are cast in one
-  numpy pass per step (:meth:`mapfocus.sim.world.SimWorld.range_scans`).
+The camera and the range scanners are the model layer's
+(:mod:`mapfocus.model.perception`), which interprets their readings the same
+way for every world; this module gives them the simulator's half, the
+acquisition (:func:`sensors_for`):
+
+* camera (:func:`camera_frame`) -- items, the home area and robots within
+  range and field of view; positions are measured relative to the robot and
+  placed with its GPS fix (so GPS noise shows in the map). An item the model
+  puts in view that the frame does not show is forgotten.
+* range scanners (:func:`range_scan`) -- ``count`` rays evenly around the
+  perimeter that measure the distance to other robots only (not walls, not
+  items); each hit becomes an ``obstacle`` object at the hit point
+  (``<me>:range<k>``), a ray with no hit deletes its object. All robots'
+  rays are cast in one numpy pass per step
+  (:meth:`mapfocus.sim.world.SimWorld.range_scan`).
 * :class:`RadioSensor` -- the communication device's receiver: every
   delivered message, once, as a ``communication`` object located EveryWhere;
   what the handshake messages declare becomes the sender's ``intention``
@@ -30,118 +36,94 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Iterable
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from mapfocus.model.messages import Message, as_world_object
-from mapfocus.model.modeler import Delete, Op, Upsert
+from mapfocus.model.modeler import Delete, Op, SensorProcessor, Upsert
+from mapfocus.model.perception import HOME_ID, Camera, Frame, RangeScanners, Scan, Sighting, View
 from mapfocus.model.space import EVERYWHERE, Point, angle_diff
 from mapfocus.model.worldmodel import Snapshot
 from mapfocus.model.worldobject import WorldObject
-from mapfocus.sim.kinematic import HOME_ID, Frame, Sighting
+from mapfocus.robot.protocol import HANDSHAKE
 
 if TYPE_CHECKING:
     from mapfocus.sim.world import SimRobot
 
-class Camera:
-    """Recognises items, the home area and robots in its field of view."""
-
-    name = "camera"
-
-    def __init__(self, robot: SimRobot) -> None:
-        spec = robot.kind.camera
-        self.robot = robot
-        self.period, self.latency = spec.period, spec.latency
-        self.range, self.half_fov = spec.range, math.radians(spec.fov) / 2
-        self.forget = spec.forget
-
-    def _visible(self, dx: float, dy: float, heading: float, reach: float) -> bool:
-        d = math.hypot(dx, dy)
-        if d > reach:
-            return False
-        return d == 0.0 or self.half_fov >= math.pi or \
-            angle_diff(math.atan2(dy, dx), heading) <= self.half_fov
-
-    def read(self, t: float) -> Frame:
-        world, me = self.robot.world, self.robot.robot_id
-        tx, ty = world.true_position(me)
-        fix, heading = self.robot.fix, self.robot.heading
-        seen: list[Sighting] = []
-
-        def at(x: float, y: float) -> Point:  # measured relative, placed by the fix
-            return Point(fix.x + (x - tx), fix.y + (y - ty))
-
-        for item, (x, y, holder) in world.item_states().items():
-            if self._visible(x - tx, y - ty, heading, self.range):
-                seen.append(Sighting("item", item, at(x, y), {"held_by": holder}))
-        for other, (x, y, h, held) in world.robot_states().items():
-            if other != me and self._visible(x - tx, y - ty, heading, self.range):
-                seen.append(Sighting("robot", other, at(x, y), {"heading": h, "holding": held}))
-        (x0, y0, x1, y1) = world.home_box
-        cx, cy, half = (x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 2
-        inside = x0 <= tx <= x1 and y0 <= ty <= y1
-        if inside or self._visible(cx - tx, cy - ty, heading, self.range + half * math.sqrt(2)):
-            seen.append(Sighting("home", HOME_ID, at(cx, cy), {"radius": half}))
-        return Frame(fix, heading, tuple(seen))
-
-    def interpret(self, reading: Frame, world: Snapshot, t: float) -> Iterable[Op]:
-        ops: list[Op] = [Upsert(WorldObject(s.id, s.type, s.location, s.attributes,
-                                            timestamp=t, source="sensor:camera"))
-                         for s in reading.seen]
-        seen = {s.id for s in reading.seen}
-        for oid in sorted(world):
-            obj = world[oid]
-            loc = obj.location
-            if obj.type in self.forget and oid not in seen and isinstance(loc, Point) and \
-                    self._visible(loc.x - reading.pose.x, loc.y - reading.pose.y,
-                                  reading.heading, self.range):
-                ops.append(Delete(oid, missing_ok=True))
-        return ops
+__all__ = ["ENDS", "INTENTIONS", "RadioSensor", "camera_frame", "range_scan", "sensors_for"]
 
 
-@dataclass(frozen=True)
-class Scan:
-    """One reading of the ring: the fix, and each ray's (angle, distance or inf)."""
-
-    pose: Point
-    rays: tuple[tuple[float, float], ...]
-
-
-class RangeScanners:
-    """The ring of range scanners: distances to other robots along each ray."""
-
-    name = "range"
-
-    def __init__(self, robot: SimRobot) -> None:
-        spec = robot.kind.range
-        self.robot = robot
-        self.period, self.latency = spec.period, 0.0
-
-    def read(self, t: float) -> Scan:
-        distances, angles = self.robot.world.range_scan(self.robot.robot_id)
-        return Scan(self.robot.fix, tuple(zip(angles, distances, strict=True)))
-
-    def interpret(self, reading: Scan, world: Snapshot, t: float) -> Iterable[Op]:
-        me, r = self.robot.robot_id, self.robot.kind.radius
-        ops: list[Op] = []
-        for k, (angle, d) in enumerate(reading.rays):
-            oid = f"{me}:range{k}"
-            if math.isinf(d):
-                if oid in world:
-                    ops.append(Delete(oid, missing_ok=True))
-                continue
-            reach = r + d
-            where = Point(reading.pose.x + reach * math.cos(angle),
-                          reading.pose.y + reach * math.sin(angle))
-            ops.append(Upsert(WorldObject(oid, "obstacle", where, {"radius": 0.0},
-                                          timestamp=t, source="sensor:range")))
-        return ops
+def sensors_for(robot: SimRobot) -> tuple[SensorProcessor, ...]:
+    """``robot``'s camera, range scanners and radio receiver, in that order."""
+    kind = robot.kind
+    camera = Camera(kind.camera, lambda t: camera_frame(robot), view=_view(robot))
+    ring = RangeScanners(robot.robot_id, lambda t: range_scan(robot), period=kind.range.period,
+                         radius=kind.radius)
+    return (camera, ring, RadioSensor(robot, robot.world.dt))
 
 
-#: What a message says its sender intends (the handshake of :mod:`mapfocus.robot.protocol`).
-INTENTIONS = {"help_call": "carry", "answer_yes": "support", "confirm": "lead"}
-#: Messages that end the sender's declared intention.
-ENDS = ("release", "dismiss", "answer_no")
+def _half_fov(robot: SimRobot) -> float:
+    fov = robot.kind.camera.fov
+    return math.inf if fov is None else fov / 2
+
+
+def _in_cone(dx: float, dy: float, heading: float, reach: float, half_fov: float) -> bool:
+    """Whether the offset ``(dx, dy)`` is within ``reach`` and ``half_fov`` of ``heading``.
+
+    The simulator's own test (``hypot`` of the measured offset), kept apart
+    from :meth:`~mapfocus.model.perception.CameraSpec.sees` so that the
+    distances, and hence every trace, stay bit for bit what they were.
+    """
+    d = math.hypot(dx, dy)
+    if d > reach:
+        return False
+    return d == 0.0 or half_fov >= math.pi or angle_diff(math.atan2(dy, dx), heading) <= half_fov
+
+
+def _view(robot: SimRobot) -> View:
+    reach, half = robot.kind.camera.range, _half_fov(robot)
+
+    def view(pose: Point, heading: float, where: Point) -> bool:
+        return _in_cone(where.x - pose.x, where.y - pose.y, heading, reach, half)
+
+    return view
+
+
+def camera_frame(robot: SimRobot) -> Frame:
+    """What ``robot``'s camera sees now: ground truth within range and field of
+    view, measured relative to the robot and placed with its GPS fix."""
+    world, me = robot.world, robot.robot_id
+    tx, ty = world.true_position(me)
+    fix, heading = robot.fix, robot.heading
+    reach, half = robot.kind.camera.range, _half_fov(robot)
+    seen: list[Sighting] = []
+
+    def at(x: float, y: float) -> Point:  # measured relative, placed by the fix
+        return Point(fix.x + (x - tx), fix.y + (y - ty))
+
+    for item, (x, y, holder) in world.item_states().items():
+        if _in_cone(x - tx, y - ty, heading, reach, half):
+            seen.append(Sighting("item", item, at(x, y), {"held_by": holder}))
+    for other, (x, y, h, held) in world.robot_states().items():
+        if other != me and _in_cone(x - tx, y - ty, heading, reach, half):
+            seen.append(Sighting("robot", other, at(x, y), {"heading": h, "holding": held}))
+    (x0, y0, x1, y1) = world.home_box
+    cx, cy, half_side = (x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 2
+    inside = x0 <= tx <= x1 and y0 <= ty <= y1
+    if inside or _in_cone(cx - tx, cy - ty, heading, reach + half_side * math.sqrt(2), half):
+        seen.append(Sighting("home", HOME_ID, at(cx, cy), {"radius": half_side}))
+    return Frame(fix, heading, tuple(seen))
+
+
+def range_scan(robot: SimRobot) -> Scan:
+    """``robot``'s ring of range scanners now (with its noise), from its GPS fix."""
+    distances, angles = robot.world.range_scan(robot.robot_id)
+    return Scan(robot.fix, tuple(zip(angles, distances, strict=True)))
+
+
+#: What a message says its sender intends, and the messages that end it: the
+#: handshake's ``intention:`` declarations (rules/messages.yaml).
+INTENTIONS = HANDSHAKE.intentions
+ENDS = HANDSHAKE.ends
 
 
 def _intention(m: Message) -> list[Op]:
@@ -158,9 +140,8 @@ def _intention(m: Message) -> list[Op]:
     pos = m.fields.get("position")
     where = Point(float(pos[0]), float(pos[1])) if isinstance(pos, tuple | list) \
         and len(pos) >= 2 else EVERYWHERE
-    concerns = m.fields.get("concerns") if m.kind == "help_call" else m.addressee
     attrs = {"sender": m.sender, "addressee": "*" if m.broadcast else m.addressee,
-             "concerns": concerns, "kind": what}
+             "concerns": what.concerned(m), "kind": what.kind}
     return [Upsert(WorldObject(oid, "intention", where, attrs, timestamp=m.sent_at,
                                source=f"robot:{m.sender}"))]
 

@@ -33,8 +33,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from mapfocus.model.messages import Message
+from mapfocus.robot.protocol import CONFIRM, HEARTBEAT, RELEASE
 
-CONFIRM, HEARTBEAT, RELEASE = "confirm", "heartbeat", "release"
+__all__ = ["SupportLedger"]
 
 
 @dataclass

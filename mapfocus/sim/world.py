@@ -3,10 +3,10 @@
 :class:`SimWorld` builds a :class:`~mapfocus.lang.scenario.Scenario` on
 :class:`~mapfocus.sim.physics.Physics` (pymunk, fixed step ``dt``): walls,
 the home area in a corner, the items and robots laid out from the seed, the
-radio (:class:`~mapfocus.sim.radio.Radio`). Each robot is a
-:class:`SimRobot`, a :class:`~mapfocus.robot.adapter.RobotAdapter`, so the same
-team pipeline that runs on the scripted backend runs here
-(:class:`~mapfocus.robot.team.Team`).
+radio (:class:`~mapfocus.sim.radio.Radio`). It is a
+:class:`~mapfocus.model.world.World` and each robot is a :class:`SimRobot`, a
+:class:`~mapfocus.robot.adapter.RobotAdapter`, so the same team pipeline that
+runs on the scripted backend runs here (:class:`~mapfocus.robot.team.Team`).
 
 The task rules are the simulation's, not the robots' goodwill
 (:mod:`mapfocus.sim.support`): a robot may grasp an item alone, but while
@@ -18,9 +18,14 @@ asking, or support comes). A supported item released in the home area is
 delivered: counted and removed; the mission is complete when no item is
 left.
 
+The layout (where items and robots start) is the model layer's pure,
+seeded placement (:func:`mapfocus.model.layout.plan`), so ``mapfocus
+validate`` can tell a team that does not fit without building a world.
+
 Determinism: one seeded generator per purpose (layout, radio, and per robot
 GPS and range noise, keyed by the robot's rank in id order); every loop runs
-in id order; the trace's digest is over exact float reprs.
+in id order; the trace's digest is over exact float reprs
+(:mod:`mapfocus.sim.trace`).
 
 >>> from mapfocus.lang.scenario import RobotType, Scenario, TeamSpec, ItemsSpec
 >>> sc = Scenario("demo", robot_types={"bot": RobotType("bot")},
@@ -37,42 +42,28 @@ in id order; the trace's digest is over exact float reprs.
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from mapfocus.lang.scenario import RobotEntry, RobotType, Scenario
+from mapfocus.model.layout import LayoutError, home_box, plan
 from mapfocus.model.messages import Message
 from mapfocus.model.modeler import SensorProcessor
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import Point
+from mapfocus.model.world import Delivery
 from mapfocus.sim.physics import Physics
 from mapfocus.sim.radio import Radio
-from mapfocus.sim.sensors import Camera, RadioSensor, RangeScanners
+from mapfocus.sim.sensors import sensors_for
 from mapfocus.sim.support import SupportLedger
 
-#: Generator streams of a scenario's seed.
-_LAYOUT, _RADIO, _GPS, _RANGE = 0, 1, 2, 3
-#: Tries per body when scattering items and robots at random.
-_TRIES = 10_000
+__all__ = ["Delivery", "LayoutError", "SimRobot", "SimWorld"]
 
-
-class LayoutError(ValueError):
-    """The scenario's items or robots do not fit in the arena."""
-
-
-@dataclass(frozen=True)
-class Delivery:
-    """An item brought into the home area, with support."""
-
-    item: str
-    robot: str
-    time: float
+#: Generator streams of a scenario's seed, besides the layout's (``LAYOUT_STREAM``, 0).
+_RADIO, _GPS, _RANGE = 1, 2, 3
 
 
 class SimWorld:
@@ -84,7 +75,7 @@ class SimWorld:
         sc = self.scenario = scenario
         self.dt = self.period = sc.dt
         w, h = sc.arena.width, sc.arena.height
-        self.home_box = _home_box(sc)
+        self.home_box = home_box(sc.arena)
         self.physics = Physics(width=w, height=h, dt=sc.dt,
                                wall_thickness=sc.arena.wall_thickness)
         self.radio = Radio(sc.radio, dt=sc.dt, rng=np.random.default_rng([sc.seed, _RADIO]))
@@ -94,10 +85,9 @@ class SimWorld:
         self._tick = 0
         self._events: list[str] = []
         self._scan: tuple[int, dict[str, tuple[list[float], list[float]]]] = (-1, {})
-        layout = np.random.default_rng([sc.seed, _LAYOUT])
         entries = sc.robots()
-        items = _scatter_items(sc, layout)
-        starts = _place_robots(sc, entries, items, layout)
+        layout = plan(sc)
+        items, starts = layout.items, layout.starts
         self._holder: dict[str, str] = {}  # held item -> holder
         self.failed: set[str] = set()  # robots broken down (see fail())
         for item, p in items.items():
@@ -185,7 +175,8 @@ class SimWorld:
     # -- stepping ------------------------------------------------------------------
     def step(self, t: float | None = None) -> None:
         """Advance one ``dt``: drives (refused for unsupported carriers),
-        physics, carried items, radio, GPS fixes."""
+        physics, carried items, radio, GPS fixes. ``t`` (from a runtime) must
+        be :attr:`now`."""
         if t is not None and abs(t - self.now) > self.dt / 2:
             raise ValueError(f"the world is at {self.now} s, stepped at {t} s")
         self._tick += 1
@@ -259,9 +250,10 @@ class SimWorld:
                 return
             self.physics.remove_item(item)
             self.ledger.drop_item(item)
-            self.delivered.append(Delivery(item, robot.robot_id, self.now))
+            delivery = Delivery(item, robot.robot_id, self.now)
+            self.delivered.append(delivery)
             self._events.append(f"release {robot.robot_id} {item}")
-            self._events.append(f"home {item} by {robot.robot_id}")
+            self._events.append(delivery.event)
         else:
             r = self.scenario.items.radius
             w, h = self.scenario.arena.width, self.scenario.arena.height
@@ -298,9 +290,7 @@ class SimRobot:
         self._gps_ticks = max(1, round(kind.gps.period / world.dt))
         self.fix = Point(0.0, 0.0)
         self.update_fix(0)
-        radio_period = world.dt
-        self._sensors: tuple[SensorProcessor, ...] = (
-            Camera(self), RangeScanners(self), RadioSensor(self, radio_period))
+        self._sensors: tuple[SensorProcessor, ...] = sensors_for(self)
 
     def update_fix(self, tick: int) -> None:
         """The GPS-like device: a new fix every ``gps.period`` (with its noise)."""
@@ -368,70 +358,6 @@ class SimRobot:
         return new
 
 
-# -- layout ------------------------------------------------------------------------------
-def _home_box(sc: Scenario) -> tuple[float, float, float, float]:
-    w, h, s = sc.arena.width, sc.arena.height, sc.arena.home_size
-    x0 = 0.0 if sc.arena.home_corner in ("sw", "nw") else w - s
-    y0 = 0.0 if sc.arena.home_corner in ("sw", "se") else h - s
-    return (x0, y0, x0 + s, y0 + s)
-
-
-def _outside(box: tuple[float, float, float, float], x: float, y: float, pad: float) -> bool:
-    x0, y0, x1, y1 = box
-    return not (x0 - pad <= x <= x1 + pad and y0 - pad <= y <= y1 + pad)
-
-
-def _scatter_items(sc: Scenario, rng: np.random.Generator) -> dict[str, tuple[float, float]]:
-    """Items at their given positions, or scattered outside home, apart."""
-    spec = sc.items
-    if spec.positions is not None:
-        return {f"i{k}": (float(x), float(y)) for k, (x, y) in enumerate(spec.positions)}
-    home, lo = _home_box(sc), max(spec.margin, spec.radius)
-    hi_x, hi_y = sc.arena.width - lo, sc.arena.height - lo
-    placed: dict[str, tuple[float, float]] = {}
-    for k in range(spec.count):
-        for _ in range(_TRIES):
-            x, y = float(rng.uniform(lo, hi_x)), float(rng.uniform(lo, hi_y))
-            if _outside(home, x, y, spec.radius) and all(
-                    math.dist((x, y), p) >= 3 * spec.radius for p in placed.values()):
-                placed[f"i{k}"] = (x, y)
-                break
-        else:
-            raise LayoutError(f"{sc.path}: cannot scatter {spec.count} items in the arena")
-    return placed
-
-
-def _place_robots(sc: Scenario, entries: Sequence[RobotEntry],
-                  items: dict[str, tuple[float, float]],
-                  rng: np.random.Generator) -> dict[str, tuple[tuple[float, float], float]]:
-    """Each robot's start and heading: given, or drawn (in id order) apart
-    from walls, items and each other."""
-    bodies: list[tuple[float, float, float]] = [(x, y, sc.items.radius) for x, y in items.values()]
-    out: dict[str, tuple[tuple[float, float], float]] = {}
-    for entry in entries:
-        r = sc.robot_types[entry.type].radius
-        heading = float(rng.uniform(-math.pi, math.pi)) if entry.heading is None \
-            else float(entry.heading)
-        if entry.position is not None:
-            pos = (float(entry.position[0]), float(entry.position[1]))
-        else:
-            pos = _free_spot(sc, r, bodies, rng)
-        bodies.append((*pos, r))
-        out[entry.id] = (pos, heading)
-    return out
-
-
-def _free_spot(sc: Scenario, r: float, bodies: list[tuple[float, float, float]],
-               rng: np.random.Generator) -> tuple[float, float]:
-    lo = r + 0.05
-    for _ in range(_TRIES):
-        x = float(rng.uniform(lo, sc.arena.width - lo))
-        y = float(rng.uniform(lo, sc.arena.height - lo))
-        if all(math.dist((x, y), (bx, by)) >= r + br + 0.05 for bx, by, br in bodies):
-            return (x, y)
-    raise LayoutError(f"{sc.path}: cannot place {len(sc.robots())} robots in the arena")
-
-
 # -- range scanners, all robots at once -------------------------------------------------
 def _cast_rays(world: SimWorld) -> dict[str, tuple[list[float], list[float]]]:
     """Every robot's rays against every other robot's disc, in numpy."""
@@ -460,16 +386,3 @@ def _cast_rays(world: SimWorld) -> dict[str, tuple[list[float], list[float]]]:
             out[robots[k].robot_id] = (best[row].tolist(), angles[row].tolist())
     return out
 
-
-def trace_line(record: dict[str, Any]) -> str:
-    """A trace record as its canonical JSON line (exact float reprs, sorted keys)."""
-    return json.dumps(record, sort_keys=True, separators=(",", ":"), allow_nan=False)
-
-
-def digest(lines: Sequence[str]) -> str:
-    """SHA-256 of trace lines, one per line."""
-    h = hashlib.sha256()
-    for line in lines:
-        h.update(line.encode())
-        h.update(b"\n")
-    return h.hexdigest()

@@ -19,6 +19,14 @@ module reads; nothing in the simulator or the core imports it.
     (:func:`read_focus`). Objects located *EveryWhere* (section 4.1 of the
     paper: communications, intentions) have ``x`` and ``y`` null.
 
+What they are read into
+    A :class:`Trace` has a :class:`TraceHeader` (one :class:`RobotInfo` per
+    robot: id, type, sizes) and yields one :class:`TraceFrame` per step (a
+    :class:`RobotPose` per robot, an :class:`ItemState` per item). These are
+    records of a file, not the live objects of the same names elsewhere: the
+    names ``RobotState``, ``RobotSpec`` and ``Frame`` this module used to
+    have still import, with a DeprecationWarning, until the next release.
+
 The pictures
     * :func:`draw_arena` -- a top-down snapshot like Fig. 4: walls, the shaded
       home area, items (a held item has a dark rim, a link to its holder and
@@ -56,7 +64,7 @@ metadata is left out, so the same input gives the same bytes.
 
 Picking frames needs no drawing at all::
 
-    >>> frames = [Frame(tick=i, t=i * 0.5, robots=(), items=(), events=(), delivered=0)
+    >>> frames = [TraceFrame(tick=i, t=i * 0.5, robots=(), items=(), events=(), delivered=0)
     ...           for i in range(5)]
     >>> frame_at(frames, 1.2).t          # the last step at or before t = 1.2 s
     1.0
@@ -69,11 +77,12 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import warnings
 from collections import Counter
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal, NamedTuple, TypeAlias, TypeVar
+from typing import TYPE_CHECKING, Any, Literal, NamedTuple, TypeAlias, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -95,13 +104,13 @@ __all__ = [
     "MAX_ANIMATION_FRAMES",
     "FocusObject",
     "FocusSnapshot",
-    "Frame",
     "ItemState",
     "PictureError",
-    "RobotSpec",
-    "RobotState",
+    "RobotInfo",
+    "RobotPose",
     "Trace",
     "TraceFormatError",
+    "TraceFrame",
     "TraceHeader",
     "animate",
     "draw_arena",
@@ -143,8 +152,13 @@ class TraceFormatError(PictureError):
 
 # -- the data ----------------------------------------------------------------------------------
 @dataclass(frozen=True, slots=True)
-class RobotSpec:
-    """A robot as the trace header declares it (sizes in metres, field of view in degrees)."""
+class RobotInfo:
+    """A robot as the trace header declares it (sizes in metres, field of view in degrees).
+
+    What stays fixed during a run; where the robot is at each step is a
+    :class:`RobotPose`. (The simulator's own robot description is
+    :class:`mapfocus.sim.kinematic.RobotSpec`; this is what the trace keeps of it.)
+    """
 
     id: str
     type: str
@@ -172,13 +186,13 @@ class TraceHeader:
     home: tuple[float, float, float, float]
     item_radius: float
     support_radius: float
-    robots: tuple[RobotSpec, ...]
+    robots: tuple[RobotInfo, ...]
     focus_enabled: bool
     focus_strength: float
     items: int | None = None
     raw: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
-    def robot(self, robot_id: str) -> RobotSpec | None:
+    def robot(self, robot_id: str) -> RobotInfo | None:
         """The spec of robot ``robot_id``, or None if the header does not declare it."""
         for spec in self.robots:
             if spec.id == robot_id:
@@ -186,8 +200,14 @@ class TraceHeader:
         return None
 
 
-class RobotState(NamedTuple):
-    """One robot in one step: pose (metres, radians counter-clockwise from +x) and mind."""
+class RobotPose(NamedTuple):
+    """One robot in one step: pose (metres, radians counter-clockwise from +x) and mind.
+
+    "Mind" is what a picture shows of it: the held item, the active
+    behaviour's key, the sizes of the world model and the focused map. The
+    robot's full state as its behaviours see it is
+    :class:`mapfocus.model.robotstate.RobotState`; this is one line of a trace.
+    """
 
     id: str
     x: float
@@ -209,7 +229,7 @@ class ItemState(NamedTuple):
 
 
 @dataclass(frozen=True, slots=True)
-class Frame:
+class TraceFrame:
     """One step record of the trace: the state of the arena at simulated time ``t`` (s).
 
     ``items`` are the items still in the arena (a delivered item is removed),
@@ -218,7 +238,7 @@ class Frame:
 
     tick: int
     t: float
-    robots: tuple[RobotState, ...]
+    robots: tuple[RobotPose, ...]
     items: tuple[ItemState, ...]
     events: tuple[str, ...]
     delivered: int
@@ -228,7 +248,7 @@ class Trace:
     """A ``trace.jsonl`` file: its :attr:`header`, read at once, and its steps, read lazily.
 
     Iterating a :class:`Trace` reads the file again from the top, one line at
-    a time, and yields a :class:`Frame` per step record; decision records are
+    a time, and yields a :class:`TraceFrame` per step record; decision records are
     skipped. Once a pass has reached the summary record, :attr:`summary`
     holds it. Each pass opens the file for as long as it runs, so a trace can
     be read any number of times and none is kept in memory.
@@ -253,7 +273,7 @@ class Trace:
                                    f'with "type": "header", not {record.get("type")!r}')
         self.header = _parse_header(self.path, record)
 
-    def __iter__(self) -> Iterator[Frame]:
+    def __iter__(self) -> Iterator[TraceFrame]:
         try:
             with self.path.open(encoding="utf-8") as f:
                 for number, line in enumerate(f, start=1):
@@ -284,13 +304,13 @@ def read_trace(path: PathLike) -> Trace:
     return Trace(path)
 
 
-def frame_at(frames: Iterable[Frame], t: float) -> Frame:
+def frame_at(frames: Iterable[TraceFrame], t: float) -> TraceFrame:
     """The last frame at or before time ``t``; the first frame if ``t`` precedes them all.
 
     ``frames`` must be in time order, as a trace is; the stream is read only
     up to the first frame after ``t``.
     """
-    chosen: Frame | None = None
+    chosen: TraceFrame | None = None
     for frame in frames:
         if chosen is not None and frame.t > t + _EPS:
             break
@@ -302,7 +322,8 @@ def frame_at(frames: Iterable[Frame], t: float) -> Frame:
     return chosen
 
 
-def sample_frames(frames: Iterable[Frame], every: float, *, last: bool = True) -> Iterator[Frame]:
+def sample_frames(frames: Iterable[TraceFrame], every: float, *,
+                  last: bool = True) -> Iterator[TraceFrame]:
     """One frame every ``every`` seconds of simulated time, streaming.
 
     The first frame is yielded, then the first frame at or past each later
@@ -313,7 +334,7 @@ def sample_frames(frames: Iterable[Frame], every: float, *, last: bool = True) -
     """
     start: float | None = None
     next_t = -math.inf
-    previous: Frame | None = None
+    previous: TraceFrame | None = None
     yielded = False
     for frame in frames:
         if start is None:
@@ -453,7 +474,7 @@ def _parse_header(path: Path, record: Mapping[str, Any]) -> TraceHeader:
         for i, r in enumerate(_list(record.get("robots"), "robots")):
             if not isinstance(r, dict):
                 raise _BadFieldError(f"robots[{i}] must be an object, not {r!r}")
-            robots.append(RobotSpec(
+            robots.append(RobotInfo(
                 id=_str(r.get("id"), f"robots[{i}].id"),
                 type=_str(r.get("type", "robot"), f"robots[{i}].type"),
                 radius=_num(r.get("radius"), f"robots[{i}].radius"),
@@ -488,7 +509,7 @@ def _parse_header(path: Path, record: Mapping[str, Any]) -> TraceHeader:
         raise TraceFormatError(path, 1, f"header: {exc}") from None
 
 
-def _parse_step(path: Path, number: int, record: Mapping[str, Any]) -> Frame:
+def _parse_step(path: Path, number: int, record: Mapping[str, Any]) -> TraceFrame:
     try:
         robots = []
         for i, r in enumerate(_list(record.get("robots"), "robots")):
@@ -496,7 +517,7 @@ def _parse_step(path: Path, number: int, record: Mapping[str, Any]) -> Frame:
             if not isinstance(r, list) or len(r) != 8:
                 raise _BadFieldError(f"{what} must be [id, x, y, heading, held, behaviour, "
                            f"world_model_size, focused_map_size], not {r!r}")
-            robots.append(RobotState(
+            robots.append(RobotPose(
                 _str(r[0], f"{what} id"), _num(r[1], f"{what} x"), _num(r[2], f"{what} y"),
                 _num(r[3], f"{what} heading"), _opt_str(r[4], f"{what} held item"),
                 _str(r[5], f"{what} behaviour"), _int(r[6], f"{what} world_model_size"),
@@ -510,7 +531,7 @@ def _parse_step(path: Path, number: int, record: Mapping[str, Any]) -> Frame:
                                    _num(it[2], f"{what} y"), _opt_str(it[3], f"{what} held_by")))
         events = tuple(_str(e, f"events[{i}]")
                        for i, e in enumerate(_list(record.get("events", []), "events")))
-        return Frame(tick=_int(record.get("tick"), "tick"), t=_num(record.get("t"), "t"),
+        return TraceFrame(tick=_int(record.get("tick"), "tick"), t=_num(record.get("t"), "t"),
                      robots=tuple(robots), items=tuple(items), events=events,
                      delivered=_int(record.get("delivered", 0), "delivered"))
     except _BadFieldError as exc:
@@ -738,7 +759,7 @@ class _Arena:
         spec = self.specs.get(robot_id)
         return spec.radius if spec else 0.15
 
-    def update(self, frame: Frame) -> None:
+    def update(self, frame: TraceFrame) -> None:
         """Set the robots, items, labels, title and side texts to ``frame``."""
         header = self.header
         where = {r.id: r for r in frame.robots}
@@ -810,7 +831,7 @@ class _Arena:
             self.labels[robot_id] = pair
         return pair
 
-    def _labels(self, frame: Frame) -> None:
+    def _labels(self, frame: TraceFrame) -> None:
         """Label each robot ``id behaviour``, nudged until no two labels overlap."""
         ax, renderer = self.ax, self.renderer
         to_px = ax.transData
@@ -875,7 +896,7 @@ class _Arena:
                 leader.set_visible(False)
         self.omitted.set_text(f"{omitted} labels left out (no room)" if omitted else "")
 
-    def _side(self, frame: Frame) -> None:
+    def _side(self, frame: TraceFrame) -> None:
         census = Counter(r.behaviour or "(none)" for r in frame.robots)
         rows = [f"{n:>3}  {_short_key(b, 30)}" for b, n in
                 sorted(census.items(), key=lambda kv: (-kv[1], kv[0]))]
@@ -891,10 +912,6 @@ class _Arena:
         if len(frame.events) > _MAX_EVENTS:
             events.append(f"… {len(frame.events) - _MAX_EVENTS} more")
         self.events.set_text("events at this step\n" + "\n".join(events or ["(none)"]))
-
-    def map_region(self) -> Bbox:
-        """Pixels the moving artists of the map may touch: the axes, a little widened."""
-        return self.ax.bbox.padded(4)
 
     def drawn_map_artists(self) -> list[Any]:
         """The visible artists of the map in drawing order: by zorder, then as made."""
@@ -941,7 +958,7 @@ def _free_spot(cx: float, cy: float, rp: float, w: float, h: float, gap: float, 
     return fallback
 
 
-def draw_arena(header: TraceHeader, frame: Frame, path: PathLike | None = None) -> Figure:
+def draw_arena(header: TraceHeader, frame: TraceFrame, path: PathLike | None = None) -> Figure:
     """A top-down snapshot of the arena at ``frame`` (the paper's Fig. 4); PNG to ``path``.
 
     Shows the walls, the shaded home area, the items (held ones rimmed, linked
@@ -1081,7 +1098,7 @@ class _Blitter:
 
         self.sprites = _TextSprites(arena.canvas, arena.fig.dpi)
 
-    def draw(self, frame: Frame) -> None:
+    def draw(self, frame: TraceFrame) -> None:
         arena = self.arena
         arena.update(frame)
         self.canvas.restore_region(self.background)  # type: ignore[no-untyped-call]
@@ -1204,7 +1221,7 @@ def _animation_kind(path: Path) -> Literal["gif", "mp4"]:
     raise PictureError(f"{path}: an animation is a .gif or an .mp4, not {suffix or 'no suffix'!r}")
 
 
-def animate(header: TraceHeader, frames: Iterable[Frame], path: PathLike,
+def animate(header: TraceHeader, frames: Iterable[TraceFrame], path: PathLike,
             fps: int = 10) -> Path:
     """Write the arena snapshot of each of ``frames`` as one animation; returns ``path``.
 
@@ -1259,9 +1276,9 @@ def write_pictures(out_dir: PathLike, *, animation: Literal["gif", "mp4"] | None
         _animation_kind(movie)  # fail before drawing anything
     trace = read_trace(out / "trace.jsonl")
     snapshot = read_focus(out / "focus.json")
-    first: Frame | None = None
-    last: Frame | None = None
-    chosen: Frame | None = None
+    first: TraceFrame | None = None
+    last: TraceFrame | None = None
+    chosen: TraceFrame | None = None
     for frame in trace:
         if first is None:
             first = frame
@@ -1278,3 +1295,20 @@ def write_pictures(out_dir: PathLike, *, animation: Literal["gif", "mp4"] | None
         animate(trace.header, sample_frames(trace, every), movie)
         written.append(movie)
     return written
+
+
+# -- the old names, for one release ------------------------------------------------------------
+#: Names this module had in 0.1, and what they are called now: the old ones clashed with
+#: :class:`mapfocus.model.robotstate.RobotState` and with ``RobotSpec`` and ``Frame`` of
+#: :mod:`mapfocus.sim.kinematic`, which are other things.
+_RENAMED = {"Frame": "TraceFrame", "RobotSpec": "RobotInfo", "RobotState": "RobotPose"}
+
+if not TYPE_CHECKING:  # mypy is not told, so that a use of an old name fails type checking
+    def __getattr__(name: str) -> Any:
+        """An old name still works, with a DeprecationWarning that says the new one (PEP 562)."""
+        new = _RENAMED.get(name)
+        if new is None:
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+        warnings.warn(f"{__name__}.{name} is deprecated and will be removed in the next "
+                      f"release; use {__name__}.{new}", DeprecationWarning, stacklevel=2)
+        return globals()[new]

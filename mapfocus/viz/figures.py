@@ -1,27 +1,43 @@
-"""Figures of a sweep: Fig. 6 and Fig. 7 of the paper, behaviour switches, Fig. 3 measured.
+"""Drawing figures from plain data: points with intervals, lines over categories, heat maps.
 
-Every function takes plain rows (see :mod:`mapfocus.experiments.report`) and an output
-directory, writes PNG and SVG files and returns their paths; nothing is
-written when the rows do not support the figure. :func:`plot_all` draws
-whatever the rows support.
+This module knows nothing about runs, sweeps or statistics: it is handed the
+numbers to draw and draws them. :mod:`mapfocus.experiments.figures` turns a
+sweep's rows into those numbers (restricted means, confidence intervals,
+focus advantages) and calls the functions here, so the layer below the
+experiments stays free of them and matplotlib stays in :mod:`mapfocus.viz`.
 
-What the points are
-    Times (first item home, mission completion) are right-censored at the
-    time limit, so the points are **Kaplan-Meier restricted means** up to the
-    limit (the mean of ``min(T, limit)``) with their 95% t-based intervals;
-    without censoring that is the plain mean and its t interval. A point with
-    censored runs is drawn hollow and labelled with the count ("3/30 cens."),
-    since its true mean is higher than drawn. Behaviour switches per
-    robot-minute are plain means with t intervals.
+The pieces
+    * :class:`Labels` -- the title and axis labels of one panel.
+    * :class:`IntervalSeries` and :func:`interval_figure` -- one line per
+      series of points ``(x, y)``, each with its confidence interval drawn as
+      an error bar. A series that says how many of a point's runs were
+      censored draws that point hollow and tags it ``"3/30 cens."``: its true
+      mean is higher than drawn.
+    * :class:`Line`, :class:`LinePanel` and :func:`category_lines_figure` --
+      side-by-side panels of lines over named categories (``off``, ``0.5``,
+      ``1`` ...), one colour per line, the same colour in every panel.
+    * :class:`Heatmap` and :func:`diverging_heatmaps` -- side-by-side grids of
+      values on a diverging colour map centred on zero, each cell written out.
+    * :func:`save_figure` -- a figure as PNG and SVG, the same bytes for the
+      same figure.
 
-Rows from different ``(content_hash, code_hash)`` groups are never drawn in
-one figure: the single-figure functions refuse them, and :func:`plot_all`
-draws each group into its own subdirectory.
+A figure is built, then saved::
 
-Only the Agg canvas is used (no ``pyplot``), as in :mod:`mapfocus.viz.graphdraw`. Texts
-carry a ``gid`` (``title``, ``xlabel``, ``ylabel``, ``legend``, ``note``,
-``cell:...``) that the SVG keeps as element ids. The core never imports this
-module.
+    >>> on = IntervalSeries("on", "focus on", "#1f77b4", x=(2, 3), y=(50.0, 41.0),
+    ...                     low=(45.0, 37.0), high=(55.0, 45.0))
+    >>> fig = interval_figure([on], Labels("Completion", "team size (robots)", "time (s)"),
+    ...                       xticks=(2, 3), note="mean, 95% CI")
+    >>> [t.get_text() for t in fig.texts]
+    ['mean, 95% CI']
+    >>> fig.axes[0].get_title()
+    'Completion'
+
+Only the Agg canvas is used (no ``pyplot``), as in :mod:`mapfocus.viz.graphdraw`, so
+drawing never touches the process's matplotlib backend. Texts carry a ``gid``
+(``title``, ``xlabel``, ``ylabel``, ``legend``, ``note``, ``suptitle``,
+``censored:KEY:I``, ``cell:KEY:I:J``; the second panel's labels are
+``title2``, ``xlabel2``, ``ylabel2``) that the SVG keeps as element ids, so
+tests can find them.
 """
 
 from __future__ import annotations
@@ -29,41 +45,142 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import matplotlib
 import numpy as np
+import numpy.typing as npt
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import TwoSlopeNorm
 from matplotlib.figure import Figure
 from matplotlib.layout_engine import ConstrainedLayoutEngine
 
-from mapfocus.experiments import stats
-from mapfocus.experiments.report import (
-    COMPLETION,
-    FIRST,
-    Row,
-    Setting,
-    by_size,
-    group_rows,
-    rate_label,
-    settings,
-    single_group,
-    switches_per_robot_minute,
-    tau_of,
-    times,
-)
+from mapfocus.errors import MapFocusError
 
-__all__ = ["advantage_map", "fig6", "fig7", "plot_all", "strength_curve", "switches"]
+__all__ = [
+    "FigureDataError",
+    "Heatmap",
+    "IntervalSeries",
+    "Labels",
+    "Line",
+    "LinePanel",
+    "category_lines_figure",
+    "diverging_heatmaps",
+    "interval_figure",
+    "save_figure",
+]
 
 PathLike = str | os.PathLike[str]
-COLORS = {"on": "#1f77b4", "off": "#d62728"}
-LABELS = {"on": "Map Focuser on", "off": "Map Focuser off (IsLocal always true)"}
+_SIZE = (7.0, 4.6)  # inches: a one-panel figure
 
 
-def _figure(size: tuple[float, float] = (7.0, 4.6)) -> Figure:
+class FigureDataError(MapFocusError, ValueError):
+    """The data handed to a figure does not fit together (e.g. 3 x values for 2 y values)."""
+
+
+# -- the data ----------------------------------------------------------------------------------
+@dataclass(frozen=True, slots=True)
+class Labels:
+    """What a panel says: its title and the labels of its x and y axes (with units)."""
+
+    title: str
+    xlabel: str
+    ylabel: str
+
+
+@dataclass(frozen=True, slots=True)
+class IntervalSeries:
+    """Points ``(x[i], y[i])``, each with its confidence interval ``[low[i], high[i]]``.
+
+    ``key`` names the series in the gids of its texts, ``label`` in the
+    legend. A bound that is NaN (an interval of one run) draws no bar on that
+    side. ``censored`` -- ``(censored runs, runs)`` per point, or None when the
+    measure cannot be censored -- makes a point with censored runs hollow and
+    tagged; the tag goes above the point when ``tag_above``, else below, so
+    two series' tags keep apart. ``dodge`` shifts the series along x so that
+    two series at the same x do not hide each other's bars.
+
+    >>> IntervalSeries("on", "on", "blue", x=(1, 2), y=(3.0,), low=(2.0,), high=(4.0,))
+    Traceback (most recent call last):
+    ...
+    mapfocus.viz.figures.FigureDataError: series 'on': 2 x values, but 1 y, 1 low, 1 high
+    """
+
+    key: str
+    label: str
+    color: str
+    x: Sequence[float]
+    y: Sequence[float]
+    low: Sequence[float]
+    high: Sequence[float]
+    censored: Sequence[tuple[int, int]] | None = None
+    dodge: float = 0.0
+    tag_above: bool = True
+
+    def __post_init__(self) -> None:
+        lengths = [len(self.y), len(self.low), len(self.high)]
+        what = ["y", "low", "high"]
+        if self.censored is not None:
+            lengths.append(len(self.censored))
+            what.append("censored")
+        if any(n != len(self.x) for n in lengths):
+            told = ", ".join(f"{n} {w}" for n, w in zip(lengths, what, strict=True))
+            raise FigureDataError(f"series {self.key!r}: {len(self.x)} x values, but {told}")
+
+
+@dataclass(frozen=True, slots=True)
+class Line:
+    """One line of a :class:`LinePanel`: ``y[i]`` at category number ``x[i]``."""
+
+    label: str
+    x: Sequence[int]
+    y: Sequence[float]
+
+    def __post_init__(self) -> None:
+        if len(self.x) != len(self.y):
+            raise FigureDataError(f"line {self.label!r}: {len(self.x)} x values, "
+                                  f"but {len(self.y)} y")
+
+
+@dataclass(frozen=True, slots=True)
+class LinePanel:
+    """One panel of :func:`category_lines_figure`: its labels and its lines."""
+
+    labels: Labels
+    lines: Sequence[Line]
+
+
+@dataclass(frozen=True, slots=True)
+class Heatmap:
+    """A grid of ``values`` (rows x columns, NaN for an empty cell) with named rows and columns.
+
+    ``key`` names the grid in its cells' gids (``cell:KEY:ROW:COLUMN``);
+    ``cell_format`` formats each value written in its cell.
+    """
+
+    key: str
+    labels: Labels
+    values: npt.ArrayLike
+    xticklabels: Sequence[str]
+    yticklabels: Sequence[str]
+    colorbar_label: str
+    cell_format: str = "+.0f"
+
+    def grid(self) -> npt.NDArray[np.float64]:
+        """The values as a 2-D float array, checked against the tick labels."""
+        grid = np.asarray(self.values, dtype=np.float64)
+        if grid.shape != (len(self.yticklabels), len(self.xticklabels)):
+            raise FigureDataError(f"heat map {self.key!r}: values of shape {grid.shape}, but "
+                                  f"{len(self.yticklabels)} row and {len(self.xticklabels)} "
+                                  "column labels")
+        return grid
+
+
+# -- shared ------------------------------------------------------------------------------------
+def _figure(size: tuple[float, float] = _SIZE) -> Figure:
     fig = Figure(figsize=size, dpi=100)
     # constrained layout, leaving a strip at the bottom for the note
     fig.set_layout_engine(ConstrainedLayoutEngine(rect=(0.0, 0.04, 1.0, 0.96)))
@@ -71,259 +188,167 @@ def _figure(size: tuple[float, float] = (7.0, 4.6)) -> Figure:
     return fig
 
 
-def _save(fig: Figure, out_dir: PathLike, stem: str) -> list[Path]:
+def save_figure(fig: Figure, out_dir: PathLike, stem: str) -> list[Path]:
+    """Write ``fig`` as ``out_dir/stem.png`` and ``out_dir/stem.svg``; returns both paths.
+
+    ``out_dir`` is made if missing. No dates, versions or random ids are
+    written, so the same figure gives the same bytes.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
     for suffix in (".png", ".svg"):
         path = out / f"{stem}{suffix}"
-        # no dates, versions or random ids: the same rows give the same bytes
         metadata: dict[str, Any] = {"Date": None} if suffix == ".svg" else {"Software": None}
+        # a fixed salt: the SVG's generated ids are the same from run to run
         with matplotlib.rc_context({"svg.hashsalt": "mapfocus"}):
             fig.savefig(path, format=suffix[1:], metadata=metadata)
         paths.append(path)
     return paths
 
 
-def _label(ax: Axes, title: str, xlabel: str, ylabel: str) -> None:
-    ax.set_title(title).set_gid("title")
-    ax.set_xlabel(xlabel).set_gid("xlabel")
-    ax.set_ylabel(ylabel).set_gid("ylabel")
+def _label(ax: Axes, labels: Labels, gid_suffix: str = "") -> None:
+    ax.set_title(labels.title).set_gid("title" + gid_suffix)
+    ax.set_xlabel(labels.xlabel).set_gid("xlabel" + gid_suffix)
+    ax.set_ylabel(labels.ylabel).set_gid("ylabel" + gid_suffix)
     ax.grid(True, alpha=0.3)
 
 
 def _legend(ax: Axes, **kw: Any) -> None:
-    leg = ax.legend(**kw)
-    leg.set_gid("legend")
+    ax.legend(**kw).set_gid("legend")
 
 
-def _stem(name: str, s: Setting, many: bool) -> str:
-    return f"{name}_{s.slug}" if many else name
+def _note(fig: Figure, text: str) -> None:
+    """The small grey line at the bottom that says what the points are."""
+    fig.text(0.01, 0.002, text, fontsize=7, color="dimgray", ha="left",
+             va="bottom").set_gid("note")
 
 
-def _base_settings(rows: Sequence[Row], what: str) -> list[Setting]:
-    return settings(single_group(rows, what))
+# -- points with intervals ---------------------------------------------------------------------
+def _bars(s: IntervalSeries) -> list[list[float]]:
+    """Error bar lengths below and above each point; an unknown bound draws none."""
+    below = [y - lo if not math.isnan(lo) else 0.0 for y, lo in zip(s.y, s.low, strict=True)]
+    above = [hi - y if not math.isnan(hi) else 0.0 for y, hi in zip(s.y, s.high, strict=True)]
+    return [below, above]
 
 
-def _time_figure(s: Setting, field: str, title: str, ylabel: str) -> Figure:
+def _censored_points(ax: Axes, s: IntervalSeries, xs: Sequence[float]) -> bool:
+    """Filled points, hollow tagged ones where runs were censored; True if any were."""
+    assert s.censored is not None
+    ys = list(s.y)
+    full = [i for i, (c, _) in enumerate(s.censored) if c == 0]
+    part = [i for i, (c, _) in enumerate(s.censored) if c > 0]
+    ax.plot([xs[i] for i in full], [ys[i] for i in full], "o", color=s.color, ms=6)
+    if not part:
+        return False
+    ax.plot([xs[i] for i in part], [ys[i] for i in part], "o", mfc="white",
+            mec=s.color, mew=1.5, ms=7)
+    for i in part:
+        censored, runs = s.censored[i]
+        ax.annotate(f"{censored}/{runs} cens.", (xs[i], ys[i]), textcoords="offset points",
+                    xytext=(4, 6 if s.tag_above else -12), fontsize=7,
+                    color=s.color).set_gid(f"censored:{s.key}:{i}")
+    return True
+
+
+def interval_figure(series: Sequence[IntervalSeries], labels: Labels, *,
+                    xticks: Sequence[float], note: str, y_from_zero: bool = False) -> Figure:
+    """One panel, a line per series: each point with its confidence interval as an error bar.
+
+    A series with ``censored`` counts draws its line without markers, then
+    its points filled, or hollow and tagged where runs were censored; the
+    legend then explains the hollow points. A series without draws a marker
+    at every point. ``y_from_zero`` pins the y axis at 0 (for rates, which
+    cannot be negative). ``note`` is written small at the bottom: say there
+    what the points and intervals are.
+    """
     fig = _figure()
     ax = fig.add_subplot()
-    tau = tau_of(list(s.on) + list(s.off))
-    any_cens = False
-    offsets = {"on": -0.06, "off": 0.06}
-    for focus, rows in (("on", s.on), ("off", s.off)):
-        groups = by_size(rows)
-        if not groups:
+    any_censored = False
+    for s in series:
+        xs = [x + s.dodge for x in s.x]
+        if s.censored is None:
+            ax.errorbar(xs, list(s.y), yerr=_bars(s), color=s.color, marker="o", capsize=3,
+                        label=s.label)
             continue
-        xs, ms, lo, hi, cens = [], [], [], [], []
-        for k, rs in groups.items():
-            r = stats.km_restricted_mean(*times(rs, field), tau=tau)
-            xs.append(k + offsets[focus])
-            ms.append(r.estimate)
-            lo.append(r.estimate - r.low if not math.isnan(r.low) else 0.0)
-            hi.append(r.high - r.estimate if not math.isnan(r.high) else 0.0)
-            cens.append((r.censored, r.n))
-        color = COLORS[focus]
-        ax.errorbar(xs, ms, yerr=[lo, hi], color=color, marker="none", capsize=3, lw=1.5,
-                    label=LABELS[focus])
-        full = [i for i, (c, _) in enumerate(cens) if c == 0]
-        part = [i for i, (c, _) in enumerate(cens) if c > 0]
-        ax.plot([xs[i] for i in full], [ms[i] for i in full], "o", color=color, ms=6)
-        if part:
-            any_cens = True
-            ax.plot([xs[i] for i in part], [ms[i] for i in part], "o", mfc="white",
-                    mec=color, mew=1.5, ms=7)
-            for i in part:
-                ax.annotate(f"{cens[i][0]}/{cens[i][1]} cens.", (xs[i], ms[i]),
-                            textcoords="offset points", xytext=(4, 6 if focus == "on" else -12),
-                            fontsize=7, color=color).set_gid(f"censored:{focus}:{i}")
-    sizes = sorted(set(by_size(s.on)) | set(by_size(s.off)))
-    ax.set_xticks(sizes)
-    _label(ax, title, "team size (robots)", ylabel)
-    if any_cens:
+        ax.errorbar(xs, list(s.y), yerr=_bars(s), color=s.color, marker="none", capsize=3,
+                    lw=1.5, label=s.label)
+        any_censored = _censored_points(ax, s, xs) or any_censored
+    ax.set_xticks(list(xticks))
+    _label(ax, labels)
+    if y_from_zero:
+        ax.set_ylim(bottom=0)
+    if any_censored:  # a legend entry for the hollow points, which have no series of their own
         ax.plot([], [], "o", mfc="white", mec="gray", label="some runs censored at the limit")
     _legend(ax, fontsize=8)
-    note = (f"Kaplan-Meier restricted mean up to the {tau:g} s limit, 95% CI; "
-            f"{s.label}")
-    fig.text(0.01, 0.002, note, fontsize=7, color="dimgray", ha="left",
-             va="bottom").set_gid("note")
+    _note(fig, note)
     return fig
 
 
-def _times_plots(rows: Sequence[Row], out_dir: PathLike, name: str, field: str, title: str,
-                 ylabel: str) -> list[Path]:
-    sets = [s for s in _base_settings(rows, name) if s.on or s.off]
-    paths: list[Path] = []
-    for s in sets:
-        fig = _time_figure(s, field, title, ylabel)
-        paths += _save(fig, out_dir, _stem(name, s, len(sets) > 1))
-    return paths
+# -- lines over categories ---------------------------------------------------------------------
+def category_lines_figure(categories: Sequence[str], panels: Sequence[LinePanel], *,
+                          title: str, note: str, shaded: Sequence[int] = (),
+                          size: tuple[float, float] = (10.0, 4.4)) -> Figure:
+    """Panels side by side, each with lines over the same ``categories`` on x.
 
-
-def fig6(rows: Sequence[Row], out_dir: PathLike) -> list[Path]:
-    """Fig. 6: time to bring the first item home vs team size, focus on and off."""
-    return _times_plots(rows, out_dir, "fig6", FIRST,
-                        "Fig. 6: time to bring the first item home",
-                        "time to first item home (s)")
-
-
-def fig7(rows: Sequence[Row], out_dir: PathLike) -> list[Path]:
-    """Fig. 7: mission completion time vs team size, focus on and off."""
-    return _times_plots(rows, out_dir, "fig7", COMPLETION,
-                        "Fig. 7: mission completion time", "mission completion time (s)")
-
-
-def switches(rows: Sequence[Row], out_dir: PathLike) -> list[Path]:
-    """Behaviour switches per robot-minute vs team size, focus on and off."""
-    sets = [s for s in _base_settings(rows, "switches") if s.on or s.off]
-    paths: list[Path] = []
-    for s in sets:
-        fig = _figure()
-        ax = fig.add_subplot()
-        for focus, rs_all in (("on", s.on), ("off", s.off)):
-            groups = by_size(rs_all)
-            if not groups:
-                continue
-            xs = list(groups)
-            cis = [stats.mean_ci([switches_per_robot_minute(r) for r in rs])
-                   for rs in groups.values()]
-            ms = [c[0] for c in cis]
-            err = [[0.0 if math.isnan(c[1]) else c[0] - c[1] for c in cis],
-                   [0.0 if math.isnan(c[2]) else c[2] - c[0] for c in cis]]
-            ax.errorbar(xs, ms, yerr=err, color=COLORS[focus], marker="o", capsize=3,
-                        label=LABELS[focus])
-        ax.set_xticks(sorted(set(by_size(s.on)) | set(by_size(s.off))))
-        _label(ax, "Behaviour switches per robot-minute", "team size (robots)",
-               "behaviour switches per robot-minute (1/min)")
-        ax.set_ylim(bottom=0)
-        _legend(ax, fontsize=8)
-        fig.text(0.01, 0.002, f"mean, 95% CI; {s.label}", fontsize=7, color="dimgray",
-                 ha="left", va="bottom").set_gid("note")
-        paths += _save(fig, out_dir, _stem("switches", s, len(sets) > 1))
-    return paths
-
-
-def strength_curve(rows: Sequence[Row], out_dir: PathLike) -> list[Path]:
-    """Fig. 3 measured: focus strength (off, then weak to strong) vs completion and switches.
-
-    One line per team size; drawn for each compute rate whose focus-on runs
-    have at least two strengths.
+    Line ``j`` of every panel has the ``j``-th colour of a sequential map
+    (viridis), so one thing (a team size, say) has one colour throughout; the
+    legend, in the last panel, names them. The categories numbered in
+    ``shaded`` get a grey band (a reference column, e.g. "off"). ``title``
+    is the figure's, above the panels.
     """
-    rows = single_group(rows, "strength_curve")
-    base = [r for r in rows if not r.get("ablation")]
-    rates = sorted({r.get("compute_rate") for r in base},
-                   key=lambda v: (0, 0.0) if v is None else (1, float(v)))
-    todo = []
-    for rate in rates:
-        at = [r for r in base if r.get("compute_rate") == rate]
-        strengths = sorted({float(r["strength"]) for r in at
-                            if r["focus"] == "on" and r.get("strength") is not None})
-        if len(strengths) >= 2:
-            todo.append((rate, at, strengths))
-    paths: list[Path] = []
-    for rate, at, strengths in todo:
-        tau = tau_of(at)
-        fig = _figure((10.0, 4.4))
-        ax_t, ax_s = fig.subplots(1, 2)
-        columns: list[tuple[str, list[Row]]] = [
-            ("off", [r for r in at if r["focus"] == "off"])]
-        columns += [(f"{v:g}", [r for r in at if r["focus"] == "on"
-                                and r.get("strength") is not None and float(r["strength"]) == v])
-                    for v in strengths]
-        sizes = sorted({int(r["robots"]) for r in at})
-        cmap = matplotlib.colormaps["viridis"]
-        for j, k in enumerate(sizes):
-            color = cmap(j / max(1, len(sizes) - 1))
-            xt, yt, xs, ys = [], [], [], []
-            for i, (_, rs) in enumerate(columns):
-                here = [r for r in rs if int(r["robots"]) == k]
-                if not here:
-                    continue
-                xt.append(i)
-                yt.append(stats.km_restricted_mean(*times(here, COMPLETION), tau=tau).estimate)
-                xs.append(i)
-                ys.append(float(np.mean([switches_per_robot_minute(r) for r in here])))
-            ax_t.plot(xt, yt, "o-", color=color, label=f"{k} robots")
-            ax_s.plot(xs, ys, "o-", color=color, label=f"{k} robots")
-        for ax in (ax_t, ax_s):
-            ax.set_xticks(range(len(columns)), [c for c, _ in columns])
-            ax.axvspan(-0.3, 0.3, color="0.92", zorder=0)
-        _label(ax_t, "Completion time vs focus strength", "focus strength (off = no focus)",
-               "mission completion time (s)")
-        ax_s.set_title("Behaviour switches vs focus strength").set_gid("title2")
-        ax_s.set_xlabel("focus strength (off = no focus)").set_gid("xlabel2")
-        ax_s.set_ylabel("behaviour switches per robot-minute (1/min)").set_gid("ylabel2")
-        ax_s.grid(True, alpha=0.3)
-        _legend(ax_s, fontsize=7, ncols=2)
-        fig.suptitle("Fig. 3 measured: reactive (weak focus) to deliberative (strong focus)"
-                     ).set_gid("suptitle")
-        fig.text(0.01, 0.002, f"completion: KM restricted mean up to {tau:g} s; switches: mean; "
-                 f"compute rate {rate_label(rate)}", fontsize=7, color="dimgray",
-                 ha="left", va="bottom").set_gid("note")
-        many = len(todo) > 1
-        stem = f"strength_rate-{'free' if rate is None else f'{rate:g}'}" if many else "strength"
-        paths += _save(fig, out_dir, stem)
-    return paths
+    fig = _figure(size)
+    axes = fig.subplots(1, len(panels), squeeze=False)[0]
+    cmap = matplotlib.colormaps["viridis"]
+    for number, (ax, panel) in enumerate(zip(axes, panels, strict=True)):
+        for j, line in enumerate(panel.lines):
+            ax.plot(list(line.x), list(line.y), "o-",
+                    color=cmap(j / max(1, len(panel.lines) - 1)), label=line.label)
+        ax.set_xticks(range(len(categories)), list(categories))
+        for i in shaded:
+            ax.axvspan(i - 0.3, i + 0.3, color="0.92", zorder=0)
+        _label(ax, panel.labels, "" if number == 0 else str(number + 1))
+    _legend(axes[-1], fontsize=7, ncols=2)
+    fig.suptitle(title).set_gid("suptitle")
+    _note(fig, note)
+    return fig
 
 
-def advantage_map(rows: Sequence[Row], out_dir: PathLike) -> list[Path]:
-    """Heatmap of the focus advantage over team size x compute rate (and strength).
+# -- heat maps ---------------------------------------------------------------------------------
+def _heatmap(fig: Figure, ax: Axes, heatmap: Heatmap, gid_suffix: str) -> None:
+    grid = heatmap.grid()
+    # symmetric limits around 0: the colour says the sign, its depth the size
+    span = float(np.nanmax(np.abs(grid))) if np.isfinite(grid).any() else 1.0
+    span = span or 1.0
+    im = ax.imshow(grid, cmap="RdBu", norm=TwoSlopeNorm(0.0, -span, span), aspect="auto")
+    rows, columns = grid.shape
+    for i in range(rows):
+        for j in range(columns):
+            if np.isfinite(grid[i, j]):
+                ax.text(j, i, format(grid[i, j], heatmap.cell_format), ha="center",
+                        va="center", fontsize=7,
+                        color="black").set_gid(f"cell:{heatmap.key}:{i}:{j}")
+    ax.set_xticks(range(columns), list(heatmap.xticklabels))
+    ax.set_yticks(range(rows), list(heatmap.yticklabels))
+    ax.set_title(heatmap.labels.title).set_gid("title" + gid_suffix)
+    ax.set_xlabel(heatmap.labels.xlabel).set_gid("xlabel" + gid_suffix)
+    ax.set_ylabel(heatmap.labels.ylabel).set_gid("ylabel" + gid_suffix)
+    fig.colorbar(im, ax=ax, shrink=0.9).set_label(heatmap.colorbar_label)
 
-    Cell: Kaplan-Meier restricted mean off minus on (s); blue where focus is
-    faster, red where it is slower. Left: completion, right: first item home.
+
+def diverging_heatmaps(heatmaps: Sequence[Heatmap], *, note: str) -> Figure:
+    """Heat maps side by side, blue above zero and red below, each cell's value written in it.
+
+    Each map's colours span ``[-m, m]``, ``m`` its largest absolute value, so
+    white is zero in every map; each has its own colour bar. The figure grows
+    with the first map's number of rows and columns.
     """
-    sets = [s for s in _base_settings(rows, "advantage_map") if s.on and s.off]
-    if not sets:
-        return []
-    sizes = sorted({k for s in sets for k in set(by_size(s.on)) & set(by_size(s.off))})
-    fig = _figure((2.0 * (0.5 * len(sizes) + 2.5), 2.5 + 0.45 * len(sets)))
-    axes = fig.subplots(1, 2)
-    for ax, field, what in ((axes[0], COMPLETION, "mission completion"),
-                            (axes[1], FIRST, "first item home")):
-        grid = np.full((len(sets), len(sizes)), np.nan)
-        for i, s in enumerate(sets):
-            tau = tau_of(list(s.on) + list(s.off))
-            on_s, off_s = by_size(s.on), by_size(s.off)
-            for j, k in enumerate(sizes):
-                if k in on_s and k in off_s:
-                    a = stats.km_restricted_mean(*times(on_s[k], field), tau=tau).estimate
-                    b = stats.km_restricted_mean(*times(off_s[k], field), tau=tau).estimate
-                    grid[i, j] = b - a
-        span = float(np.nanmax(np.abs(grid))) if np.isfinite(grid).any() else 1.0
-        span = span or 1.0
-        im = ax.imshow(grid, cmap="RdBu", norm=TwoSlopeNorm(0.0, -span, span), aspect="auto")
-        for i in range(len(sets)):
-            for j in range(len(sizes)):
-                if np.isfinite(grid[i, j]):
-                    ax.text(j, i, f"{grid[i, j]:+.0f}", ha="center", va="center", fontsize=7,
-                            color="black").set_gid(f"cell:{field}:{i}:{j}")
-        ax.set_xticks(range(len(sizes)), [str(k) for k in sizes])
-        ax.set_yticks(range(len(sets)), [
-            rate_label(s.compute_rate) + ("" if s.strength is None else f", str. {s.strength:g}")
-            for s in sets])
-        gid = "" if field == COMPLETION else "2"
-        ax.set_title(f"Focus advantage: {what}").set_gid("title" + gid)
-        ax.set_xlabel("team size (robots)").set_gid("xlabel" + gid)
-        ax.set_ylabel("compute rate (Selector work units/s), strength").set_gid("ylabel" + gid)
-        cb = fig.colorbar(im, ax=ax, shrink=0.9)
-        cb.set_label("off − on (s); > 0: focus faster")
-    fig.text(0.01, 0.002, "KM restricted means up to the time limit; blue: focus helps, "
-             "red: focus hurts (tests in the report)", fontsize=7, color="dimgray",
-             ha="left", va="bottom").set_gid("note")
-    return _save(fig, out_dir, "advantage_map")
-
-
-def plot_all(rows: Sequence[Row], out_dir: PathLike) -> list[Path]:
-    """Every figure the rows support; one subdirectory per (content, code) hash group if several."""
-    rows = list(rows)
-    if not rows:
-        return []
-    groups = group_rows(rows)
-    paths: list[Path] = []
-    for (content, code), rs in groups.items():
-        target = Path(out_dir)
-        if len(groups) > 1:
-            target = target / f"{content[:12]}-{code[:12]}"
-        for draw in (fig6, fig7, switches, strength_curve, advantage_map):
-            paths += draw(rs, target)
-    return paths
+    if not heatmaps:
+        raise FigureDataError("no heat maps to draw")
+    rows, columns = heatmaps[0].grid().shape
+    fig = _figure((len(heatmaps) * (0.5 * columns + 2.5), 2.5 + 0.45 * rows))
+    axes = fig.subplots(1, len(heatmaps), squeeze=False)[0]
+    for number, (ax, heatmap) in enumerate(zip(axes, heatmaps, strict=True)):
+        _heatmap(fig, ax, heatmap, "" if number == 0 else str(number + 1))
+    _note(fig, note)
+    return fig
