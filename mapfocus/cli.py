@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
@@ -131,7 +132,6 @@ def _cmd_schema(args: argparse.Namespace) -> int:
 
 def _cmd_graph(args: argparse.Namespace) -> int:
     from mapfocus.lang.rules import load_rules
-    from mapfocus.viz import graphdraw as draw
     from mapfocus.viz import graphs
 
     rules = load_rules(args.file)
@@ -147,7 +147,13 @@ def _cmd_graph(args: argparse.Namespace) -> int:
         graph, kind = graphs.fsa_graph(rules.selector), "fsa"
     else:
         graph, kind = graphs.behaviour_graph(rules.behaviours), "behaviours"
-    draw.render(graph, args.output, kind=kind, title=args.title)  # type: ignore[arg-type]
+    suffix = os.path.splitext(args.output)[1].lower()
+    if suffix in graphs.DATA_WRITERS:  # graphs as data need no matplotlib (the core install)
+        graphs.DATA_WRITERS[suffix](graph, args.output)
+    else:
+        from mapfocus.viz import graphdraw as draw
+
+        draw.render(graph, args.output, kind=kind, title=args.title)  # type: ignore[arg-type]
     print(f"wrote {args.output} ({kind}: {graph.number_of_nodes()} nodes, "
           f"{graph.number_of_edges()} edges)")
     return EXIT_OK

@@ -95,10 +95,8 @@ def render(graph: nx.Graph, out_path: str, *, kind: Kind, title: str | None = No
         raise RenderError(f"cannot write {out_path!r}: unknown suffix {suffix or '(none)'!r}; "
                           f"use one of {', '.join(SUFFIXES)}")
     _check_kind(graph, kind)
-    writers: Mapping[str, Callable[[nx.Graph, str], None]] = {
-        ".dot": graphs.write_dot, ".graphml": graphs.write_graphml, ".json": graphs.write_json}
-    if suffix in writers:
-        writers[suffix](graph, out_path)
+    if suffix in graphs.DATA_WRITERS:
+        graphs.DATA_WRITERS[suffix](graph, out_path)
         return
     fig = figure(graph, kind=kind, title=title)
     # No dates, versions or random ids: the same graph gives the same bytes.

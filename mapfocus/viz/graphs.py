@@ -34,7 +34,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 import networkx as nx
@@ -46,6 +46,7 @@ from mapfocus.lang.selector import SelectorSpec, State
 
 __all__ = [
     "COMPOSITE_SYMBOLS",
+    "DATA_WRITERS",
     "behaviour_graph",
     "fsa_graph",
     "graphml_safe",
@@ -476,3 +477,9 @@ def write_dot(graph: nx.Graph, path: str | os.PathLike[str]) -> None:
     """Write :func:`to_dot` of ``graph`` to ``path`` (UTF-8)."""
     with open(path, "w", encoding="utf-8") as f:
         f.write(to_dot(graph))
+
+
+DATA_WRITERS: dict[str, Callable[[nx.Graph, str | os.PathLike[str]], None]] = {
+    ".dot": write_dot, ".graphml": write_graphml, ".json": write_json}
+"""The graph-as-data formats, by file suffix: written without matplotlib."""
+
