@@ -21,6 +21,7 @@ from mapfocus.diagnostics import Diagnostics
 from mapfocus.lang import behaviourfiles as bf
 from mapfocus.lang import rules as rules_module
 from mapfocus.lang import selector as sel
+from mapfocus.lang.focusspec import FOCUS
 from mapfocus.lang.jsonschemas import SCHEMAS, file_schema
 from mapfocus.lang.kinds import FILE_KINDS
 from mapfocus.lang.rules import check_rules
@@ -131,6 +132,8 @@ CASES = [
     Case("choose", sel.CHOICE, _selector("choice"), f"selector.states.a.rules[0].choose.{ADDED}"),
     Case("options", sel.OPTIONS, _selector("options"),
          f"selector.states.a.rules[0].choose.options.{ADDED}"),
+    Case("focus", FOCUS, f"version: 1\nkind: rules\nfocus:\n  metrics: {{item: everywhere}}\n"
+         f"  {ADDED}: 1\n", f"focus.{ADDED}"),
 ]
 
 

@@ -35,41 +35,51 @@ from typing import Any
 from mapfocus.diagnostics import Diagnostics, did_you_mean
 from mapfocus.focus.config import FocusConfig
 from mapfocus.focus.metrics import DEFAULT_REGISTRY, Metric, MetricRegistry, Param
-from mapfocus.lang.schema import INVALID, Bool, Field, Float, Invalid, Map, validate
+from mapfocus.lang.schema import (
+    INVALID,
+    AnySchema,
+    Bool,
+    Field,
+    Float,
+    Invalid,
+    Map,
+    MapOf,
+    OneOf,
+    Str,
+    validate,
+)
 from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, SeqNode
 from mapfocus.model.objecttypes import ObjectType, TypeRegistry
 
-__all__ = ["FOCUS_JSON_SCHEMA", "FOCUS_KEYS", "METRIC_JSON_SCHEMA", "parse_focus", "parse_metric"]
+__all__ = [
+    "FOCUS",
+    "FOCUS_JSON_SCHEMA",
+    "FOCUS_KEYS",
+    "METRIC_JSON_SCHEMA",
+    "METRIC_SPEC",
+    "parse_focus",
+    "parse_metric",
+]
 
-_SETTINGS = Map(
+#: A metric spec: a registered name, or {name: parameters} (the parameters
+#: are checked against the metric's manifest by the parser, not here).
+METRIC_SPEC = OneOf(Str(), MapOf(AnySchema(), min_len=1, max_len=1),
+                    doc="a registered metric name, or a mapping of one name to its parameters")
+#: The ``focus:`` section: the one declaration the parser's keys and the JSON
+#: Schema both come from.
+FOCUS = Map(
     {
-        "enabled": Field(Bool(), default=True, doc="false: IsLocal always true"),
+        "enabled": Field(Bool(), default=True, doc="false: IsLocal always true (focus off)"),
         "strength": Field(Float(min=0.0, max=1.0), default=1.0, doc="focus strength in [0, 1]"),
+        "default": Field(METRIC_SPEC),
+        "metrics": Field(MapOf(METRIC_SPEC), doc="object type -> metric"),
     },
-    name="focus settings",
+    name="focus section",
 )
-FOCUS_KEYS = ("enabled", "strength", "default", "metrics")
-
-#: A metric spec: a registered name, or {name: parameters}.
-METRIC_JSON_SCHEMA: dict[str, Any] = {
-    "description": "a registered metric name, or a mapping of one name to its parameters",
-    "oneOf": [
-        {"type": "string"},
-        {"type": "object", "minProperties": 1, "maxProperties": 1},
-    ],
-}
-FOCUS_JSON_SCHEMA: dict[str, Any] = {
-    "type": "object",
-    "properties": {
-        "enabled": {"type": "boolean", "default": True,
-                    "description": "false: IsLocal always true (focus off)"},
-        "strength": {"type": "number", "minimum": 0, "maximum": 1, "default": 1.0},
-        "default": METRIC_JSON_SCHEMA,
-        "metrics": {"type": "object", "additionalProperties": METRIC_JSON_SCHEMA,
-                    "description": "object type -> metric"},
-    },
-    "additionalProperties": False,
-}
+FOCUS_KEYS = tuple(FOCUS.fields)
+_SETTINGS = Map({k: FOCUS.fields[k] for k in ("enabled", "strength")}, name="focus settings")
+METRIC_JSON_SCHEMA: dict[str, Any] = METRIC_SPEC.to_json_schema()
+FOCUS_JSON_SCHEMA: dict[str, Any] = FOCUS.to_json_schema()
 
 
 def _join(path: str, key: str) -> str:
@@ -254,11 +264,12 @@ def parse_focus(node: Node, sink: Diagnostics, *, types: TypeRegistry,
     settings_node = MapNode(node.mark, tuple(
         (k, v) for k, v in node.entries if k.value in ("enabled", "strength")))
     settings = validate(settings_node, _SETTINGS, sink, key_path)
+    allowed = tuple(FOCUS.fields)  # what the declaration says now (JSON Schema alike)
     for key, _ in node.items():
-        if key not in FOCUS_KEYS:
+        if key not in allowed:
             kn = node.key_node(key)
             sink.error(kn.mark if kn else node.mark, "unknown-key", f"unknown key '{key}'",
-                       hint=did_you_mean(key, FOCUS_KEYS), key_path=_join(key_path, key))
+                       hint=did_you_mean(key, allowed), key_path=_join(key_path, key))
     metrics: dict[str, Metric] = dict(base.metrics) if base else {}
     default = base.default if base else None
     default_node = node.get("default")

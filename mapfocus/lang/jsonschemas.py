@@ -34,7 +34,7 @@ from collections.abc import Mapping, Sequence
 from typing import Final
 
 from mapfocus.lang.behaviourfiles import DEFINITIONS, NODE
-from mapfocus.lang.focusspec import FOCUS_JSON_SCHEMA
+from mapfocus.lang.focusspec import FOCUS
 from mapfocus.lang.kinds import FILE_KINDS, LAYERS, FileKind
 from mapfocus.lang.messagespec import MESSAGE_SCHEMA
 from mapfocus.lang.rules import SUPPORTED_VERSIONS, TOP_KEYS, TYPE_SCHEMA
@@ -68,7 +68,7 @@ def _sections() -> dict[str, JSONSchema]:
     (afresh on every call: what the declarations say now)."""
     return {
         **{key: {"$ref": f"#/$defs/{key}"} for key in _shared()},
-        "focus": FOCUS_JSON_SCHEMA,
+        "focus": FOCUS.to_json_schema(),
         "conditions": {**MapOf(Str()).to_json_schema(),
                        "description": "named conditions: name -> expression"},
         "selector": SELECTOR.to_json_schema(),

@@ -573,6 +573,8 @@ class MapOf(Schema[dict[str, V_co | Invalid]], Generic[V_co]):
     key: Schema[str] = field(default_factory=Str)
     #: The fewest entries allowed (a cooperative behaviour has two roles or more).
     min_len: int = 0
+    #: The most entries allowed (a metric spec names one metric), or None.
+    max_len: int | None = None
 
     def check(
         self, node: Node, sink: Diagnostics, key_path: str
@@ -581,6 +583,10 @@ class MapOf(Schema[dict[str, V_co | Invalid]], Generic[V_co]):
             return _type_error(sink, node, self.describe(), key_path)
         if len(node.entries) < self.min_len:
             message = f"expected at least {self.min_len} entries, got {len(node.entries)}"
+            sink.error(node.mark, "length", message, key_path=_where(key_path))
+            return INVALID
+        if self.max_len is not None and len(node.entries) > self.max_len:
+            message = f"expected at most {self.max_len} entries, got {len(node.entries)}"
             sink.error(node.mark, "length", message, key_path=_where(key_path))
             return INVALID
         out: dict[str, V_co | Invalid] = {}
@@ -602,6 +608,8 @@ class MapOf(Schema[dict[str, V_co | Invalid]], Generic[V_co]):
             out["propertyNames"] = names
         if self.min_len:
             out["minProperties"] = self.min_len
+        if self.max_len is not None:
+            out["maxProperties"] = self.max_len
         return out
 
 
