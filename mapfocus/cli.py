@@ -11,7 +11,7 @@ import json
 import os
 import sys
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from mapfocus.diagnostics import Diagnostic
 from mapfocus.errors import ConfigError, MapFocusError
@@ -111,12 +111,65 @@ def _cmd_metrics(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(rows, indent=2))
         return EXIT_OK
+    width = _text_width()
     for row in rows:
-        print(f"{row['name']}: {row['doc'].splitlines()[0] if row['doc'] else ''}")
+        print(_wrapped(f"{row['name']}: ", row["doc"], "", "    ", width))
         for pname, p in row["params"].items():
             default = "required" if p["required"] else f"default {p['default']!r}"
-            print(f"    {pname}: {p['kind']} ({default}){' - ' + p['doc'] if p['doc'] else ''}")
+            print(_wrapped(f"{pname}: {p['kind']} ({default}){' - ' if p['doc'] else ''}",
+                           p["doc"] or "", "    ", "        ", width))
     return EXIT_OK
+
+
+def _graph_error(path: str, code: str, message: str, hint: str | None,
+                 mark: Any = None) -> NoReturn:
+    """Raise a located ``mapfocus graph`` error (printed as a diagnostic, exit 1)."""
+    from mapfocus.diagnostics import Diagnostics, Mark
+
+    sink = Diagnostics()
+    sink.error(mark if mark is not None else Mark(path), code, message, hint=hint)
+    raise ConfigError(sink.sorted())
+
+
+def _graph_source(args: argparse.Namespace) -> tuple[str, str]:
+    """The rule or behaviour file ``graph`` draws and the label of its tree's root.
+
+    A scenario has no graph of its own: with ``--tree NAME`` (one of its robot
+    types or robot ids, checked) it stands for the rule file that robot runs;
+    without, the error says what to draw instead. Any other file is drawn
+    itself, ``--tree``'s name (default ``robot``) labelling the root.
+    """
+    from mapfocus.diagnostics import Diagnostics, did_you_mean
+    from mapfocus.lang.yamlsource import MapNode, load_yaml
+
+    root = load_yaml(args.file, diagnostics=Diagnostics(), keep_whole=True)
+    kind_node = root.get("kind") if isinstance(root, MapNode) else None
+    if getattr(kind_node, "value", None) != "scenario":
+        return args.file, args.tree or "robot"
+    from mapfocus.lang.scenario import load_scenario
+
+    scenario = load_scenario(args.file)
+    rules_file = os.path.relpath(scenario.rules)
+    rules_file = scenario.rules if rules_file.startswith("..") else rules_file
+    types = sorted(scenario.robot_types)
+    if args.tree is None:
+        _graph_error(args.file, "graph-scenario",
+                     "a scenario has no graph of its own (it places robots running rule "
+                     "files)",
+                     f"graph its rule file ({rules_file}) for its behaviours and Selector, or "
+                     f"add --tree ROBOT_TYPE for one robot's compiled tree (robot types: "
+                     f"{', '.join(types)})", getattr(kind_node, "mark", None))
+    robots = {r.id: r.type for r in scenario.robots()}
+    robot_type = robots.get(args.tree, args.tree)
+    if robot_type not in scenario.robot_types:
+        types_node = root.key_node("robot_types") if isinstance(root, MapNode) else None
+        _graph_error(args.file, "unknown-robot",
+                     f"--tree {args.tree}: the scenario has no robot type or robot id "
+                     f"'{args.tree}'",
+                     did_you_mean(args.tree, [*types, *robots]) or
+                     f"robot types: {', '.join(types)}; robot ids: {', '.join(sorted(robots))}",
+                     getattr(types_node, "mark", None))
+    return scenario.rules_for(robot_type), args.tree
 
 
 def _jsonable(value: Any) -> Any:
@@ -134,18 +187,27 @@ def _cmd_graph(args: argparse.Namespace) -> int:
     from mapfocus.lang.rules import load_rules
     from mapfocus.viz import graphs
 
-    rules = load_rules(args.file)
+    rules_file, label = _graph_source(args)
+    rules = load_rules(rules_file)
     if args.tree is not None:
         from mapfocus.robot.compiler import robot_spec
 
         if rules.selector is None:
-            print(f"mapfocus graph: error: {args.file} has no selector to compile",
+            print(f"mapfocus graph: error: {rules_file} has no selector to compile",
                   file=sys.stderr)
             return EXIT_USAGE
-        graph, kind = graphs.tree_graph(robot_spec(rules, args.tree)), "tree"
+        graph, kind = graphs.tree_graph(robot_spec(rules, label)), "tree"
     elif rules.selector is not None and args.what != "behaviours":
         graph, kind = graphs.fsa_graph(rules.selector), "fsa"
     else:
+        if not rules.behaviours.defs:
+            # A focus-only (or types-only) rule file: a graph of it would be
+            # empty, which says nothing; say what can be drawn instead.
+            _graph_error(args.file, "nothing-to-draw",
+                         f"{args.file} declares no behaviour and no selector: there is "
+                         "nothing to draw",
+                         "graph a behaviour file, or a rule file with a 'selector:' "
+                         "(its FSA, or --tree for its compiled tree)")
         graph, kind = graphs.behaviour_graph(rules.behaviours), "behaviours"
     suffix = os.path.splitext(args.output)[1].lower()
     if suffix in graphs.DATA_WRITERS:  # graphs as data need no matplotlib (the core install)
@@ -166,22 +228,51 @@ def _cmd_primitives(args: argparse.Namespace) -> int:
     plugins = Plugins.default()
     rows: list[dict[str, Any]] = [
         {"name": name, "kind": "action", "doc": m.doc,
-         "params": {k: _param_json(p) for k, p in m.params.items()}}
+         "params": {k: _param_json(p) for k, p in m.params.items()},
+         "requires": list(m.requires)}
         for name, m in plugins.actions.items()]
     rows += _condition_functions(plugins)
     if args.json:
         print(json.dumps(rows, indent=2))
         return EXIT_OK
+    width = _text_width()
     for kind in ("action", "function"):
         print(f"{kind}s:")
         for row in (r for r in rows if r["kind"] == kind):
-            first = row["doc"].splitlines()[0] if row["doc"] else ""
-            print(f"  {row['name']}: {first}")
+            print(_wrapped(f"{row['name']}: ", row["doc"], "  ", "      ", width))
+            if row.get("requires"):  # the capabilities a robot type needs to run it
+                print(f"      requires: {', '.join(row['requires'])}")
             for pname, p in row["params"].items():
                 default = "required" if p["required"] else f"default {p['default']!r}"
-                print(f"      {pname}: {p['kind']} ({default})")
+                doc = p.get("doc") or ""
+                print(_wrapped(f"{pname}: {p['kind']} ({default}){' - ' if doc else ''}", doc,
+                               "      ", "          ", width))
     print("locality metrics: see 'mapfocus metrics'")
     return EXIT_OK
+
+
+def _text_width() -> int:
+    """The width descriptions are wrapped to: the terminal's, kept readable."""
+    import shutil
+
+    return max(60, min(shutil.get_terminal_size((100, 24)).columns, 100))
+
+
+def _wrapped(head: str, doc: str, indent: str, hang: str, width: int) -> str:
+    """``head`` then the whole of ``doc`` (never cut), wrapped to ``width`` at
+    word boundaries: paragraphs (blank-line separated) are kept apart, the
+    lines within one are joined first (a docstring's own line breaks are not
+    the reader's)."""
+    import textwrap
+
+    paragraphs = [" ".join(p.split()) for p in doc.split("\n\n") if p.strip()] or [""]
+    lines = textwrap.wrap(head + paragraphs[0], width, initial_indent=indent,
+                          subsequent_indent=hang, break_long_words=False,
+                          break_on_hyphens=False) or [indent + head.rstrip()]
+    for paragraph in paragraphs[1:]:
+        lines += textwrap.wrap(paragraph, width, initial_indent=hang, subsequent_indent=hang,
+                               break_long_words=False, break_on_hyphens=False)
+    return "\n".join(lines)
 
 
 def _condition_functions(plugins: Plugins) -> list[dict[str, Any]]:
@@ -506,13 +597,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_schema)
 
     p = sub.add_parser("graph", help="draw behaviours, the Selector's FSA, or a compiled tree")
-    p.add_argument("file", metavar="FILE", help="a behaviour or rule file")
+    p.add_argument("file", metavar="FILE",
+                   help="a behaviour or rule file (or a scenario, with --tree)")
     p.add_argument("-o", "--output", required=True,
                    help="OUT.svg, .png, .dot, .graphml or .json")
     p.add_argument("--what", choices=("behaviours", "fsa"), default=None,
                    help="for a rule file with a selector: draw its behaviours instead of its FSA")
-    p.add_argument("--tree", metavar="ROBOT_TYPE", default=None,
-                   help="draw the compiled py_trees tree of a robot of this type")
+    p.add_argument("--tree", metavar="NAME", default=None,
+                   help="draw the compiled py_trees tree of a robot: for a scenario, NAME "
+                        "is one of its robot types or robot ids (checked); for a rule "
+                        "file, the label of the tree's root")
     p.add_argument("--title", default=None)
     p.set_defaults(func=_cmd_graph)
 

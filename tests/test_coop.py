@@ -328,6 +328,32 @@ def test_wait_for_mate_fails_unconfirmed_then_runs_until_the_mate_is_near(
     assert seen[-1][1] <= 0.8 and leader.position == Point(5.0, 5.0)
 
 
+def test_wait_for_mate_waits_for_the_heartbeat_of_a_mate_already_near() -> None:
+    """Regression (issue 11): a mate within ``distance`` when it is confirmed
+    has not declared its support yet (the confirm is still on the air): the
+    leader stands still until it has heard the mate's first heartbeat."""
+    world = world_of(("r1", (5.0, 5.0)), ("r2", (5.5, 5.0)), item_at=(5.0, 5.0))
+    leader, helper = Bot(world, "r1"), Bot(world, "r2")
+    assert leader.robot.grip()
+    call, answer = CallForHelp("call", leader.ctx), AnswerCall("answer", helper.ctx)
+    while leader.session.caller.state is not CallerState.CONFIRMED:
+        tick(world, [(leader, call), (helper, answer)])
+    wait = WaitForMate("wait", leader.ctx, distance=0.8)
+    support = Support("support", helper.ctx)
+    statuses: list[Status] = []
+    events: list[str] = []
+    for _ in range(10):
+        events += tick(world, [(leader, wait), (helper, support)])
+        statuses.append(wait.status)
+        if wait.status is SUCCESS:
+            break
+    # Near and confirmed, but not yet declared: RUNNING, then SUCCESS once heard.
+    assert statuses[0] is RUNNING and statuses[-1] is SUCCESS
+    assert all(s is RUNNING for s in statuses[:-1])
+    assert leader.session.caller.supported and leader.position == Point(5.0, 5.0)
+    assert sends(events, "heartbeat")[0].startswith("send r2#")  # the mate's came first
+
+
 def test_support_follows_the_leader_until_it_releases_me(
         pair: tuple[ScriptedWorld, Bot, Bot]) -> None:
     world, leader, helper = pair

@@ -139,6 +139,14 @@ MAIN: dict[str, Main] = {
     "cb-unknown-key.yaml": Main("unknown-key", 18, 5, "'complet' for 'complete'"),
     "cb-complete-syntax.yaml": Main("cond-syntax", 17, 27, "complete: 'a = b'"),
     # -- selector ----------------------------------------------------------------------
+    "sel-choose-players-not-a-filter.yaml": Main("choose-players", 12, 22,
+                                                 "players: carriers"),
+    "sel-choose-players-unknown-attribute.yaml": Main("cond-unknown-attribute", 12, 34,
+                                                      "robot_tipe in the players filter"),
+    "sel-choose-utility-not-a-number.yaml": Main("choose-utility", 14, 22,
+                                                 "utility: held_by (an id)"),
+    "sel-choose-utility-unknown-player-field.yaml": Main("cond-unknown-attribute", 14, 41,
+                                                         "outer.xx in a utility"),
     "sel-unknown-initial.yaml": Main("unknown-state", 9, 12, "initial: serching"),
     "sel-unreachable-state.yaml": Main("unreachable-state", 21, 5, "nothing leads to it"),
     "sel-dead-end-state.yaml": Main("dead-end-state", 16, 5, "no way out, not final"),
@@ -273,7 +281,7 @@ def test_several_mistakes_in_a_behaviour_file_are_all_reported_sorted() -> None:
         ("unknown-type", 9, 18),
         ("unknown-primitive", 11, 13),
         ("unknown-message", 14, 21),
-        ("param-type", 14, 31),
+        ("expr-type", 14, 31),  # to: 7 is an expression, a number where an id is wanted
         ("unknown-key", 16, 5),  # 'acton': the missing 'action' is not reported again
         ("memory", 21, 9),
         ("cond-syntax", 29, 58),

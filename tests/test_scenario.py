@@ -142,6 +142,40 @@ def test_explicit_members_and_a_type_of_its_own_rules() -> None:
     assert sc.rules_for("bot") == RULES
 
 
+_TEAM = "robot_types: {bot: {}}\n"
+
+
+def test_the_carry_rule_is_read_from_the_task_section() -> None:
+    sc = _text(_TEAM + "task:\n  supporters: 2\n  support_radius: 0.9\n"
+               "  opened_by: confirm\n  declared_by: answer_yes\n"
+               "  ended_by: [release, dismiss]\n")
+    assert sc.task == TaskSpec(support_radius=0.9, supporters=2, opened_by="confirm",
+                               declared_by="answer_yes", ended_by=("release", "dismiss"))
+    # Omitted: the handshake's own messages (None), one supporter -- today's rule.
+    assert _text(_TEAM).task == TaskSpec(1.2, 1, None, None, None)
+
+
+def test_the_carry_rule_names_declared_messages_with_the_fields_it_reads() -> None:
+    sink = Diagnostics()
+    text = HEADER + _TEAM + ("task:\n  supporters: 0\n  declared_by: heartbeet\n"
+                             "  opened_by: answer_yes\n  ended_by: [release, goodbye]\n")
+    with contextlib.chdir(REPO):
+        assert check_scenario("t.yaml", sink, text=text) is None
+    assert [d.format() for d in sink.sorted()] == [
+        "t.yaml:7:15: error[range]: expected a number >= 1, got 0 (at task.supporters)",
+        "t.yaml:8:16: error[unknown-message]: task.declared_by names message 'heartbeet', "
+        "which no rule file of the team declares (at task.declared_by); "
+        "did you mean 'heartbeat'?",
+        "t.yaml:9:14: error[carry-message-fields]: task.opened_by names message "
+        "'answer_yes', which has no field 'concerns': the carry rule reads call, concerns "
+        "off it (at task.opened_by); add concerns to the fields of 'answer_yes', or name "
+        "another message",
+        "t.yaml:10:23: error[unknown-message]: task.ended_by names message 'goodbye', which "
+        "no rule file of the team declares (at task.ended_by[1]); declared: answer_no, "
+        "answer_yes, confirm, dismiss, heartbeat, help_call, release",
+    ]
+
+
 def test_invalid_text_raises_config_error_with_positions() -> None:
     with pytest.raises(ConfigError) as caught:
         _text("robot_types: {bot: {max_sped: 1}}\nteam: {mix: [bto]}\n")

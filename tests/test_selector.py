@@ -81,11 +81,12 @@ def test_stale_calls_are_not_options(rules: RuleSet) -> None:
 
 @pytest.mark.parametrize(("choose", "code", "col"), [
     ("{options: {type: comunication}, utility: {closer: position}}", "unknown-type", 45),
-    ("{options: {type: communication, where: \"kinds == 'x'\"}, utility: {closer: location}}",
-     "cond-unknown-attribute", 68),
+    # (options of a type placed at points: the location of a message is EveryWhere)
+    ("{options: {type: item, where: \"kinds == 'x'\"}, utility: {closer: location}}",
+     "cond-unknown-attribute", 59),
     ("{options: {type: communication}, utility: nearest}", "choose-utility", 70),
-    ("{options: {type: communication}, utility: {closer: position}, thresold: 1}",
-     "unknown-key", 90),
+    ("{options: {type: item}, utility: {closer: location}, thresold: 1}",
+     "unknown-key", 81),
 ])
 def test_choose_is_checked(tmp_path: Path, choose: str, code: str, col: int) -> None:
     from mapfocus.diagnostics import Diagnostics

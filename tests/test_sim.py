@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -103,6 +104,56 @@ def test_release_ends_the_declaration() -> None:
     world.robot("r0").grip()
     declare_support(world, "r0", "r1", "i0")
     world.robot("r1").send(Message("release", "r1", "r0", {"call": "r0/1"}))
+    steps(world, 1)
+    assert world.supporters("r0") == []
+
+
+def test_an_item_that_needs_two_supporters_moves_only_with_both_near() -> None:
+    """The carry rule of the scenario: ``task.supporters: 2``."""
+    sc = scenario([("r0", (5.0, 5.0), 0.0), ("r1", (4.4, 5.0), 0.0), ("r2", (4.6, 4.4), 0.0)],
+                  [(5.25, 5.0)])
+    world = SimWorld(dataclasses.replace(sc, task=TaskSpec(support_radius=1.2, supporters=2)))
+    world.robot("r0").grip()
+    declare_support(world, "r0", "r1", "i0")
+    assert world.supporters("r0") == ["r1"] and not world.supported("r0")
+    world.robot("r0").drive(0.2, 0.0)
+    steps(world, 10)  # one supporter is not enough
+    assert world.true_position("r0") == pytest.approx((5.0, 5.0), abs=1e-6)
+    assert world.violations == 1
+    world.robot("r0").drive(0.0, 0.0)
+    world.robot("r0").send(Message("confirm", "r0", "r2", {"call": "r0/2", "concerns": "i0"}))
+    steps(world, 3)
+    world.robot("r2").send(Message("heartbeat", "r2", "r0", {"call": "r0/2"}))
+    steps(world, 1)
+    assert world.supporters("r0") == ["r1", "r2"] and world.supported("r0")
+    world.robot("r0").drive(0.2, 0.0)
+    steps(world, 20)
+    assert world.true_position("r0")[0] == pytest.approx(5.2, abs=1e-6)
+    assert world.violations == 1
+    world.robot("r0").drive(0.0, 0.0)
+    world.robot("r0").send(Message("release", "r0", "r2", {"call": "r0/2"}))
+    steps(world, 1)  # the holder released one of them: one is left, and not enough
+    assert world.supporters("r0") == ["r1"] and not world.supported("r0")
+    world.robot("r0").release()  # outside home: dropped; the pacts stay until delivery
+    assert world.violations == 1
+
+
+def test_the_carry_rule_counts_the_messages_the_scenario_names() -> None:
+    sc = scenario([("r0", (5.0, 5.0), 0.0), ("r1", (4.6, 5.0), 0.0)], [(5.25, 5.0)])
+    task = TaskSpec(opened_by="enlist", declared_by="with_you", ended_by=("bye", "quit"))
+    world = SimWorld(dataclasses.replace(sc, task=task))
+    world.robot("r0").grip()
+    declare_support(world, "r0", "r1", "i0")  # confirm and heartbeat: not this rule's
+    assert world.supporters("r0") == []
+    world.robot("r0").send(Message("enlist", "r0", "r1", {"call": "c1", "concerns": "i0"}))
+    steps(world, 3)
+    world.robot("r1").send(Message("with_you", "r1", "r0", {"call": "c1"}))
+    steps(world, 1)
+    assert world.supporters("r0") == ["r1"]
+    world.robot("r1").send(Message("release", "r1", "r0", {"call": "c1"}))
+    steps(world, 1)  # not an end of this rule
+    assert world.supporters("r0") == ["r1"]
+    world.robot("r1").send(Message("quit", "r1", "r0", {"call": "c1"}))
     steps(world, 1)
     assert world.supporters("r0") == []
 

@@ -94,6 +94,30 @@ def test_a_supporter_whose_leader_disappears_returns_to_searching() -> None:
     assert run_until(world, team, lambda: brain.decide().key == "GET-ITEM", t0 + 15.0)
 
 
+def test_a_leader_whose_mate_is_already_near_waits_for_its_declaration() -> None:
+    """Regression (issue 11): a mate that stands close when it is confirmed
+    made the leader drive in the very step it sent the confirm, before the
+    mate could have declared its support: the world refused the move. The
+    leader now moves only once it has heard the mate's heartbeat."""
+    sc = _two_robots()
+    sc = dataclasses.replace(sc, team=TeamSpec(members=(
+        RobotEntry("r0", "forager", (5.0, 5.0), 0.0),
+        RobotEntry("r1", "forager", (5.0, 5.6), 0.0))))  # 0.6 m: near enough at once
+    world, team = team_of(sc)
+    events: list[str] = []
+    while world.now < 40.0 and not any(e.startswith("send r0#") and " confirm " in e
+                                       for e in events):
+        team.step()
+        events += world.take_events()
+    assert any(" confirm to r1" in e for e in events), "no partnership formed"
+    events += sent(world, team, 20.0)
+    assert world.violations == 0, [e for e in events if e.startswith("refuse")]
+    confirm = next(k for k, e in enumerate(events) if " confirm to r1" in e)
+    beat = next(k for k, e in enumerate(events) if e.startswith("send r1#") and " heartbeat " in e)
+    assert confirm < beat
+    assert world.true_position("r0") != (5.0, 5.0)  # and it did carry the item off
+
+
 def test_lossy_radio_still_brings_an_item_home() -> None:
     world, team = team_of(_two_robots(loss=0.3))
     assert run_until(world, team, lambda: bool(world.delivered), 400.0)

@@ -442,7 +442,7 @@ def test_cli_schema_is_valid_json(capsys: pytest.CaptureFixture[str]) -> None:
     assert doc["title"] == "mapfocus rule file"
     assert doc["required"] == ["version", "kind"]
     assert set(doc["properties"]) == {"version", "kind", "imports", "types", "messages", "focus",
-                                      "conditions", "selector"}
+                                      "conditions", "selector", "variables"}
     assert doc["additionalProperties"] is False
     focus = doc["properties"]["focus"]
     assert set(focus["properties"]) == {"enabled", "strength", "default", "metrics"}

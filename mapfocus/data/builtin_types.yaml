@@ -10,6 +10,8 @@ types:
       heading: float
       behaviour: str
       holding: id
+      robot_type: str     # its type in the scenario (robot_types), e.g. "carrier"
+      capabilities: str   # what that type has, sorted and space-separated: "camera gripper"
   item:
     placement: point
     doc: an item (puck) to bring home

@@ -94,7 +94,7 @@ BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
 ParamKind = Literal[
     "float", "int", "bool", "str", "strs", "attribute", "attributes", "metric", "metrics",
-    "type", "message",
+    "type", "message", "expr", "fields", "recipient", "variable",
 ]
 
 _TWO_PI = 2.0 * math.pi
@@ -120,14 +120,36 @@ NO_CONTEXT: FocusContext = _NoContext()
 
 @dataclass(frozen=True)
 class Param:
-    """A typed metric parameter. ``kind`` ``attribute`` names an attribute of
-    the object type the metric is declared for (checked by validation)."""
+    """A typed metric (or action) parameter. ``kind`` ``attribute`` names an
+    attribute of the object type the metric is declared for (checked by
+    validation).
+
+    Three kinds serve actions whose values are computed when they run, from
+    the robot's focused map (see :mod:`mapfocus.lang.expressions`):
+
+    * ``expr`` -- an expression of the condition language whose value must
+      be of the attribute kind ``result`` (``id``, ``point``, ``float``, ...;
+      None: any);
+    * ``fields`` -- a mapping field -> expression, checked against the
+      ``messages:`` declaration of the kind the action's ``message``
+      parameter names;
+    * ``recipient`` -- ``"*"`` (everyone), ``partner``, or an expression of
+      kind ``id`` (``me.partner``, ``var.x``, ``"r2"``).
+
+    and one names something the rules declare: ``variable``, a variable of
+    the ``variables:`` section (``set``'s ``var``, see
+    :mod:`mapfocus.lang.variables`).
+
+    >>> Param("expr", result="point").required
+    True
+    """
 
     kind: ParamKind
     default: Any = _REQUIRED
     min: float | None = None
     max: float | None = None
     doc: str = ""
+    result: str | None = None
 
     @property
     def required(self) -> bool:

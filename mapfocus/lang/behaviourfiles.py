@@ -62,12 +62,13 @@ files.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Final, get_args
 
 from mapfocus.diagnostics import Diagnostics, Mark, did_you_mean
 from mapfocus.focus.metrics import Param, ParamKind
 from mapfocus.lang import treespec as spec
+from mapfocus.lang.exprparams import ExprValue, expr_text
 from mapfocus.lang.kinds import LAYERS, Layer
 from mapfocus.lang.manifests import DEFAULT_ACTIONS, ActionRegistry
 from mapfocus.lang.schema import (
@@ -89,14 +90,16 @@ from mapfocus.lang.schema import (
     check_keys,
 )
 from mapfocus.lang.schema import Any as AnyValue
+from mapfocus.lang.variables import VariableDecl
 from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, SeqNode
 from mapfocus.model.messages import HandshakeStep
 from mapfocus.model.objecttypes import TypeRegistry
 
 __all__ = [
     "ABORT", "COMPOSITE_ALIASES", "COMPOSITE_BODIES", "CONDITION_NODE", "DECORATOR_BODIES",
-    "DEFINITIONS", "INLINE_ACTION", "LAYERS", "NODE", "PARAM_DECL", "PARAM_KINDS", "RECRUIT",
-    "RECRUIT_MESSAGES", "ROLE", "TREE_KEYWORDS", "TREE_NODE", "BehaviourDef", "BehaviourSet",
+    "DEFINITIONS", "INLINE_ACTION", "LAYERS", "NODE", "PARAM_DECL", "PARAM_KINDS",
+    "RECIPIENT_WORDS", "RECRUIT", "RECRUIT_MESSAGES", "ROLE", "TREE_KEYWORDS", "TREE_NODE",
+    "BehaviourDef", "BehaviourSet",
     "Expander", "Layer", "ParamDecl", "Placeholder", "RoleDef", "parse_behaviour_sections",
 ]
 
@@ -335,6 +338,8 @@ class BehaviourSet:
     defs: dict[str, BehaviourDef] = field(default_factory=dict)
     types: TypeRegistry = field(default_factory=TypeRegistry)
     files: list[str] = field(default_factory=list)
+    #: Per-robot variables the trees may read and set (:mod:`mapfocus.lang.variables`).
+    variables: dict[str, VariableDecl] = field(default_factory=dict)
 
     def layer_of(self, name: str) -> Layer | None:
         d = self.defs.get(name)
@@ -496,8 +501,11 @@ def _parse_recruit(d: BehaviourDef, node: MapNode, where: str, sink: Diagnostics
         sink.error(node.mark, "missing-key", "say which role calls for mates: 'by: <role>'",
                    key_path=f"{where}.by")
     elif d.roles and out["by"] not in d.roles:
+        # The roles are listed even with a did-you-mean: the author sees them all.
+        guess = did_you_mean(out["by"], d.roles)
+        roles = f"CB '{d.name}' has roles: " + ", ".join(d.roles)
         sink.error(out["by@mark"], "unknown-role", f"unknown role '{out['by']}'",
-                   hint=did_you_mean(out["by"], d.roles), key_path=f"{where}.by")
+                   hint=f"{guess} ({roles})" if guess else roles, key_path=f"{where}.by")
     d.recruit = out
 
 
@@ -584,6 +592,19 @@ def _param_value(param: Param, node: Node, where: str, sink: Diagnostics) -> Any
 
 
 # -- expansion into tree specs -------------------------------------------------------------
+#: The words ``to:`` takes besides an expression: everyone, and my partner.
+RECIPIENT_WORDS: Final[tuple[str, ...]] = ("*", "partner")
+
+
+@dataclass
+class _Fields:
+    """A ``fields:`` mapping as written, until the message kind is known."""
+
+    node: MapNode
+    items: dict[str, Node]
+    scope: _Scope
+
+
 @dataclass
 class _Scope:
     """Where expansion is: the behaviour being expanded and its bound parameters."""
@@ -601,6 +622,9 @@ class Expander:
                  actions: ActionRegistry = DEFAULT_ACTIONS) -> None:
         self.b, self.sink, self.actions = behaviours, sink, actions
         self.conditions: list[tuple[str, ScalarNode, _Scope]] = []
+        #: Expression-valued action arguments met (``fields:`` and ``to:`` of
+        #: ``send``, ...), with their key paths: compiled by the rule checker.
+        self.expressions: list[tuple[str, ExprValue, str]] = []  # and the code of a bad type
         self._cycles: set[frozenset[str]] = set()
         self._recruit_checked: set[str] = set()
 
@@ -692,9 +716,16 @@ class Expander:
                                 hint=did_you_mean(key, pspec), key_path=path)
                 ok = False
                 continue
-            value = self._value(param, node, scope, path)
+            if param.kind in ("fields", "recipient"):
+                value = self._message_arg(param, node, scope, path)
+            else:
+                value = self._value(param, node, scope, path)
             ok = ok and value is not None
             out[key] = value
+        if ok:
+            ok = self._check_fields(action, pspec, out, given, with_, mark, where)
+        if ok:
+            self._variable_results(out)
         for key, param in pspec.items():
             if param.required and key not in given:
                 ok = False
@@ -706,7 +737,107 @@ class Expander:
                 ok = False
         return out if ok else None
 
+    def _variable_results(self, out: dict[str, Any]) -> None:
+        """Give each expression whose ``result`` is ``=NAME`` (``set``'s ``value``)
+        the kind of the variable that parameter NAME names, here and in
+        :attr:`expressions`, so that it is checked against that kind."""
+        for key, value in out.items():
+            if not (isinstance(value, ExprValue) and value.result
+                    and value.result.startswith("=")):
+                continue
+            decl = self.b.variables.get(str(out.get(value.result[1:])))
+            typed = replace(value, result=None if decl is None else decl.kind)
+            out[key] = typed
+            self.expressions = [(w, typed if v is value else v, c)
+                                for w, v, c in self.expressions]
+
+    # -- messages with fields -------------------------------------------------------
+    def _expr(self, node: ScalarNode, result: str | None, scope: _Scope, where: str,
+              type_code: str = "expr-type") -> ExprValue:
+        """``node``'s expression, kept to be compiled with the rules' types."""
+        value = ExprValue(expr_text(node), node, result,
+                          {k: p.kind for k, p in scope.behaviour.params.items()},
+                          dict(scope.bindings))
+        self.expressions.append((where, value, type_code))
+        return value
+
+    def _message_arg(self, param: Param, node: Node, scope: _Scope, where: str) -> Any:
+        """A ``recipient`` (``"*"``, ``partner`` or an id expression) or the
+        ``fields`` mapping (field -> expression; its values are typed against
+        the message declaration by :meth:`_check_fields`)."""
+        if param.kind == "recipient":
+            if not isinstance(node, ScalarNode):
+                self.sink.error(node.mark, "param-type", "'to' is \"*\" (everyone), partner, "
+                                "or an expression giving a robot id", key_path=where)
+                return None
+            if node.value in RECIPIENT_WORDS:
+                return node.value
+            return self._expr(node, "id", scope, where)
+        if not isinstance(node, MapNode):
+            self.sink.error(node.mark, "param-type", "'fields' is a mapping of field names "
+                            "to expressions", key_path=where)
+            return None
+        out: dict[str, Node] = {}
+        for key, value in node.items():
+            if not isinstance(value, ScalarNode):
+                self.sink.error(value.mark, "param-type", f"field '{key}' is an expression "
+                                f"(a string, number or boolean), got {_describe(value)}",
+                                key_path=f"{where}.{key}")
+                return None
+            out[key] = value
+        return _Fields(node, out, scope)
+
+    def _check_fields(self, action: str, pspec: Mapping[str, Param], out: dict[str, Any],
+                      given: Mapping[str, Node], with_: MapNode | None, mark: Mark,
+                      where: str) -> bool:
+        """Check ``fields`` against the declaration of the kind that the
+        ``message`` parameter names: no unknown field, none missing, each of
+        its declared kind. The mapping becomes field -> :class:`ExprValue`."""
+        for key, param in pspec.items():
+            written = out.get(key)
+            if param.kind != "fields" or not isinstance(written, _Fields):
+                continue
+            kind = next((out.get(k) for k, p in pspec.items() if p.kind == "message"), None)
+            mtype = self.b.types.message_types.get(kind) if isinstance(kind, str) else None
+            path = f"{where}.with.{key}"
+            declared = mtype.fields if mtype is not None else None  # None: any message
+            ok = True
+            values: dict[str, ExprValue] = {}
+            for name, node in written.items.items():
+                spec_ = None if declared is None else declared.get(name)
+                if declared is not None and spec_ is None:
+                    kn = written.node.key_node(name)
+                    self.sink.error((kn or node).mark, "message-unknown-field",
+                                    f"message '{kind}' has no field '{name}'",
+                                    hint=did_you_mean(name, declared) or (
+                                        f"its fields: {', '.join(declared)}" if declared
+                                        else "it declares no fields"),
+                                    key_path=f"{path}.{name}")
+                    ok = False
+                    continue
+                assert isinstance(node, ScalarNode)
+                values[name] = self._expr(node, None if spec_ is None else spec_.kind,
+                                          written.scope, f"{path}.{name}",
+                                          "message-field-type")
+            if declared is not None and any(f not in written.items for f in declared):
+                missing = [f"'{f}' ({s.kind})" for f, s in declared.items()
+                           if f not in written.items]
+                self.sink.error(written.node.mark, "message-missing-field",
+                                f"message '{kind}' needs field{'s' if len(missing) > 1 else ''} "
+                                + ", ".join(missing), key_path=path)
+                ok = False
+            if not ok:
+                return False
+            out[key] = values
+        return True
+
     def _value(self, param: Param, node: Node, scope: _Scope, where: str) -> Any:
+        if param.kind == "expr":  # evaluated when the action runs: kept as written
+            if not isinstance(node, ScalarNode):
+                self.sink.error(node.mark, "param-type", "expected an expression (a string, "
+                                f"number or boolean), got {_describe(node)}", key_path=where)
+                return None
+            return self._expr(node, param.result, scope, where)
         if isinstance(node, ScalarNode) and isinstance(node.value, str) and \
                 node.value.startswith("$"):
             pname = node.value[1:]
@@ -737,6 +868,14 @@ class Expander:
         if param.kind == "type" and value not in types.object_types:
             self.sink.error(node.mark, "unknown-type", f"unknown object type '{value}'",
                             hint=did_you_mean(str(value), types.object_types), key_path=where)
+            return None
+        if param.kind == "variable" and value not in self.b.variables:
+            known = self.b.variables
+            self.sink.error(node.mark, "unknown-variable", f"unknown variable '{value}'",
+                            hint=did_you_mean(str(value), known) or (
+                                f"declared variables: {', '.join(sorted(known))}" if known
+                                else "declare it under 'variables:' in a rule or behaviour "
+                                     "file"), key_path=where)
             return None
         if param.kind == "message" and value not in types.message_types:
             self.sink.error(node.mark, "unknown-message", f"unknown message type '{value}'",
@@ -880,6 +1019,7 @@ class Expander:
                    where: str) -> spec.Node | None:
         pname = spec.DECORATOR_PARAMS.get(kind)
         param: float | int | None = None
+        bad_param = False
         if pname is None:
             child_node: Node = body
             if isinstance(body, SeqNode):
@@ -900,13 +1040,14 @@ class Expander:
                                 key_path=f"{where}.{pname}")
                 return None
             num = _number(pnode, f"{where}.{pname}", self.sink, positive=True)
-            if num is None:
-                return None
-            if isinstance(declared.fields[pname].schema, Int):
+            # A bad parameter still lets the child be checked: its own errors
+            # are reported in the same run, not one fix later.
+            bad_param = num is None
+            if num is not None and isinstance(declared.fields[pname].schema, Int):
                 if num != int(num):
                     self.sink.error(pnode.mark, "param-type", f"'{pname}' is a whole number",
                                     key_path=f"{where}.{pname}")
-                    return None
+                    bad_param = True
                 param = int(num)
             else:
                 param = num
@@ -917,7 +1058,9 @@ class Expander:
                 return None
             child_node = found
         child = self._node(child_node, scope, f"{where}.child" if pname else where)
-        return None if child is None else spec.Decorator(kind, kind, child, param, mark)
+        if child is None or bad_param:
+            return None
+        return spec.Decorator(kind, kind, child, param, mark)
 
     # -- cooperative behaviours ---------------------------------------------------------------
     def _cb_role_tree(self, d: BehaviourDef, scope: _Scope) -> spec.Node | None:

@@ -24,6 +24,28 @@ before any metric is built; every problem is reported with its position.
 Error codes: ``unknown-metric``, ``metric-form``, ``unknown-param``,
 ``missing-param``, ``param-type``, ``param-range``, ``unknown-type``,
 ``unknown-attribute`` (plus the schema codes of :mod:`mapfocus.lang.schema`).
+
+Warning ``metric-never-local``: a geometric metric (:data:`GEOMETRIC_METRICS`,
+which measure where the object itself is) on a type whose objects are
+located EveryWhere (``placement: everywhere``, e.g. ``communication``). No
+point is near EveryWhere, so such a metric is never true and the objects
+never reach the focused map; what is meant is usually "a message from
+someone near me", which is ``concerns_within: {radius: R, attribute: sender}``
+(the distance to the sender's ``robot`` object):
+
+>>> from mapfocus.lang.yamlsource import load_yaml
+>>> from mapfocus.model.objecttypes import ObjectType
+>>> types = TypeRegistry({"communication": ObjectType("communication",
+...                                                   placement="everywhere")})
+>>> sink = Diagnostics()
+>>> node = load_yaml("r.yaml", text="metrics: {communication: {radius: 3}}", diagnostics=sink)
+>>> isinstance(parse_focus(node, sink, types=types), FocusConfig)  # a warning, not an error
+True
+>>> print(sink.items[0].format())  # doctest: +NORMALIZE_WHITESPACE
+r.yaml:1:27: warning[metric-never-local]: metric 'radius' measures where a
+    'communication' object is, but communication objects are located EveryWhere:
+    it is never true (at focus.metrics.communication.radius); to keep messages
+    from robots near me, write 'concerns_within: {radius: 3, attribute: sender}'
 """
 
 from __future__ import annotations
@@ -55,6 +77,7 @@ __all__ = [
     "FOCUS",
     "FOCUS_JSON_SCHEMA",
     "FOCUS_KEYS",
+    "GEOMETRIC_METRICS",
     "METRIC_JSON_SCHEMA",
     "METRIC_SPEC",
     "parse_focus",
@@ -80,6 +103,11 @@ FOCUS_KEYS = tuple(FOCUS.fields)
 _SETTINGS = Map({k: FOCUS.fields[k] for k in ("enabled", "strength")}, name="focus settings")
 METRIC_JSON_SCHEMA: dict[str, Any] = METRIC_SPEC.to_json_schema()
 FOCUS_JSON_SCHEMA: dict[str, Any] = FOCUS.to_json_schema()
+
+
+#: The built-in metrics that measure where the object itself is: never true
+#: for an object located EveryWhere (``metric-never-local``).
+GEOMETRIC_METRICS: frozenset[str] = frozenset({"radius", "fov"})
 
 
 def _join(path: str, key: str) -> str:
@@ -115,7 +143,22 @@ class _MetricCompiler:
         params = self._params(name, spec, at, args, path)
         if params is INVALID:
             return INVALID
+        if name in GEOMETRIC_METRICS and self.otype is not None and (
+                self.otype.placement == "everywhere"):
+            self._never_local(name, at, params, path)
         return self.registry.build(name, params)
+
+    def _never_local(self, name: str, at: Node, params: Mapping[str, Any], path: str) -> None:
+        """Warn of the EveryWhere trap: a geometric metric on objects located EveryWhere."""
+        t = self.otype.name if self.otype is not None else "?"
+        reach = params.get("distance", params.get("range"))
+        radius = f"{reach:g}" if isinstance(reach, int | float) else "R"
+        self.sink.warning(
+            at.mark, "metric-never-local",
+            f"metric '{name}' measures where a '{t}' object is, but {t} objects are located "
+            "EveryWhere: it is never true", key_path=path,
+            hint="to keep messages from robots near me, write "
+                 f"'concerns_within: {{radius: {radius}, attribute: sender}}'")
 
     def _params(self, name: str, spec: Mapping[str, Param], at: Node, args: Node | None,
                 path: str) -> dict[str, Any] | Invalid:
@@ -284,7 +327,8 @@ def parse_focus(node: Node, sink: Diagnostics, *, types: TypeRegistry,
     elif metrics_node is not None:
         sink.error(metrics_node.mark, "type", "expected a mapping of object type to metric",
                    key_path=_join(key_path, "metrics"))
-    if len(sink.items) > before or settings is INVALID:
+    # Warnings (metric-never-local) do not make the section invalid.
+    if any(d.severity == "error" for d in sink.items[before:]) or settings is INVALID:
         return INVALID
     # Settings the section leaves out are inherited from the imported files.
     enabled = settings["enabled"] if "enabled" in node or base is None else base.enabled

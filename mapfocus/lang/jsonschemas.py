@@ -41,6 +41,7 @@ from mapfocus.lang.rules import SUPPORTED_VERSIONS, TOP_KEYS, TYPE_SCHEMA
 from mapfocus.lang.scenario import SCENARIO_SCHEMA, SCENARIO_VERSIONS
 from mapfocus.lang.schema import JSON_SCHEMA_DIALECT, JSONSchema, List, MapOf, Str
 from mapfocus.lang.selector import SELECTOR
+from mapfocus.lang.variables import VARIABLES
 
 __all__ = ["SCHEMAS", "file_schema"]
 
@@ -72,6 +73,8 @@ def _sections() -> dict[str, JSONSchema]:
         "conditions": {**MapOf(Str()).to_json_schema(),
                        "description": "named conditions: name -> expression"},
         "selector": SELECTOR.to_json_schema(),
+        "variables": {**VARIABLES.to_json_schema(),
+                      "description": "per-robot variables: name -> {kind, default}"},
         **{layer: MapOf(DEFINITIONS[layer]).to_json_schema() for layer in LAYERS},
     }
 

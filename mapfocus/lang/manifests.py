@@ -55,19 +55,28 @@ class ActionManifest:
     ``implementation`` is what builds the leaf: either a ``"module:Class"``
     string, imported on first use (the built-ins, so that the language never
     imports them), or the class itself (a plugin that registered its class).
+    ``requires`` names the capabilities a robot needs to perform it
+    (:data:`mapfocus.lang.scenario.CAPABILITIES`: ``gripper``, ``camera``):
+    ``mapfocus validate`` reports a behaviour that uses it in the rules of a
+    robot type that lacks one (a plugin class declares ``requires`` too).
+
+    >>> ActionRegistry.with_builtins().manifest("catch_item").requires
+    ('gripper',)
     """
 
     name: str
     params: Mapping[str, Param] = field(default_factory=dict)
     doc: str = ""
     implementation: str | type = ""
+    requires: tuple[str, ...] = ()
 
 
 ActionT = TypeVar("ActionT")
 
 
-def _m(name: str, impl: str, doc: str, **params: Param) -> ActionManifest:
-    return ActionManifest(name, params, inspect.cleandoc(doc), impl)
+def _m(name: str, impl: str, doc: str, *, requires: tuple[str, ...] = (),
+       **params: Param) -> ActionManifest:
+    return ActionManifest(name, params, inspect.cleandoc(doc), impl, requires)
 
 
 _A, _C = "mapfocus.robot.actions:", "mapfocus.robot.coop:"
@@ -90,25 +99,57 @@ BUILTIN_ACTION_MANIFESTS: tuple[ActionManifest, ...] = (
        tolerance=Param("float", 0.2, min=0.0, doc="arrival distance, m")),
     _m("move_to_home", _A + "MoveToHome",
        "Move toward the home area (the nearest focused ``home`` object).",
+       requires=("camera",),  # only the camera senses the home area
        speed=_SPEED, tolerance=Param("float", 0.3, min=0.0, doc="arrival distance, m")),
     _m("follow_partner", _A + "FollowPartner", """
         Keep within ``distance`` of my partner (from the focused map); FAILURE
         when I have no partner or cannot see it.""",
        distance=Param("float", 0.5, min=0.0, doc="m"), speed=_SPEED),
     _m("catch_item", _A + "CatchItem",
-       "Close the gripper: SUCCESS if the gripper sensor says something is caught."),
-    _m("release_item", _A + "ReleaseItem", "Open the gripper."),
+       "Close the gripper: SUCCESS if the gripper sensor says something is caught.",
+       requires=("gripper",)),
+    _m("release_item", _A + "ReleaseItem", "Open the gripper.", requires=("gripper",)),
     _m("stop", _A + "StopMoving", "Stop moving (SUCCESS at once)."),
     _m("wait", _A + "Wait", "Stand still for ``seconds`` of the robot's clock, then SUCCESS.",
        seconds=Param("float", min=0.0, doc="how long")),
-    _m("send", _A + "SendMessage",
-       "Send a message of type ``message`` (to ``to``, or broadcast), then SUCCESS.",
+    _m("set", _A + "SetVariable", """
+        Set my variable ``var`` (declared under ``variables:``) to the value of
+        the expression ``value``, evaluated now on my focused map and state
+        (e.g. ``nearest item where held_by == none``), then SUCCESS. The value
+        is checked against the variable's kind when the file is validated;
+        ``none`` clears it. Every robot has its own variables.""",
+       var=Param("variable", doc="a declared variable"),
+       value=Param("expr", result="=var", doc="an expression of the variable's kind")),
+    _m("move_to", _A + "MoveTo", """
+        Move toward ``target``, an expression evaluated on every tick: an
+        object's id (``var.target``, ``nearest item where held_by == none``),
+        which I go to where my focused map has it now, or a point. SUCCESS
+        within ``tolerance``; FAILURE when the target is none, not in my
+        focused map, or located EveryWhere.""",
+       target=Param("expr", result="place", doc="an object's id or a point"),
+       speed=_SPEED, tolerance=Param("float", 0.2, min=0.0, doc="arrival distance, m")),
+    _m("go_to", _A + "GoTo", """
+        Go within ``distance`` of the robot ``robot`` (an expression of kind id:
+        ``var.mate``, ``argmin(robot where holding != none, distance)``), where
+        my focused map has it now; SUCCESS once there, FAILURE when the id is
+        none or names no robot in my focused map.""",
+       robot=Param("expr", result="id", doc="a robot's id"),
+       distance=Param("float", 0.6, min=0.0, doc="m"), speed=_SPEED),
+    _m("send", _A + "SendMessage", """
+        Send a message of type ``message`` to ``to`` (``"*"``: everyone, the
+        default; ``partner``: my mate, FAILURE when I have none; or an
+        expression giving a robot id, e.g. ``me.partner`` or ``var.mate``),
+        with ``fields`` (field -> expression, evaluated on my focused map when
+        it runs; given, it must give exactly the fields the message declares),
+        then SUCCESS. FAILURE when the recipient's expression gives no id.""",
        message=Param("message", doc="declared message type"),
-       to=Param("str", "*", doc="robot id, 'partner', or '*' for everyone")),
+       to=Param("recipient", "*", doc="'*' for everyone, 'partner', or an id expression"),
+       fields=Param("fields", {}, doc="field -> expression of the condition language")),
     _m("call_for_help", _C + "CallForHelp",
        "Call: broadcast a help call about the item I hold; SUCCESS when a mate is confirmed."),
     _m("wait_for_mate", _C + "WaitForMate",
-       "WaitForAMate: stand still until the confirmed mate is within ``distance``.",
+       "WaitForAMate: stand still until the confirmed mate has declared its support "
+       "(its first heartbeat was heard) and is within ``distance``.",
        distance=Param("float", 0.8, min=0.0, doc="m")),
     _m("answer_call", _C + "AnswerCall", """
         AnswerYes / AnswerNo: choose among the calls in view by the game with the
@@ -127,6 +168,7 @@ BUILTIN_ACTION_MANIFESTS: tuple[ActionManifest, ...] = (
         centre, or ``depth`` inside its edge (by the home object's ``radius``,
         when the camera reports one), whichever is reached first: a second pair
         can then drop beside the first instead of queueing for the centre.""",
+       requires=("camera", "gripper"),
        speed=Param("float", 0.3, min=0.0, doc="m/s"),
        tolerance=Param("float", 0.2, min=0.0, doc="m from the centre"),
        depth=Param("float", math.inf, min=0.0, doc="m inside the edge (inf: the centre only)")),
@@ -162,7 +204,8 @@ def manifest_of(action: Any) -> ActionManifest:
     if not name:
         raise RegistryError(f"{getattr(action, '__name__', action)!r} has no 'primitive' name")
     return ActionManifest(name, dict(getattr(action, "params", {})),
-                          inspect.cleandoc(action.__doc__ or ""), action)
+                          inspect.cleandoc(action.__doc__ or ""), action,
+                          tuple(getattr(action, "requires", ())))
 
 
 def resolve(manifest: ActionManifest) -> Any:

@@ -44,6 +44,7 @@ from mapfocus.focus.config import FocusConfig
 from mapfocus.focus.metrics import MetricRegistry
 from mapfocus.lang.behaviourfiles import BehaviourSet, Expander, parse_behaviour_sections
 from mapfocus.lang.conditions import DEFAULT_FUNCTIONS, FunctionRegistry, compile_condition
+from mapfocus.lang.exprparams import compile_expr
 from mapfocus.lang.focusspec import parse_focus
 from mapfocus.lang.kinds import LAYERS, FileKind
 from mapfocus.lang.manifests import ActionRegistry
@@ -57,7 +58,13 @@ from mapfocus.lang.schema import (
 )
 from mapfocus.lang.selector import SelectorContext, SelectorSpec, parse_selector
 from mapfocus.lang.typespec import _TYPE, builtin_types, declare_sections
-from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, load_yaml
+from mapfocus.lang.variables import (
+    VariableDecl,
+    merge_variables,
+    parse_variables,
+    variable_kinds,
+)
+from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, SeqNode, load_yaml
 from mapfocus.model.objecttypes import TypeRegistry
 
 __all__ = [
@@ -83,7 +90,7 @@ KINDS = tuple(SUPPORTED_VERSIONS)
 #: The shape of a ``types:`` entry (see :mod:`mapfocus.lang.typespec`).
 TYPE_SCHEMA = _TYPE
 
-_COMMON_KEYS = ("version", "kind", "imports", "types", "messages")
+_COMMON_KEYS = ("version", "kind", "imports", "types", "messages", "variables")
 #: The top-level keys each file kind may hold.
 TOP_KEYS: dict[str, tuple[str, ...]] = {
     "rules": (*_COMMON_KEYS, "focus", "conditions", "selector"),
@@ -104,6 +111,11 @@ class RuleSet:
     conditions: dict[str, ScalarNode] = field(default_factory=dict)
     selector_node: Node | None = None
     selector: SelectorSpec | None = None
+    #: Per-robot variables (``variables:``), of this file and its imports.
+    variables: dict[str, VariableDecl] = field(default_factory=dict)
+    # The ``focus:`` sections of the file and its imports, kept for the checks
+    # that need every behaviour first (``behaviour_in`` names them).
+    focus_nodes: list[Node] = field(default_factory=list)
 
 
 def check_header(root: Node, path: str, sink: Diagnostics) -> str | None:
@@ -155,7 +167,8 @@ class _Loader:
         key = os.path.normpath(path)
         if key in self.done:
             return self.done[key]
-        root = load_yaml(path, text=text, diagnostics=self.sink)
+        first = len(self.sink.items)
+        root = load_yaml(path, text=text, diagnostics=self.sink, keep_whole=True)
         if root is None:
             return None
         self.stack.append(key)
@@ -163,6 +176,10 @@ class _Loader:
             result = self._rules(root, path)
         finally:
             self.stack.pop()
+        if any(d.severity == "error" for d in self.sink.items[first:]):
+            # The YAML's own errors that leave the tree whole (an ambiguous
+            # boolean) were reported before the file was checked: still a failure.
+            result = None
         self.done[key] = result
         return result
 
@@ -187,16 +204,19 @@ class _Loader:
         # plugin's) and merges its own declarations in.
         rules = RuleSet(path, self.plugins.types.copy(), FocusConfig(), [path], kind)
         rules.behaviours.types = rules.types
+        rules.behaviours.variables = rules.variables  # one dict: the expander reads it
         base: FocusConfig | None = None
         imports_node = root.get("imports")
         if imports_node is not None:
             for imported in self._imports(imports_node, path):
                 base = _merge_into(rules, imported, base, self.sink)
         self._sections(root, rules.types)
+        parse_variables(root.get("variables"), self.sink, rules.variables)
         if base is not None:
             rules.focus = base
         focus_node = root.get("focus")
         if focus_node is not None:
+            rules.focus_nodes.append(focus_node)
             parsed = parse_focus(focus_node, self.sink, types=rules.types,
                                  registry=self.plugins.metrics, base=base)
             if isinstance(parsed, FocusConfig):
@@ -208,7 +228,8 @@ class _Loader:
         if top:
             check_semantics(rules, self.sink, plugins=self.plugins,
                             incomplete=self.incomplete)
-        if len(self.sink.items) > before:
+        # Warnings (metric-never-local) leave the file valid.
+        if any(d.severity == "error" for d in self.sink.items[before:]):
             return None
         return rules
 
@@ -274,6 +295,9 @@ def _merge_into(rules: RuleSet, imported: RuleSet, base: FocusConfig | None,
                        f"behaviour '{name}' is also defined at {other.mark}")
         rules.behaviours.defs.setdefault(name, d)
     rules.conditions.update(imported.conditions)
+    merge_variables(rules.variables, imported.variables, sink)
+    kept = {id(n) for n in rules.focus_nodes}  # by identity: a diamond import adds it once
+    rules.focus_nodes.extend(n for n in imported.focus_nodes if id(n) not in kept)
     if imported.selector_node is not None:
         rules.selector_node = imported.selector_node
     rules.files.extend(f for f in imported.files if f not in rules.files)
@@ -307,6 +331,7 @@ def check_semantics(rules: RuleSet, sink: Diagnostics, *, plugins: Plugins | Non
 def _check_semantics(rules: RuleSet, sink: Diagnostics, plugins: Plugins) -> None:
     expander = Expander(rules.behaviours, sink, actions=plugins.actions)
     functions = plugins.conditions
+    variables = variable_kinds(rules.variables)
     for d in rules.behaviours.defs.values():
         if d.layer == "cb":
             for role in d.roles:
@@ -319,10 +344,24 @@ def _check_semantics(rules: RuleSet, sink: Diagnostics, plugins: Plugins) -> Non
         if key not in compiled:
             params = {k: p.kind for k, p in scope.behaviour.params.items()}
             compiled[key] = compile_expression(str(node.value), node, where, rules.types,
-                                               sink, params=params, functions=functions)
+                                               sink, params=params, functions=functions,
+                                               variables=variables)
+    seen_exprs: set[tuple[int, str | None]] = set()
+    for where, value, code in expander.expressions:  # fields: and to: of send, ...
+        once = (id(value.node), value.result)
+        if once not in seen_exprs:  # an LLB is expanded alone and in every tree using it
+            seen_exprs.add(once)
+            compile_expr(value, rules.types, variables, functions=functions, diagnostics=sink,
+                         key_path=where, type_code=code)
     named = {name: compile_expression(str(n.value), n, f"conditions.{name}", rules.types, sink,
-                                      functions=functions)
+                                      functions=functions, variables=variables)
              for name, n in rules.conditions.items()}
+    if rules.behaviours.defs:
+        # A focus-only file may name behaviours other files declare: checked
+        # once the behaviours are known (in the file that has them).
+        for focus_node in rules.focus_nodes:
+            _check_behaviour_names(focus_node, "focus", rules.behaviours.defs, sink)
+        _check_behaviour_comparisons(rules, expander, functions, variables, sink)
     if rules.selector_node is not None:
         ctx = SelectorContext(
             behaviours={n: d.layer for n, d in rules.behaviours.defs.items()},
@@ -330,16 +369,129 @@ def _check_semantics(rules: RuleSet, sink: Diagnostics, plugins: Plugins) -> Non
                    if d.layer == "cb"},
             named=dict(rules.conditions),
             compile=lambda text, node, where: compile_expression(
-                text, node, where, rules.types, sink, functions=functions),
+                text, node, where, rules.types, sink, functions=functions,
+                variables=variables),
             failed=frozenset(n for n, c in named.items() if c is None),
             types=rules.types.object_types,
         )
         rules.selector = parse_selector(rules.selector_node, ctx, sink)
 
 
+def _check_behaviour_comparisons(rules: RuleSet, expander: Expander,
+                                 functions: FunctionRegistry, variables: Mapping[str, str],
+                                 sink: Diagnostics) -> None:
+    """Report ``me.behaviour == "NAME"`` (``!=``, ``in [...]``) naming no declared
+    behaviour: the comparison could never hold (or always would).
+
+    Only the conditions whose text reads ``me.behaviour`` are looked at (a
+    few, if any): each is compiled again, silently (its own errors were
+    reported already; a broken one is skipped), and its typed tree walked for
+    string literals compared with the field.
+    """
+    from mapfocus.lang.conditions.locations import mark_at
+
+    known = rules.behaviours.defs
+    found: list[tuple[ScalarNode, str, dict[str, str]]] = []
+    for where, node, scope in expander.conditions:
+        params = {k: p.kind for k, p in scope.behaviour.params.items()}
+        found.append((node, where, params))
+    found += [(n, f"conditions.{name}", {}) for name, n in rules.conditions.items()]
+    if rules.selector_node is not None:
+        found += [(n, where, {}) for n, where in _when_nodes(rules.selector_node, "selector")]
+    seen: set[int] = set()
+    for node, where, params in found:
+        text = node.value
+        if id(node) in seen or not isinstance(text, str) or "me.behaviour" not in text:
+            continue
+        seen.add(id(node))
+        span = node.span
+        origin = node.mark if span is None else span.mark
+        condition = compile_condition(text, origin=origin, style=node.style, types=rules.types,
+                                      functions=functions, params=params,
+                                      variables=dict(variables), diagnostics=Diagnostics())
+        if condition is None or condition.tree is None:
+            continue
+        for pos, name in _behaviour_literals(condition.tree):
+            if name not in known:
+                mark = mark_at(origin, node.style, text, pos,
+                               None if span is None else span.indent,
+                               None if span is None else span.text)
+                sink.error(mark, "unknown-behaviour",
+                           f"me.behaviour is compared with '{name}', which no behaviour file "
+                           "declares", hint=did_you_mean(name, known) or
+                           f"declared behaviours: {', '.join(sorted(known))}", key_path=where)
+
+
+def _when_nodes(node: Node, path: str) -> Iterable[tuple[ScalarNode, str]]:
+    """The ``when:`` conditions under a selector section, with their key paths."""
+    if isinstance(node, SeqNode):
+        for i, item in enumerate(node.items):
+            yield from _when_nodes(item, f"{path}[{i}]")
+    elif isinstance(node, MapNode):
+        for key, value in node.items():
+            if key == "when" and isinstance(value, ScalarNode):
+                yield value, f"{path}.when"
+            else:
+                yield from _when_nodes(value, f"{path}.{key}")
+
+
+def _behaviour_literals(typed: Any) -> Iterable[tuple[int, str]]:
+    """(text offset, name) of each string compared with ``me.behaviour`` in a
+    typed condition tree (``==``, ``!=``, ``in [...]``)."""
+    from mapfocus.lang.conditions.checker import Ref
+    from mapfocus.lang.conditions.syntax import Binary, Const, InList
+
+    def is_field(t: Any) -> bool:
+        return isinstance(t.ref, Ref) and t.ref.source == "me" and t.ref.name == "behaviour"
+
+    stack = [typed]
+    while stack:
+        t = stack.pop()
+        node = t.node
+        if isinstance(node, Binary) and node.op in ("==", "!=") and len(t.children) == 2:
+            for a, b in (t.children, t.children[::-1]):
+                if is_field(a) and isinstance(b.node, Const) and isinstance(b.node.value, str):
+                    yield b.node.pos, b.node.value
+        elif isinstance(node, InList) and t.children and is_field(t.children[0]):
+            yield from ((c.pos, c.value) for c in node.items if isinstance(c.value, str))
+        stack.extend(t.children)
+
+
+def _check_behaviour_names(node: Node, path: str, known: Mapping[str, Any],
+                           sink: Diagnostics) -> None:
+    """Report every name in a ``behaviour_in`` metric (anywhere under ``node``,
+    combinators included) that is not a declared behaviour: the metric would
+    never be true."""
+    if isinstance(node, SeqNode):
+        for i, item in enumerate(node.items):
+            _check_behaviour_names(item, f"{path}[{i}]", known, sink)
+        return
+    if not isinstance(node, MapNode):
+        return
+    for key, value in node.items():
+        where = f"{path}.{key}"
+        if key != "behaviour_in":
+            _check_behaviour_names(value, where, known, sink)
+            continue
+        names = value.get("behaviours") if isinstance(value, MapNode) else value
+        if isinstance(value, MapNode):
+            where = f"{where}.behaviours"
+        if not isinstance(names, SeqNode):
+            continue  # a malformed list was reported by the focus parser
+        for i, item in enumerate(names.items):
+            name = item.value if isinstance(item, ScalarNode) else None
+            if isinstance(name, str) and name not in known:
+                sink.error(item.mark, "unknown-behaviour",
+                           f"behaviour_in names '{name}', which no behaviour file declares",
+                           hint=did_you_mean(name, known) or
+                           f"declared behaviours: {', '.join(sorted(known))}",
+                           key_path=f"{where}[{i}]")
+
+
 def compile_expression(text: str, node: ScalarNode, where: str, types: TypeRegistry,
                        sink: Diagnostics, *, params: Mapping[str, str] | None = None,
-                       functions: FunctionRegistry = DEFAULT_FUNCTIONS) -> Any:
+                       functions: FunctionRegistry = DEFAULT_FUNCTIONS,
+                       variables: Mapping[str, str] | None = None) -> Any:
     """Compile a condition written at ``node`` (None after recording diagnostics).
 
     Diagnostics inside the text are placed from the scalar's source as the
@@ -350,7 +502,7 @@ def compile_expression(text: str, node: ScalarNode, where: str, types: TypeRegis
     span = node.span  # None for a node made in code: the documented default rule
     return compile_condition(text, origin=node.mark if span is None else span.mark,
                              style=node.style, types=types, functions=functions,
-                             params=dict(params or {}),
+                             params=dict(params or {}), variables=dict(variables or {}),
                              diagnostics=sink, key_path=where,
                              block_indent=None if span is None else span.indent,
                              source=None if span is None else span.text)

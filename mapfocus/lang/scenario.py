@@ -25,6 +25,7 @@ import dataclasses
 import math
 import os
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal, get_args
 
@@ -55,6 +56,7 @@ from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, SeqNode, load_ya
 from mapfocus.model.perception import DEFAULT_FOV_DEGREES, CameraSpec
 
 __all__ = [
+    "CAPABILITIES",
     "CORNERS",
     "SCENARIO_SCHEMA",
     "SCENARIO_VERSIONS",
@@ -78,6 +80,11 @@ __all__ = [
     "load_scenario_text",
     "resolve_path",
 ]
+
+#: The capabilities a scenario declares per robot type: the devices a type may
+#: lack (``gripper: none``, ``camera: none``). Action manifests name them in
+#: ``requires`` (:class:`~mapfocus.lang.manifests.ActionManifest`).
+CAPABILITIES: tuple[str, ...] = ("camera", "gripper")
 
 Corner = Literal["sw", "se", "nw", "ne"]
 #: The corners the home area can be in.
@@ -155,7 +162,12 @@ class RobotType:
     """One kind of robot: body, drive, sensors and the rule set it runs
     (``rules`` None: the scenario's). ``avoidance`` is the clearance (m) under
     which every drive command bends away from robots the range scanners see
-    (0: no avoidance)."""
+    (0: no avoidance). ``gripper`` or ``camera`` None: the type has no such
+    device (``gripper: none`` in a file); :attr:`capabilities` says what it has.
+
+    >>> RobotType("scout", gripper=None).capabilities
+    ('camera',)
+    """
 
     name: str
     radius: float = 0.15
@@ -164,9 +176,14 @@ class RobotType:
     rules: str | None = None
     avoidance: float = 0.15
     gps: GpsSpec = field(default_factory=GpsSpec)
-    gripper: GripperSpec = field(default_factory=GripperSpec)
+    gripper: GripperSpec | None = field(default_factory=GripperSpec)
     range: RangeSpec = field(default_factory=RangeSpec)
-    camera: CameraSpec = field(default_factory=CameraSpec)
+    camera: CameraSpec | None = field(default_factory=CameraSpec)
+
+    @property
+    def capabilities(self) -> tuple[str, ...]:
+        """The :data:`CAPABILITIES` this type has, sorted: what teammates observe."""
+        return tuple(c for c in CAPABILITIES if getattr(self, c) is not None)
 
 
 @dataclass(frozen=True)
@@ -192,10 +209,31 @@ class TeamSpec:
 
 @dataclass(frozen=True)
 class TaskSpec:
-    """The task rule the simulation enforces: an item moves only while a mate
-    that declared support by message is within ``support_radius`` m of it."""
+    """The carry rule the simulation enforces: an item moves only while at
+    least ``supporters`` mates that declared their support by message are
+    within ``support_radius`` m of it.
+
+    Which messages count, by kind (each declared in a rule file, as
+    ``rules/messages.yaml`` declares the handshake's; None: the kind of the
+    handshake step of that name, so today's rule):
+
+    * ``opened_by`` (the ``confirm``): the holder names a supporter -- a
+      message to it with ``call`` (an id) and ``concerns`` (the item);
+    * ``declared_by`` (the ``heartbeat``): the supporter's own message to the
+      holder on that call; from then on it counts, and every robot in radio
+      range can hear that it does;
+    * ``ended_by`` (the ``release``): a message on that call from the
+      supporter, or from the holder to it (or to all), ends its support.
+
+    >>> TaskSpec().supporters, TaskSpec().declared_by is None
+    (1, True)
+    """
 
     support_radius: float = 1.2
+    supporters: int = 1
+    opened_by: str | None = None
+    declared_by: str | None = None
+    ended_by: tuple[str, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -389,10 +427,24 @@ _ITEMS = Map({
                     doc="distance (m) from the walls of items scattered at random"),
     "positions": Field(List(_POINT), doc="[[x, y], ...] (m); omitted: scattered from the seed"),
 }, name="items")
+_MESSAGE_KIND = Str(pattern=_NAME_PATTERN)
 _TASK = Map({
     "support_radius": Field(_POSITIVE, default=_TK.support_radius,
                             doc="a mate that declared support must stay this close (m) for "
                                 "the item to move"),
+    "supporters": Field(Int(min=1), default=_TK.supporters,
+                        doc="how many mates that declared support must be that close for "
+                            "the item to move"),
+    "opened_by": Field(_MESSAGE_KIND, doc="the declared message (with 'call' and "
+                                          "'concerns') by which the holder names a supporter; "
+                                          "omitted: the handshake's confirm"),
+    "declared_by": Field(_MESSAGE_KIND, doc="the declared message (with 'call') the named "
+                                            "supporter sends the holder to declare its support; "
+                                            "omitted: the handshake's heartbeat"),
+    "ended_by": Field(List(_MESSAGE_KIND, min_len=1),
+                      doc="declared messages (with 'call') that end a support, from the "
+                          "supporter or from the holder to it; omitted: [the handshake's "
+                          "release]"),
 }, name="task")
 _FOCUS = Map({
     "enabled": Field(Bool(), default=_FC.enabled, doc="false: IsLocal always true"),
@@ -442,8 +494,32 @@ _CAMERA = Map({
                     doc="object types of the rule set that the world model forgets when "
                         "the camera should see them and does not"),
 }, name="camera")
-_SENSORS = Map({"gps": Field(_GPS), "gripper": Field(_GRIPPER), "range": Field(_RANGE),
-                "camera": Field(_CAMERA)}, name="sensors")
+
+
+def _or_none(schema: Map, device: str) -> Custom[dict[str, Any] | None]:
+    """``schema``, or ``none`` (also ``null``): the robot type has no such device."""
+
+    def check(node: Node, sink: Diagnostics, key_path: str) -> dict[str, Any] | Invalid | None:
+        if isinstance(node, ScalarNode) and node.value in (None, "none"):
+            return None
+        if isinstance(node, ScalarNode):
+            sink.error(node.mark, "type", f"expected a {device} mapping, or 'none' for a robot "
+                       f"type without a {device}, got {describe_node(node)}",
+                       key_path=key_path or None)
+            return INVALID
+        return schema.check(node, sink, key_path)
+
+    return Custom(check, name=f"{device} or none", json={"oneOf": [
+        {"const": "none"}, {"type": "null"}, schema.to_json_schema()]},
+        doc=f"'none': no {device}")
+
+
+_SENSORS = Map({"gps": Field(_GPS),
+                "gripper": Field(_or_none(_GRIPPER, "gripper"),
+                                 doc="'none': the type cannot catch items"),
+                "range": Field(_RANGE),
+                "camera": Field(_or_none(_CAMERA, "camera"),
+                                doc="'none': the type sees nothing")}, name="sensors")
 _ROBOT_TYPE = Map({
     "radius": Field(_POSITIVE, default=_RT.radius, doc="m"),
     "mass": Field(_POSITIVE, default=_RT.mass, doc="kg"),
@@ -618,6 +694,7 @@ class _Checker:
             self.team({k: t for k, t in types.items() if t is not INVALID}, set(types),
                       arena[:2] if arena is not None else None)
         self.rules()
+        self.carry_rule()
 
     # -- arena and items ------------------------------------------------------
 
@@ -781,6 +858,8 @@ class _Checker:
                 continue
             steps = ("robot_types", name, "rules")
             rules = self.rule_file(steps, rtype["rules"]) if "rules" in rtype else top
+            if rules is not None:
+                self.capabilities(name, rtype, rules)
             forget = _get(rtype, "sensors", "camera", "forget")
             if rules is None or not isinstance(forget, list):
                 continue  # a rule file that failed is reported in that file
@@ -790,6 +869,85 @@ class _Checker:
                     self.error(("robot_types", name, "sensors", "camera", "forget", i),
                                "unknown-type", f"unknown object type '{tname}'",
                                hint=did_you_mean(tname, known))
+
+    def capabilities(self, name: str, rtype: dict[str, Any], rules: RuleSet) -> None:
+        """Every behaviour the type's rules can run, against the type's devices.
+
+        The behaviours the Selector runs, and those they use in turn, down to
+        their actions: actions whose manifests ``requires`` a device the type
+        declares ``none`` are an error (``missing-capability``), one per
+        device, at its ``none``, naming each such action with the behaviour
+        the Selector runs and the one that uses the action.
+        """
+        sensors = rtype.get("sensors", {})
+        lacking = [c for c in CAPABILITIES if isinstance(sensors, dict) and c in sensors
+                   and sensors[c] is None]
+        if not lacking or rules.selector is None:
+            return
+        defs = rules.behaviours.defs
+        uses: dict[str, dict[str, str]] = {device: {} for device in lacking}  # action -> where
+        for top in sorted({r.run for s in rules.selector.states.values() for r in s.rules}):
+            for user, action in _actions_of(top, defs, self.plugins):
+                manifest = self.plugins.actions.find(action)
+                for device in lacking:
+                    if manifest is not None and device in manifest.requires:
+                        via = "" if user == top else f", through '{user}'"
+                        uses[device].setdefault(action, f"behaviour '{top}'{via}")
+        for device, actions in uses.items():
+            if not actions:
+                continue
+            listed = "; ".join(f"'{a}' (in {w})" for a, w in sorted(actions.items()))
+            self.error(("robot_types", name, "sensors", device), "missing-capability",
+                       f"robot type '{name}' has no {device}, but its rules run actions that "
+                       f"need one: {listed}",
+                       hint=f"give '{name}' a {device}, or let it run rules whose behaviours "
+                            f"need no {device}")
+
+    # -- the carry rule -------------------------------------------------------
+
+    #: The fields the carry rule reads off each of its messages.
+    _CARRY_FIELDS = {"opened_by": ("call", "concerns"), "declared_by": ("call",),
+                     "ended_by": ("call",)}
+
+    def carry_rule(self) -> None:
+        """The messages ``task:`` names are declared, with the fields it reads.
+
+        Declared in any rule file the team runs (the scenario's and its robot
+        types'); when one of them failed to load, its errors stand alone.
+        """
+        task = self.v.get("task", {})
+        if not isinstance(task, dict) or not self.rule_sets or None in self.rule_sets.values():
+            return
+        declared = {kind: mtype for rules in self.rule_sets.values() if rules is not None
+                    for kind, mtype in rules.types.message_types.items()}
+        for key, needs in self._CARRY_FIELDS.items():
+            value = task.get(key)
+            if value is None or value is INVALID:
+                continue
+            named = [(k, n) for k, n in enumerate(value)] if isinstance(value, list) else [
+                (None, value)]
+            for index, kind in named:
+                steps: tuple[str | int, ...] = ("task", key) if index is None else (
+                    "task", key, index)
+                if not isinstance(kind, str):
+                    continue
+                mtype = declared.get(kind)
+                if mtype is None:
+                    self.error(steps, "unknown-message",
+                               f"task.{key} names message '{kind}', which no rule file of "
+                               "the team declares",
+                               hint=did_you_mean(kind, declared) or (
+                                   "declared: " + ", ".join(sorted(declared)) if declared
+                                   else "declare it under 'messages:' in a rule file"))
+                    continue
+                missing = [f for f in needs if f not in mtype.fields]
+                if missing:
+                    self.error(steps, "carry-message-fields",
+                               f"task.{key} names message '{kind}', which has no field "
+                               + " and no field ".join(f"'{f}'" for f in missing)
+                               + ": the carry rule reads " + ", ".join(needs) + " off it",
+                               hint=f"add {', '.join(missing)} to the fields of '{kind}', "
+                                    "or name another message")
 
     def rule_file(self, steps: tuple[str | int, ...], name: Any) -> RuleSet | None:
         if not isinstance(name, str):
@@ -806,6 +964,31 @@ class _Checker:
                            "runs a rule file (kind: rules)")
                 self.rule_sets[target] = None
         return self.rule_sets[target]
+
+
+def _actions_of(name: str, defs: Mapping[str, Any],
+                plugins: Plugins) -> list[tuple[str, str]]:
+    """The actions behaviour ``name`` can run, each with the behaviour that
+    names it (an LLB's action, or an action written inline in a tree), in the
+    order first met; behaviours used more than once are visited once."""
+    out: list[tuple[str, str]] = []
+    seen: set[str] = set()
+
+    def visit(behaviour: str) -> None:
+        if behaviour in seen or behaviour not in defs:
+            return
+        seen.add(behaviour)
+        d = defs[behaviour]
+        if d.action is not None:
+            out.append((behaviour, d.action))
+        for used in d.uses():
+            if used in defs:
+                visit(used)
+            elif plugins.actions.find(used) is not None:
+                out.append((behaviour, used))
+
+    visit(name)
+    return out
 
 
 def resolve_path(scenario_path: str, name: str) -> str:
@@ -829,7 +1012,8 @@ def _build(path: str, v: dict[str, Any]) -> Scenario:
     for name in sorted(v["robot_types"]):
         t = v["robot_types"][name]
         sensors = t.get("sensors", {})
-        camera = dict(sensors.get("camera", {}))
+        camera_v, gripper_v = sensors.get("camera", {}), sensors.get("gripper", {})
+        camera = dict(camera_v or {})
         if "forget" in camera:
             camera["forget"] = tuple(camera["forget"])
         if "fov" in camera:  # files say degrees; the library works in radians
@@ -838,9 +1022,10 @@ def _build(path: str, v: dict[str, Any]) -> Scenario:
             name, radius=t["radius"], mass=t["mass"], max_speed=t["max_speed"],
             avoidance=t["avoidance"],
             rules=os.path.abspath(resolve_path(path, t["rules"])) if "rules" in t else None,
-            gps=GpsSpec(**sensors.get("gps", {})), gripper=GripperSpec(**sensors.get(
-                "gripper", {})), range=RangeSpec(**sensors.get("range", {})),
-            camera=CameraSpec(**camera))
+            gps=GpsSpec(**sensors.get("gps", {})),
+            gripper=None if gripper_v is None else GripperSpec(**gripper_v),
+            range=RangeSpec(**sensors.get("range", {})),
+            camera=None if camera_v is None else CameraSpec(**camera))
     team_v = v.get("team", {})
     if team_v.get("members") is not None:
         members = tuple(RobotEntry(m["id"], m["type"],
@@ -863,12 +1048,17 @@ def _build(path: str, v: dict[str, Any]) -> Scenario:
                         radius=items.get("radius", _I.radius), mass=items.get("mass", _I.mass),
                         margin=items.get("margin", _I.margin), positions=points),
         robot_types=types, team=team,
-        radio=RadioSpec(**v.get("radio", {})), task=TaskSpec(**v.get("task", {})),
+        radio=RadioSpec(**v.get("radio", {})), task=_task(v.get("task", {})),
         focus=FocusSpec(**v.get("focus", {})),
         compute=ComputeSpec(**v.get("compute", {})),
         ablation=AblationSpec(v.get("ablation", {}).get("label", ""), tuple(sorted(
             v.get("ablation", {}).get("focus_exempt", [])))),
     )
+
+
+def _task(v: dict[str, Any]) -> TaskSpec:
+    ended = v.get("ended_by")
+    return TaskSpec(**{**v, "ended_by": None if ended is None else tuple(ended)})
 
 
 def check_scenario(path: str | os.PathLike[str], sink: Diagnostics, *,
@@ -898,7 +1088,8 @@ def check_scenario(path: str | os.PathLike[str], sink: Diagnostics, *,
     """
     path = os.fspath(path)
     first, dropped = len(sink.items), sink.dropped
-    root = load_yaml(path, text=text, diagnostics=sink)
+    # keep_whole: an ambiguous boolean is reported beside the file's other errors.
+    root = load_yaml(path, text=text, diagnostics=sink, keep_whole=True)
     if root is None or not _check_header(root, sink):
         return None
     assert isinstance(root, MapNode)

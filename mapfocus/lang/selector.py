@@ -37,6 +37,7 @@ that can never fire because an unconditional rule comes before them.
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -46,8 +47,20 @@ import networkx as nx
 
 from mapfocus._compat import deprecated_names
 from mapfocus.diagnostics import Diagnostics, Mark, did_you_mean
-from mapfocus.lang.schema import Bool, Field, Float, List, Map, MapOf, OneOf, Str, check_keys
+from mapfocus.lang.schema import (
+    Bool,
+    Field,
+    Float,
+    List,
+    Map,
+    MapOf,
+    OneOf,
+    Str,
+    check_keys,
+    validate,
+)
 from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, SeqNode
+from mapfocus.model.objecttypes import ObjectType
 
 __all__ = [
     "CHOICE",
@@ -98,14 +111,23 @@ class Choice:
     ::
 
         choose:
+          players: robot where robot_type == "carrier"   # (optional) which mates play
           options: {type: communication, where: "kind == 'help_call' and age < 3"}
           utility: {closer: position}   # minus the distance to the option's `position`
           threshold: -20                # (optional) worth less than this: choose none
 
-    Players are me and the robots in my focused map; options are the focused
-    objects of ``type`` that pass ``where``; each option takes one player;
-    ``utility(player, option)`` is minus the distance from the player to the
-    option's point attribute (``location`` for where the object is). The game
+    Players are me and the idle robots in my focused map (not holding an
+    item, not the sender of an option) that pass the ``players`` filter, a
+    condition on the robot object (``robot where EXPR``; I always play: the
+    rule is in my own rules). Options are the focused objects of ``type``
+    that pass ``where``; each option takes one player. ``utility(player,
+    option)`` is either ``{closer: ATTR}``, minus the distance from the player
+    to the option's point attribute (``location`` for where the object is),
+    or an expression of the condition language (a number) in which bare names
+    are the option's fields and attributes, as in ``where``, and ``outer.NAME``
+    the player's (a robot object; I am one too, with my pose and held item),
+    e.g. ``"-dist(x, y, outer.x, outer.y)"``, which is ``{closer: location}``.
+    A utility that is none or nan makes the pair inadmissible. The game
     is solved by :func:`mapfocus.lang.game.solve` (greedy stable assignment, ties by
     utility, then robot id, then option id: see that module for why). The rule
     fires only if the solution gives *me* an option; the decision carries it,
@@ -117,6 +139,8 @@ class Choice:
     attribute: str
     threshold: float
     mark: Mark
+    players: CompiledCondition | None = None  # ``any robot where FILTER``
+    utility: Callable[[Any, Any, Any], Any] | None = None  # fn(ctx, option, player)
 
     def play(self, view: Any) -> tuple[str | None, int]:
         from mapfocus.lang.conditions import MapView
@@ -124,6 +148,8 @@ class Choice:
         from mapfocus.model.space import Point, distance2d
 
         state = view.state
+        if self.utility is not None:
+            return self._play_expression(view)
         work = 0
         options: dict[str, Point] = {}
         for obj in view.objects(self.type):
@@ -146,10 +172,57 @@ class Choice:
         for robot in view.objects("robot"):
             if isinstance(robot.location, Point) and robot.id != state.robot_id \
                     and robot.id not in senders and robot.attributes.get("holding") is None:
+                if self.players is not None:
+                    work += 1
+                    if not self.players.test(MapView([robot], state)):
+                        continue
                 players[robot.id] = robot.location
         result = solve(players, options,
                        lambda p, o: -distance2d(players[p], options[o]),
                        threshold=self.threshold)
+        return result.choice(state.robot_id), work + result.work
+
+    def _play_expression(self, view: Any) -> tuple[str | None, int]:
+        """The game with a utility expression: the same players and tie-breaks,
+        options need no point, ``utility(p, o)`` is the expression's value."""
+        from mapfocus.lang.conditions import MapView
+        from mapfocus.lang.conditions.evaluation import Ctx
+        from mapfocus.lang.game import solve
+        from mapfocus.model.space import Point
+        from mapfocus.model.worldobject import WorldObject
+
+        assert self.utility is not None
+        state, work = view.state, 0
+        options = {}
+        for obj in view.objects(self.type):
+            work += 1
+            if self.where is None or self.where.test(MapView([obj], state)):
+                options[obj.id] = obj
+        if not options:
+            return None, work
+        senders = {o.attributes.get("sender") for o in options.values()}
+        # I am a player as a robot object too, so that outer.x, outer.holding ... read me.
+        players = {state.robot_id: WorldObject(state.robot_id, "robot", state.pose,
+                                               {"holding": state.held_item},
+                                               timestamp=state.time, source="self")}
+        for robot in view.objects("robot"):
+            if isinstance(robot.location, Point) and robot.id != state.robot_id \
+                    and robot.id not in senders and robot.attributes.get("holding") is None:
+                if self.players is not None:
+                    work += 1
+                    if not self.players.test(MapView([robot], state)):
+                        continue
+                players[robot.id] = robot
+        ctx, fn = Ctx(view, None), self.utility
+
+        def utility(p: str, o: str) -> float:
+            value = fn(ctx, options[o], players[p])
+            # none, nan or a non-number: worth nothing, never taken
+            if isinstance(value, bool) or not isinstance(value, int | float) or value != value:
+                return -math.inf
+            return float(value)
+
+        result = solve(players, options, utility, threshold=self.threshold)
         return result.choice(state.robot_id), work + result.work
 
 
@@ -294,8 +367,12 @@ _UTILITIES: Final = {
 _UTILITY = OneOf(*(Map({name: Field(Str(), required=True, doc=doc)}, name=f"{name} utility")
                    for name, doc in _UTILITIES.items()))
 CHOICE = Map({
+    "players": Field(Str(), doc="which mates play: 'robot where <condition on the robot>' "
+                                "(omitted: every idle mate); I always play"),
     "options": Field(OPTIONS, required=True),
-    "utility": Field(_UTILITY, required=True),
+    "utility": Field(OneOf(_UTILITY, Str()), required=True,
+                     doc="{closer: ATTR}, or an expression (a number): bare names are the "
+                         "option's, outer.NAME the player's"),
     "threshold": Field(Float(), default=-1e9, doc="options worth less are chosen by nobody"),
 }, name="choose")
 RULE = Map({
@@ -385,7 +462,13 @@ def _state(name: str, body: Node, mark: Mark, names: list[str], ctx: SelectorCon
         return state
     check_keys(body, STATE, sink, where)
     final = body.get("final")
-    state.final = bool(getattr(final, "value", STATE.fields["final"].default))
+    if final is None:
+        state.final = bool(STATE.fields["final"].default)
+    else:
+        # Checked against the declaration, never read with bool(): the string
+        # "false" would be true.
+        value = validate(final, STATE.fields["final"].schema, sink, f"{where}.final")
+        state.final = value is True
     rules = body.get("rules")
     if not isinstance(rules, SeqNode) or not rules.items:
         sink.error(_at(rules, body), "missing-key",
@@ -411,7 +494,9 @@ def _state(name: str, body: Node, mark: Mark, names: list[str], ctx: SelectorCon
 
 def _check_shadowing(state: State, where: str, sink: Diagnostics) -> None:
     for i, rule in enumerate(state.rules[:-1]):
-        if rule.when is None:
+        # A rule with a game (choose:) fires only when the game gives me an
+        # option, so it does not always win, even with no 'when'.
+        if rule.when is None and rule.choose is None:
             later = state.rules[i + 1]
             sink.error(later.mark, "unreachable-rule",
                        f"rule {i + 2} of state '{state.name}' can never fire: rule {i + 1} "
@@ -526,14 +611,101 @@ def _choice(node: Node, where: str, ctx: SelectorContext, sink: Diagnostics) -> 
                        f"unknown object type '{otype}'", hint=did_you_mean(otype, ctx.types),
                        key_path=f"{where}.options.type")
         filt = _option_filter(options.get("where"), otype, f"{where}.options.where", ctx, sink)
-    attribute = _utility(node.get("utility"), node, where, sink)
+    players = _players(node.get("players"), f"{where}.players", ctx, sink)
+    utility_node = node.get("utility")
+    expression = None
+    if isinstance(utility_node, ScalarNode) and isinstance(utility_node.value, str):
+        attribute: str | None = ""
+        if otype is not None:
+            expression = _utility_expression(utility_node, otype, f"{where}.utility", ctx, sink)
+    else:
+        attribute = _utility(utility_node, node, where, sink,
+                             ctx.types.get(otype) if otype is not None else None)
     threshold = getattr(node.get("threshold"), "value", CHOICE.fields["threshold"].default)
     if isinstance(threshold, bool) or not isinstance(threshold, int | float):
         sink.error(_at(node.get("threshold"), node), "type", "'threshold' is a number",
                    key_path=f"{where}.threshold")
-    if len(sink.items) > before or otype is None or attribute is None:
+    if len(sink.items) > before or otype is None or attribute is None or (
+            attribute == "" and expression is None):
         return None
-    return Choice(otype, filt, attribute, float(threshold), node.mark)
+    return Choice(otype, filt, attribute, float(threshold), node.mark, players, expression)
+
+
+_PLAYERS = re.compile(r"(robots?)(?:\s+where\s+(.*))?", re.DOTALL)
+
+
+def _players(node: Node | None, where: str, ctx: SelectorContext,
+             sink: Diagnostics) -> CompiledCondition | None:
+    """``players: robot where FILTER``, compiled as ``any robot where FILTER``
+    (``robot`` alone: every idle mate, like no filter)."""
+    if node is None:
+        return None
+    text = getattr(node, "value", None)
+    match = _PLAYERS.fullmatch(text.strip()) if isinstance(text, str) else None
+    if not isinstance(node, ScalarNode) or match is None:
+        sink.error(node.mark, "choose-players", "'players' is 'robot where <condition>', a "
+                   "filter on the robot objects of my mates", key_path=where,
+                   hint='e.g. players: robot where robot_type == "carrier"')
+        return None
+    if match.group(2) is None:
+        return None
+    assert isinstance(text, str)
+    start = len(text) - len(text.lstrip()) + match.start(2)
+    return _shifted_compile(node, "any robot where ", start, match.group(2), where, ctx)
+
+
+def _utility_expression(node: ScalarNode, otype: str, where: str, ctx: SelectorContext,
+                        sink: Diagnostics) -> Callable[[Any, Any, Any], Any] | None:
+    """A utility expression: compiled inside ``any robot where any OTYPE where
+    (...)`` so that bare names are the option's and ``outer.`` the player's,
+    with diagnostics placed in the utility's own text; must be a number."""
+    from mapfocus.lang.conditions import DEFAULT_FUNCTIONS, DEFAULT_LIMITS, OBJECT_FIELDS
+    from mapfocus.lang.conditions.checker import analyse
+    from mapfocus.lang.conditions.compiler import Compiler
+    from mapfocus.model.objecttypes import TypeRegistry
+
+    text = str(node.value)
+    option = ctx.types.get(otype)
+    if text.strip().isidentifier() and option is not None and (
+            text.strip() not in option.attributes and text.strip() not in OBJECT_FIELDS):
+        # A lone word that names nothing: most likely a utility by name.
+        sink.error(node.mark, "choose-utility", f"unknown utility {text.strip()!r}: 'utility' "
+                   "is {closer: <point attribute of the option, or location>} or an "
+                   "expression (a number)", key_path=where,
+                   hint="e.g. utility: {closer: location}, or "
+                        "utility: \"-dist(x, y, outer.x, outer.y)\"")
+        return None
+    prefix = f"any robot where any {otype} where "
+    # First its type alone ("(U) == (U)" holds for any type), so that a
+    # well-formed utility of the wrong type gets a message about utilities.
+    problems, typed, _ = analyse(f"{prefix}({text}) == ({text})", TypeRegistry(dict(ctx.types)),
+                                 DEFAULT_FUNCTIONS, {}, {}, "bool", DEFAULT_LIMITS)
+    if not problems and typed is not None:
+        kind = typed.children[0].children[0].children[0].type
+        if kind not in ("number", "any"):
+            sink.error(node.mark, "choose-utility", f"a utility is a number, but this "
+                       f"expression is {'an' if kind[0] in 'aeiou' else 'a'} {kind}",
+                       key_path=where, hint="e.g. utility: \"-dist(x, y, outer.x, outer.y)\" "
+                                            "(bare names: the option; outer.NAME: the player)")
+            return None
+    # "-(U) < inf": the real compile, with the rule set's functions and located
+    # diagnostics; a non-number U is an error of the unary minus.
+    compiled = _shifted_compile(node, prefix + "-(", 0, text + ") < inf", where, ctx)
+    tree = getattr(compiled, "tree", None)  # the typed tree of a Condition
+    if tree is None:
+        return None
+    # any robot > any option > '<' > unary '-' > U
+    return Compiler().compile(tree.children[0].children[0].children[0].children[0])
+
+
+def _shifted_compile(node: ScalarNode, prefix: str, start: int, text: str, where: str,
+                     ctx: SelectorContext) -> CompiledCondition | None:
+    """Compile ``prefix + text`` (``text`` from character ``start`` of the scalar)
+    with the origin shifted so that diagnostics land in the scalar."""
+    shifted = ScalarNode(Mark(node.mark.path, node.mark.line,
+                              node.mark.col - len(prefix) + start),
+                         prefix + text, node.tag, node.style)
+    return ctx.compile(shifted.value, shifted, where)  # type: ignore[arg-type]
 
 
 def _option_filter(node: Node | None, otype: str, where: str, ctx: SelectorContext,
@@ -550,16 +722,61 @@ def _option_filter(node: Node | None, otype: str, where: str, ctx: SelectorConte
     return ctx.compile(shifted.value, shifted, where)  # type: ignore[arg-type]
 
 
-def _utility(node: Node | None, holder: MapNode, where: str, sink: Diagnostics) -> str | None:
+def _utility(node: Node | None, holder: MapNode, where: str, sink: Diagnostics,
+             otype: ObjectType | None = None) -> str | None:
+    """The point attribute ``{closer: ATTR}`` names, checked against the
+    options' type ``otype`` (an :class:`~mapfocus.model.objecttypes.ObjectType`,
+    None when unknown): a misspelt attribute, one that is not a point, or the
+    location of objects located EveryWhere would give no option a utility, and
+    the rule could never fire."""
     if isinstance(node, MapNode) and len(node) == 1:
         (kind, arg), = node.items()
         if kind in _UTILITIES and isinstance(getattr(arg, "value", None), str):
-            return str(arg.value)  # type: ignore[union-attr]
+            name = str(arg.value)  # type: ignore[union-attr]
+            if otype is None or _point_attribute(name, otype, arg, f"{where}.utility.{kind}",
+                                                 sink):
+                return name
+            return None
     sink.error(_at(node, holder), "choose-utility",
                "'utility' is {closer: <point attribute of the option, or location>}",
                hint="utility = minus the distance from a player to that point",
                key_path=f"{where}.utility")
     return None
+
+
+def _point_attribute(name: str, otype: ObjectType, at: Node, where: str, sink: Diagnostics) -> bool:
+    """Whether ``name`` is ``location`` of a type placed at points, or a declared
+    point attribute of ``otype``; reports why not (located at ``at``)."""
+    attributes = otype.attributes
+    if name == "location":
+        if otype.placement != "everywhere":
+            return True
+        sink.error(at.mark, "choose-utility",
+                   f"objects of type '{otype.name}' are located EveryWhere: no distance to "
+                   "their location", hint=_point_hint(otype), key_path=where)
+        return False
+    spec = attributes.get(name)
+    if spec is None:
+        sink.error(at.mark, "unknown-attribute", f"type '{otype.name}' has no attribute '{name}'",
+                   hint=did_you_mean(name, [*attributes, "location"]) or _point_hint(otype),
+                   key_path=where)
+        return False
+    if spec.kind != "point":
+        sink.error(at.mark, "choose-utility",
+                   f"attribute '{name}' of type '{otype.name}' is {spec.kind}, not a point: "
+                   "no distance to it", hint=_point_hint(otype), key_path=where)
+        return False
+    return True
+
+
+def _point_hint(otype: ObjectType) -> str:
+    points = [n for n, a in otype.attributes.items() if a.kind == "point"]
+    if otype.placement != "everywhere":
+        points.append("location")
+    if not points:
+        return f"type '{otype.name}' has no point attribute: declare one under " \
+               f"types.{otype.name}.attributes"
+    return "point attributes of '" + otype.name + "': " + ", ".join(points)
 
 
 def _role(node: MapNode, name: str, where: str, ctx: SelectorContext,
@@ -578,9 +795,11 @@ def _role(node: MapNode, name: str, where: str, ctx: SelectorContext,
                    f"'role: <{'|'.join(roles)}>'", key_path=f"{where}.role")
         return None
     if role not in roles:
+        # The roles are listed even with a did-you-mean: the author sees them all.
+        guess = did_you_mean(str(role), roles)
+        listed = "its roles: " + ", ".join(roles)
         sink.error(role_node.mark, "unknown-role", f"CB '{name}' has no role {role!r}",
-                   hint=did_you_mean(str(role), roles) or "its roles: " + ", ".join(roles),
-                   key_path=f"{where}.role")
+                   hint=f"{guess} ({listed})" if guess else listed, key_path=f"{where}.role")
         return None
     return str(role)
 

@@ -21,7 +21,7 @@ from functools import cache
 from importlib.resources import files
 from typing import Any
 
-from mapfocus.diagnostics import Diagnostics
+from mapfocus.diagnostics import Diagnostics, did_you_mean
 from mapfocus.errors import ConfigError
 from mapfocus.lang.messagespec import ATTRIBUTE, MESSAGE_SCHEMA, attribute_spec, message_type
 from mapfocus.lang.schema import INVALID, Field, Map, MapOf, Str, validate
@@ -67,7 +67,35 @@ def declare_sections(root: MapNode, types: TypeRegistry, sink: Diagnostics) -> N
             for k, default in (("placement", "any"), ("doc", "")):
                 if decl.get(k, INVALID) is INVALID:
                     decl[k] = default
+            if key == "messages" and isinstance(decl.get("becomes"), dict):
+                decl["becomes"] = _becomes_type(decl["becomes"], types, node, name, sink)
             _declare(types, key, name, decl)
+
+
+def _becomes_type(becomes: dict[str, Any], types: TypeRegistry, section: MapNode | Any,
+                  name: str, sink: Diagnostics) -> dict[str, Any] | None:
+    """The ``becomes`` of message ``name`` if its type is declared and can be
+    where ``at`` puts it (None after reporting why not)."""
+    if not isinstance(becomes.get("type"), str):
+        return None  # reported by the schema
+    otype = types.object_types.get(becomes["type"])
+    entry = section.get(name) if isinstance(section, MapNode) else None
+    decl = entry.get("becomes") if isinstance(entry, MapNode) else None
+    at = decl.get("type") if isinstance(decl, MapNode) else None
+    mark = (at or decl or entry or section).mark
+    path = f"messages.{name}.becomes.type"
+    if otype is None:
+        sink.error(mark, "unknown-type", f"unknown object type '{becomes['type']}'",
+                   hint=did_you_mean(becomes["type"], types.object_types), key_path=path)
+        return None
+    placement = "point" if becomes.get("at") else "everywhere"
+    if otype.placement not in ("any", placement):
+        sink.error(mark, "becomes-placement", f"objects of type '{otype.name}' are located "
+                   f"{'at a point' if otype.placement == 'point' else 'EVERYWHERE'}: "
+                   + ("give 'at', a point field" if placement == "everywhere"
+                      else "leave 'at' out"), key_path=path)
+        return None
+    return becomes
 
 
 def _declare(types: TypeRegistry, section: str, name: str, decl: dict[str, Any]) -> None:

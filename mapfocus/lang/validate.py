@@ -77,13 +77,22 @@ class ValidationReport:
 
 
 def yaml_files(path: str) -> list[str]:
-    """YAML files at ``path`` (itself, or below it, sorted; hidden folders skipped)."""
+    """YAML files at ``path`` (itself, or below it, sorted; hidden folders skipped).
+
+    The paths are normalised (``./f.yaml`` is ``f.yaml``), as the rule loader
+    normalises an import's path: a file checked itself and imported by another
+    is then one file, and its problems are reported (and counted) once.
+
+    >>> yaml_files("./rules/../rules/focus.yaml")
+    ['rules/focus.yaml']
+    """
     if os.path.isfile(path):
-        return [path]
+        return [os.path.normpath(path)]
     found: list[str] = []
     for root, dirs, names in os.walk(path):
         dirs[:] = sorted(d for d in dirs if not d.startswith("."))
-        found.extend(os.path.join(root, n) for n in sorted(names) if n.endswith(YAML_SUFFIXES))
+        found.extend(os.path.normpath(os.path.join(root, n))
+                     for n in sorted(names) if n.endswith(YAML_SUFFIXES))
     return found
 
 
@@ -134,7 +143,8 @@ def _check_layout(scenario: layout.LayoutScenario, sink: Diagnostics) -> None:
 
 
 def _declared_kind(path: str) -> object:
-    root = load_yaml(path, diagnostics=Diagnostics())
+    # keep_whole: an ambiguous boolean elsewhere does not hide the kind.
+    root = load_yaml(path, diagnostics=Diagnostics(), keep_whole=True)
     kind = root.get("kind") if isinstance(root, MapNode) else None
     return getattr(kind, "value", None)
 

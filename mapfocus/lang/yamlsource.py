@@ -313,12 +313,18 @@ def load_yaml(
     text: str | bytes | None = None,
     limits: Limits = DEFAULT_LIMITS,
     diagnostics: Diagnostics,
+    keep_whole: bool = False,
 ) -> Node | None:
     """Load the single YAML document of ``source`` into a tree of nodes.
 
     ``source`` is read from disk unless ``text`` is given; then it is only the
     path shown in diagnostics. On any error this returns ``None`` after adding
-    every problem it found to ``diagnostics``.
+    every problem it found to ``diagnostics``, unless ``keep_whole``: then an
+    error that leaves the tree whole (an ambiguous boolean *value*, ``speed:
+    yes``, kept as the boolean YAML 1.1 reads) is reported and the tree is
+    returned all the same, so that a checker goes on and reports the rest of
+    the file in the same run instead of this one error masking every other;
+    such a caller must treat errors in ``diagnostics`` as a failed load.
 
     >>> sink = Diagnostics()
     >>> load_yaml("deep.yaml", text="[" * 5000, diagnostics=sink) is None
@@ -327,7 +333,7 @@ def load_yaml(
     deep.yaml:1:65: error[yaml-depth]: collections nest deeper than 64 levels
     """
     path = os.fspath(source)
-    loader = _Loader(path, limits, diagnostics)
+    loader = _Loader(path, limits, diagnostics, keep_whole)
     raw = text if text is not None else loader.read()
     if raw is None:
         return None
@@ -391,10 +397,12 @@ class _Anchor:
 class _Loader:
     """State of one :func:`load_yaml` call: reading, decoding and composing."""
 
-    def __init__(self, path: str, limits: Limits, sink: Diagnostics) -> None:
+    def __init__(self, path: str, limits: Limits, sink: Diagnostics,
+                 keep_whole: bool = False) -> None:
         self.path = path
         self.limits = limits
         self.sink = sink
+        self.keep_whole = keep_whole
         self.failed = False
         self.stack: list[_Frame] = []
         self.root: Node | None = None
@@ -417,8 +425,12 @@ class _Loader:
         start = event.start_mark
         return self.mark() if start is None else self.mark(start.line, start.column)
 
-    def error(self, mark: Mark, code: str, message: str, hint: str | None = None) -> None:
-        self.failed = True
+    def error(self, mark: Mark, code: str, message: str, hint: str | None = None, *,
+              complete: bool = False) -> None:
+        """Record an error; ``complete``: the tree is whole all the same (an
+        ambiguous boolean value), so with ``keep_whole`` it is still returned."""
+        if not (complete and self.keep_whole):
+            self.failed = True
         self.sink.error(mark, code, message, hint=hint)
 
     def fatal(self, mark: Mark, code: str, message: str, hint: str | None = None) -> _AbortError:
@@ -523,6 +535,8 @@ class _Loader:
         self._count(1, mark)
         self._define_anchor(event.anchor, node, size=1, height=0)
         key_ok = not ambiguous
+        if ambiguous and self._expects_key():
+            self.failed = True  # the key is left out: the tree is not whole
         if key_ok and self._expects_key():
             key_ok = self._check_scalar_key(node, event)
         self._attach(node, 0, key_ok)
@@ -615,6 +629,9 @@ class _Loader:
                 "yaml-ambiguous-bool",
                 f"'{raw}' is read as the boolean {str(node.value).lower()} by YAML 1.1",
                 hint=_BOOL_HINT,
+                # As a value it is kept (as the boolean): the rest of the file is
+                # still checked, instead of this one error masking every other.
+                complete=True,
             )
         return node, ambiguous
 

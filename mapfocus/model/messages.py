@@ -20,6 +20,20 @@ handshake's messages do): an :class:`Intention`, declared with its type
 
 >>> Intention("carry", concerns="item").concerned(m)
 'i-3'
+
+And a message may say what else the receiver's World Modeler makes of it
+(``becomes:`` in a ``messages:`` declaration): :class:`Becomes` turns the
+communication object into an object of another type -- an item report into
+the item, at the position the sender saw it -- so that one robot puts what it
+saw into another's world model without code. The World Modeler applies it
+to every message it receives, whatever the world
+(:meth:`mapfocus.model.modeler.WorldModeler.apply`).
+
+>>> report = Message("item_report", "r1", "r2", {"item": "i-7", "position": (2.0, 3.0)},
+...                  sent_at=4.0, seq=9)
+>>> told = Becomes("item", id="item", at="position").object_from(as_world_object(report))
+>>> told.id, told.type, told.location, told.source, told.timestamp
+('i-7', 'item', Point(2, 3, 0), 'msg:r1#9', 4.0)
 """
 
 from __future__ import annotations
@@ -28,13 +42,15 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Final, Literal, TypeAlias, get_args
 
-from mapfocus.model.space import EVERYWHERE
+from mapfocus.diagnostics import Mark
+from mapfocus.model.space import EVERYWHERE, Location, Point
 from mapfocus.model.worldobject import WorldObject
 
 __all__ = [
     "BROADCAST",
     "END_OF_INTENTION",
     "HANDSHAKE_STEPS",
+    "Becomes",
     "HandshakeStep",
     "Intention",
     "Message",
@@ -120,3 +136,46 @@ class Intention:
 
 #: Declared as ``intention: end``: the message withdraws its sender's intention.
 END_OF_INTENTION: Final = Intention(None)
+
+
+@dataclass(frozen=True)
+class Becomes:
+    """What a received message becomes in the receiver's world model, besides
+    its communication object (``becomes: {type: item, id: item, at: position}``).
+
+    ``type`` is the object type to insert or update; ``id`` names the field
+    whose value is the object's id; ``at`` the field whose value (a point) is
+    where the object is, or None: located EVERYWHERE. The object's source is
+    the message (its communication object's id, ``msg:<sender>#<seq>``) and
+    its timestamp the time the message was sent. ``mark`` is where the
+    declaration was written (for diagnostics; not part of equality).
+    """
+
+    type: str
+    id: str
+    at: str | None = None
+    mark: Mark | None = field(default=None, compare=False)
+
+    def object_from(self, message: WorldObject) -> WorldObject | None:
+        """The object a received message's communication object says exists,
+        or None when its fields do not name one (no id, or no point where a
+        point is declared): a malformed message is still a message, and is
+        never a reason to refuse the rest of what the radio brought.
+
+        >>> comm = as_world_object(Message("item_report", "r1", fields={"item": 3}))
+        >>> Becomes("item", id="item").object_from(comm) is None
+        True
+        """
+        attrs = message.attributes
+        oid = attrs.get(self.id)
+        if not isinstance(oid, str) or not oid:
+            return None
+        location: Location = EVERYWHERE
+        if self.at is not None:
+            where = attrs.get(self.at)
+            if not (isinstance(where, tuple | list) and len(where) in (2, 3) and all(
+                    isinstance(c, int | float) and not isinstance(c, bool) for c in where)):
+                return None
+            location = Point(*(float(c) for c in where))  # a NaN is the type check's
+        return WorldObject(oid, self.type, location, timestamp=message.timestamp,
+                           source=message.id)

@@ -3,7 +3,10 @@
 Sensor processors turn readings into world-model operations; the modeler
 applies them, one batch atomically, and keeps the change log that readers
 consume. A communication device is just another sensor: received messages are
-interpreted into objects of type ``communication`` or ``intention``.
+interpreted into objects of type ``communication`` or ``intention``; and a
+message whose declaration says what it ``becomes`` (an item report: the item
+it reports) also becomes that object, here, whatever the world the robot is
+in (:meth:`WorldModeler.apply`).
 
 A :class:`SensorProcessor` has two halves, so that both runtimes can drive
 the same code:
@@ -126,8 +129,32 @@ class WorldModeler:
         """Apply ``ops`` in order, atomically w.r.t. readers; return the new version.
 
         The batch is validated first, so a refused batch writes nothing.
+
+        With ``types`` given, every ``communication`` object written whose
+        message kind declares ``becomes`` (:class:`~mapfocus.model.messages.Becomes`)
+        brings the object it describes along, right after it in the batch
+        (an upsert whose source is the message). An object the declarations
+        would refuse (a reported item at no valid point, say) is left out
+        rather than refusing the batch: a teammate's bad report must not
+        cost the robot the rest of what its radio brought.
+
+        >>> from mapfocus.model.messages import Becomes, Message, as_world_object
+        >>> from mapfocus.model.objecttypes import AttributeSpec, MessageType, ObjectType
+        >>> said = {a: AttributeSpec(a) for a in ("kind", "sender", "addressee")}
+        >>> types = TypeRegistry({"item": ObjectType("item", placement="point"),
+        ...                       "communication": ObjectType("communication", said)})
+        >>> fields = {"it": AttributeSpec("it", "id"), "at": AttributeSpec("at", "point")}
+        >>> types.add_message_type(MessageType("seen", fields, becomes=Becomes("item", "it", "at")))
+        >>> wm = WorldModeler(types=types)
+        >>> _ = wm.apply([Upsert(as_world_object(Message("seen", "r1", fields={"it": "i-2",
+        ...                                                   "at": (1.0, 2.0)}, seq=1)))])
+        >>> told = wm.view.snapshot().get("i-2")
+        >>> told.type, told.location, told.source
+        ('item', Point(1, 2, 0), 'msg:r1#1')
         """
         batch = list(ops)
+        if self.types is not None:
+            batch = self._told(batch, self.types)
         model = self._model
         with model.lock:
             self._check(batch)
@@ -157,6 +184,25 @@ class WorldModeler:
             model._delete(op.object_id)
         else:
             raise TypeError(f"not a world-model operation: {op!r}")
+
+    @staticmethod
+    def _told(batch: list[Op], types: TypeRegistry) -> list[Op]:
+        """``batch`` with, after each message that ``becomes`` an object, that object."""
+        kinds = types.message_types
+        if not any(m.becomes is not None for m in kinds.values()):
+            return batch  # the usual case: nothing to look for
+        out: list[Op] = []
+        for op in batch:
+            out.append(op)
+            if not isinstance(op, Insert | Upsert) or op.obj.type != "communication":
+                continue
+            mtype = kinds.get(str(op.obj.attributes.get("kind")))
+            if mtype is None or mtype.becomes is None:
+                continue
+            told = mtype.becomes.object_from(op.obj)
+            if told is not None and not types.problems(told):
+                out.append(Upsert(told))
+        return out
 
     def _check(self, batch: Sequence[Op]) -> None:
         present: dict[str, bool] = {}

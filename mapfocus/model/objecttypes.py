@@ -29,7 +29,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal, Self
 
-from mapfocus.model.messages import HandshakeStep, Intention
+from mapfocus.model.messages import Becomes, HandshakeStep, Intention
 from mapfocus.model.space import EVERYWHERE, Everywhere
 from mapfocus.model.worldobject import WorldObject
 from mapfocus.registry import Registry
@@ -103,13 +103,16 @@ class ObjectType:
 @dataclass(frozen=True)
 class MessageType:
     """A declared message type with its fields; the handshake's own say which
-    step they are and what they tell of their sender's intention."""
+    step they are and what they tell of their sender's intention; ``becomes``
+    what else the receiver's World Modeler makes of one (an item report: the
+    item)."""
 
     name: str
     fields: Mapping[str, AttributeSpec] = field(default_factory=dict)
     doc: str = ""
     handshake: HandshakeStep | None = None
     intention: Intention | None = None
+    becomes: Becomes | None = None
 
 
 @dataclass
@@ -160,7 +163,31 @@ class TypeRegistry(Registry[ObjectType]):
         )
 
     def add_message_type(self, mtype: MessageType) -> None:
+        """Declare ``mtype``; its fields become attributes of ``communication``
+        (when that type is declared), since a received message is a
+        communication object whose attributes are its fields. A field that
+        another declaration gives another kind is ``any`` there (its value is
+        then checked where it is read, not when the message arrives).
+
+        >>> reg = TypeRegistry({"communication": ObjectType("communication")})
+        >>> reg.add_message_type(MessageType("a", {"n": AttributeSpec("n", "int")}))
+        >>> reg.add_message_type(MessageType("b", {"n": AttributeSpec("n", "str")}))
+        >>> reg.get("communication").attributes["n"].kind
+        'any'
+        """
         self.message_types[mtype.name] = mtype
+        comm = self.object_types.get("communication")
+        if comm is None or not mtype.fields:
+            return
+        attrs = dict(comm.attributes)
+        for name, spec in mtype.fields.items():
+            old = attrs.get(name)
+            if old is None:
+                attrs[name] = spec
+            elif old.kind != spec.kind and old.kind != "any":
+                attrs[name] = AttributeSpec(name, "any", old.doc)
+        if attrs != comm.attributes:
+            self.object_types["communication"] = dataclasses.replace(comm, attributes=attrs)
 
     def problems(self, obj: WorldObject) -> list[str]:
         """What is wrong with ``obj`` under these declarations (empty if fine)."""

@@ -54,6 +54,7 @@ __all__ = [
     "Scan",
     "Sighting",
     "View",
+    "teammate_attributes",
 ]
 
 #: The id of the home area's world object.
@@ -61,6 +62,25 @@ HOME_ID = "home"
 #: A scenario camera's full field of view unless its file says otherwise
 #: (degrees, the unit files use; :class:`CameraSpec` holds radians).
 DEFAULT_FOV_DEGREES = 120.0
+
+
+def teammate_attributes(robot_type: str | None,
+                        capabilities: Sequence[str]) -> dict[str, object]:
+    """What a sensed robot object says of the teammate it is: its robot type
+    and the capabilities the scenario declares for that type, as the built-in
+    ``robot`` type's ``robot_type`` and ``capabilities`` attributes.
+
+    Every sensor that places a ``robot`` object adds them (camera sightings,
+    message beacons, ideal range scanners), so that the object keeps them
+    whichever sensor updated it last; a robot knows its team's roster (ids and
+    types, from the scenario), so recognising a robot tells its type.
+    ``capabilities`` is one string of sorted, space-separated names (``""``
+    for none), which conditions test with ``has(capabilities, "gripper")``.
+
+    >>> teammate_attributes("scout", ("gripper", "camera"))
+    {'robot_type': 'scout', 'capabilities': 'camera gripper'}
+    """
+    return {"robot_type": robot_type, "capabilities": " ".join(sorted(capabilities))}
 
 
 # -- readings ----------------------------------------------------------------------------

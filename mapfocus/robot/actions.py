@@ -36,6 +36,7 @@ from mapfocus.bt.status import FAILURE as _FAILURE
 from mapfocus.bt.status import RUNNING as _RUNNING
 from mapfocus.bt.status import SUCCESS as _SUCCESS
 from mapfocus.focus.metrics import Param
+from mapfocus.lang.exprparams import BoundExpr
 from mapfocus.lang.manifests import ActionRegistry, builtin_params
 from mapfocus.model.focusedmap import FocusedMap
 from mapfocus.model.messages import Message
@@ -48,11 +49,14 @@ __all__ = [
     "Action",
     "CatchItem",
     "FollowPartner",
+    "GoTo",
+    "MoveTo",
     "MoveToHome",
     "MoveToNearest",
     "ReleaseItem",
     "RobotContext",
     "SendMessage",
+    "SetVariable",
     "StopMoving",
     "Wait",
     "Wander",
@@ -71,11 +75,17 @@ class RobotContext:
     rng: np.random.Generator
     state_override: Callable[[], RobotState] | None = None
     extras: dict[str, Any] = field(default_factory=dict)  # per-robot state of primitives
+    # The robot's declared variables (``variables:``), read as ``var.NAME`` and
+    # written by ``set``: a store of its own, never shared with another robot.
+    variables: dict[str, Any] = field(default_factory=dict)
     # The option the Selector's game gave this robot on the decision now running
     # (``choose:``), e.g. the id of the call to answer; None without a game.
     choice: str | None = None
     _seq: int = field(default=0, init=False)
     _partner: str | None = field(default=None, init=False)
+    # The behaviour the committed decision runs (None: idle); carried by every
+    # state so that ``behaviour_in`` and ``me.behaviour`` see it.
+    _behaviour: str | None = field(default=None, init=False)
     # One robot state per clock reading: many leaves ask for it in one tick.
     _cached: tuple[float, RobotState] | None = field(default=None, init=False, repr=False)
 
@@ -91,11 +101,23 @@ class RobotContext:
             self._cached = None
 
     @property
+    def behaviour(self) -> str | None:
+        """The behaviour the Selector's committed decision runs (set by the brain)."""
+        return self._behaviour
+
+    @behaviour.setter
+    def behaviour(self, value: str | None) -> None:
+        if value != self._behaviour:
+            self._behaviour = value
+            self._cached = None
+
+    @property
     def namespace(self) -> str:
         return f"/{self.robot_id}"
 
     def state(self) -> RobotState:
-        """The adapter's state, with the partner the handshake gave this robot."""
+        """The adapter's state, with the partner the handshake gave this robot
+        and the behaviour the committed decision runs."""
         now = self.adapter.now()
         cached = self._cached
         if cached is not None and cached[0] == now and self.state_override is None:
@@ -103,6 +125,8 @@ class RobotContext:
         state = self.state_override() if self.state_override else self.adapter.state()
         if state.partner != self._partner:
             state = state.with_partner(self._partner)
+        if state.behaviour != self._behaviour:
+            state = state.running(self._behaviour)
         self._cached = (now, state)
         return state
 
@@ -306,25 +330,120 @@ class Wait(Action):
         return _SUCCESS if self.ctx.now() >= self._until else _RUNNING
 
 
+def _value_of(arg: Any) -> Any:
+    """An argument's value now: a bound expression is evaluated, a plain value
+    (an action built in code) is itself."""
+    return arg.value() if isinstance(arg, BoundExpr) else arg
+
+
+class SetVariable(Action):
+    """Set my variable ``var`` (declared under ``variables:``) to the value of
+    the expression ``value``, evaluated now on my focused map and state, then
+    SUCCESS; ``none`` clears it. Every robot has its own variables."""
+
+    primitive = "set"
+    params = builtin_params("set")
+
+    def configure(self, *, var: str, value: Any) -> None:
+        self.var, self.value = var, value
+
+    def update(self) -> Status:
+        self.ctx.variables[self.var] = _value_of(self.value)
+        return _SUCCESS
+
+
+class MoveTo(Action):
+    """Move toward ``target``, evaluated on every tick: an object's id, which I
+    go to where my focused map has it now, or a point. SUCCESS within
+    ``tolerance``; FAILURE when the target is none, not in my focused map, or
+    located EveryWhere."""
+
+    primitive = "move_to"
+    params = builtin_params("move_to")
+    #: The object type the target must have (None: any), see :class:`GoTo`.
+    of_type: ClassVar[str | None] = None
+
+    def configure(self, *, target: Any, speed: float = 0.4, tolerance: float = 0.2) -> None:
+        self.target, self.speed, self.tolerance = target, speed, tolerance
+
+    def place(self) -> Point | None:
+        """Where the target is now, by my focused map (None: nowhere I know)."""
+        target = _value_of(self.target)
+        if isinstance(target, Point):
+            return target
+        if isinstance(target, tuple):  # the condition language's points: (x, y, z) floats
+            return Point(*target)
+        if not isinstance(target, str):
+            return None
+        obj = self.ctx.focused_map.get(target)
+        if obj is None or not isinstance(obj.location, Point) or (
+                self.of_type is not None and obj.type != self.of_type):
+            return None
+        return obj.location
+
+    def update(self) -> Status:
+        at = self.place()
+        if at is None:
+            self.ctx.adapter.drive(0.0, 0.0)
+            return _FAILURE
+        return self._steer(at, self.speed, self.tolerance)
+
+
+class GoTo(MoveTo):
+    """Go within ``distance`` of the robot ``robot`` (an id expression), where my
+    focused map has it now; SUCCESS once there, FAILURE when the id is none or
+    names no robot in my focused map."""
+
+    primitive = "go_to"
+    params = builtin_params("go_to")
+    of_type = "robot"
+
+    def configure(self, *, robot: Any, distance: float = 0.6,  # type: ignore[override]
+                  speed: float = 0.4) -> None:
+        super().configure(target=robot, speed=speed, tolerance=distance)
+
+
 class SendMessage(Action):
-    """Send a message of type ``message`` (to ``to``, or broadcast), then SUCCESS."""
+    """Send a message of type ``message`` to ``to`` (``"*"``: everyone, the
+    default; ``partner``: my mate, FAILURE when I have none; or an
+    expression giving a robot id, e.g. ``me.partner`` or ``var.mate``),
+    with ``fields`` (field -> expression, evaluated on my focused map when
+    it runs; given, it must give exactly the fields the message declares),
+    then SUCCESS. FAILURE when the recipient's expression gives no id."""
 
     primitive = "send"
     params = builtin_params("send")
 
-    def configure(self, *, message: str, to: str = "*") -> None:
+    def configure(self, *, message: str, to: str | BoundExpr = "*",
+                  fields: Mapping[str, Any] | None = None) -> None:
         self.message, self.to = message, to
+        self.fields = dict(fields or {})
 
     def update(self) -> Status:
-        to: str | None = self.to
-        if to == "partner":
+        to: Any = self.to
+        if isinstance(to, BoundExpr):
+            to = to.value()
+        elif to == "partner":
             to = self.ctx.state().partner
-            if to is None:
-                return _FAILURE
+        if not isinstance(to, str) or not to:
+            return _FAILURE  # nobody to send it to (no partner, a variable still none)
+        fields = {k: _field_value(v.value() if isinstance(v, BoundExpr) else v)
+                  for k, v in self.fields.items()}
         self.ctx.adapter.send(Message(self.message, self.ctx.robot_id,
-                                      None if to == "*" else to, {}, self.ctx.now(),
+                                      None if to == "*" else to, fields, self.ctx.now(),
                                       self.ctx.next_seq()))
         return _SUCCESS
+
+
+def _field_value(value: Any) -> Any:
+    """A field's value as a message carries it: the condition language's
+    numbers are floats, so a whole number goes as an int (an ``int`` field
+    takes it, a ``float`` field too); a point as a tuple of floats."""
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    if isinstance(value, tuple) and not all(math.isfinite(c) for c in value):
+        return None  # a point of bad coordinates is no point: the field is unset
+    return value
 
 
 def build_action(actions: ActionRegistry, name: str, node_name: str, ctx: RobotContext,

@@ -22,7 +22,7 @@ trees coexist in one process (py_trees keeps one global store).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -40,10 +40,12 @@ from mapfocus.errors import ConfigError, MapFocusError
 from mapfocus.lang import treespec as spec
 from mapfocus.lang.behaviourfiles import Expander
 from mapfocus.lang.conditions import Condition, WorkCounter, compile_condition
+from mapfocus.lang.exprparams import BoundExpr, ExprValue, compile_expr
 from mapfocus.lang.manifests import DEFAULT_ACTIONS, ActionRegistry
 from mapfocus.lang.plugins import Plugins, bundle
 from mapfocus.lang.rules import RuleSet
 from mapfocus.lang.selector import Decision, SelectorFSA
+from mapfocus.lang.variables import variable_kinds
 from mapfocus.model.focusedmap import FocusedMap
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.worldobject import WorldObject
@@ -89,7 +91,8 @@ class RobotView:
         return self._params.get(name)
 
     def variable(self, name: str) -> Any:
-        return None
+        # The robot's own store (RobotContext.variables): never another robot's.
+        return self._ctx.variables.get(name)
 
     def with_params(self, params: Mapping[str, Any]) -> RobotView:
         return RobotView(self._ctx, params)
@@ -98,10 +101,11 @@ class RobotView:
 class ConditionLeaf(LeanBehaviour):
     """SUCCESS while the condition holds, FAILURE otherwise (never RUNNING).
 
-    A condition that reads nothing of the robot's state and calls built-in
-    functions only (:attr:`Condition.pure`, not :attr:`Condition.reads_state`:
+    A condition that reads nothing of the robot's state nor any variable and
+    calls built-in functions only (:attr:`Condition.pure`, not
+    :attr:`Condition.reads_state`, no :attr:`Condition.variables_used`:
     ``$leading``, ``any item where held_by == none``) is a function of what
-    its :class:`RobotView` gives it: fixed parameters, no variables, and the
+    its :class:`RobotView` gives it: fixed parameters, and the
     focused map's objects of the types it quantifies over. Its result is
     therefore kept with the versions of those types
     (:meth:`~mapfocus.model.focusedmap.FocusedMap.type_version`) and only computed
@@ -119,7 +123,8 @@ class ConditionLeaf(LeanBehaviour):
         #: The types whose versions the kept result depends on; None: keep nothing.
         self._types: tuple[str, ...] | None = (
             tuple(sorted(condition.types_used))
-            if condition.pure and not condition.reads_state else None)
+            if condition.pure and not condition.reads_state and not condition.variables_used
+            else None)
         # The kept result, and the map and type versions it was computed from.
         self._kept: Status | None = None
         self._kept_map: FocusedMap | None = None
@@ -202,9 +207,14 @@ class RobotBrain:
         self.view.context.choice = decision.choice
 
     def commit_key(self, key: str) -> None:
-        """Switch the tree to the branch ``key`` (``BEHAVIOUR`` or ``CB@role``)."""
+        """Switch the tree to the branch ``key`` (``BEHAVIOUR`` or ``CB@role``).
+
+        The robot's state then carries the behaviour (without the role; None
+        when idle): the ``behaviour_in`` metric and ``me.behaviour`` read it.
+        """
         self.blackboard.set(DECISION_KEY, key)
         self.cell.key = key
+        self.view.context.behaviour = key.partition("@")[0] or None
 
     def tick(self) -> None:
         self.tree.tick()
@@ -233,6 +243,10 @@ def compile_robot(rules: RuleSet, ctx: RobotContext, *, lean: bool = True,
     view = RobotView(ctx)
     cell = DecisionCell()
     cache: dict[tuple[str, str], Condition] = {}
+    variables = variable_kinds(rules.variables)
+    # Every robot starts from the declared defaults, in a store of its own.
+    for name, decl in rules.variables.items():
+        ctx.variables.setdefault(name, decl.default)
 
     def make_leaf(leaf: spec.Leaf) -> py_trees.behaviour.Behaviour:
         if leaf.key == _DECISION:
@@ -240,18 +254,33 @@ def compile_robot(rules: RuleSet, ctx: RobotContext, *, lean: bool = True,
         if leaf.key == _IDLE:
             return Idle(leaf.name)
         if leaf.kind == "action":
-            return build_action(plugins.actions, leaf.key, leaf.name, ctx, leaf.params)
+            return build_action(plugins.actions, leaf.key, leaf.name, ctx,
+                                _bind_exprs(leaf.params, bind))
         params = dict(leaf.params)
         kinds = {k: _kind_of(v) for k, v in params.items()}
         key = (leaf.key, repr(sorted(kinds.items())))
         if key not in cache:
             compiled = compile_condition(leaf.key, origin=leaf.mark or Mark("<compiled>"),
                                          style=None, types=rules.types, params=kinds,
+                                         variables=variables,
                                          functions=plugins.conditions, diagnostics=sink)
             if compiled is None:
                 raise ConfigError(sink.sorted())
             cache[key] = compiled
         return ConditionLeaf(leaf.name, cache[key], view.with_params(params))
+
+    exprs: dict[tuple[str, str | None, str], Condition] = {}
+
+    def bind(value: ExprValue) -> BoundExpr:
+        """An expression argument, compiled once per text, bound to this robot."""
+        key = (value.text, value.result, repr(sorted(value.params.items())))
+        if key not in exprs:
+            compiled = compile_expr(value, rules.types, variables,
+                                    functions=plugins.conditions, diagnostics=sink)
+            if compiled is None:
+                raise ConfigError(sink.sorted())
+            exprs[key] = compiled
+        return BoundExpr(exprs[key], view.with_params(value.bindings))
 
     root = build_tree(robot_spec(rules, ctx.robot_id, actions=plugins.actions),
                       make_leaf=make_leaf, clock=ctx.now, lean=lean)
@@ -294,6 +323,22 @@ def _branches(rules: RuleSet) -> list[tuple[str, str, str | None]]:
             key = rule.run if rule.role is None else f"{rule.run}@{rule.role}"
             seen.setdefault(key, (key, rule.run, rule.role))
     return list(seen.values())
+
+
+def _bind_exprs(params: Mapping[str, Any],
+                bind: Callable[[ExprValue], BoundExpr]) -> Mapping[str, Any]:
+    """``params`` with every expression argument, alone or as a value of a
+    mapping argument (``fields:`` of ``send``), bound to the robot."""
+    if not any(isinstance(v, ExprValue | dict) for v in params.values()):
+        return params
+    out: dict[str, Any] = {}
+    for k, v in params.items():
+        if isinstance(v, ExprValue):
+            v = bind(v)
+        elif isinstance(v, dict):
+            v = {f: bind(x) if isinstance(x, ExprValue) else x for f, x in v.items()}
+        out[k] = v
+    return out
 
 
 def _kind_of(value: Any) -> str:

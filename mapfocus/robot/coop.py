@@ -13,7 +13,8 @@ action             what it does
 =================  =======================================================
 ``call_for_help``  Call: broadcast a help call about the held item;
                    RUNNING while calling, SUCCESS once a mate is confirmed
-``wait_for_mate``  WaitForAMate: SUCCESS when the confirmed mate is near
+``wait_for_mate``  WaitForAMate: SUCCESS when the confirmed mate has declared
+                   its support (its heartbeat was heard) and is near
 ``answer_call``    AnswerYes / AnswerNo: answer the call the Selector's game
                    chose (``choose:``), or play it here among the mates in
                    view (:func:`mapfocus.lang.game.solve`) when the rule has none
@@ -182,7 +183,12 @@ class CallForHelp(_Coop):
 
 
 class WaitForMate(_Coop):
-    """WaitForAMate: stand still until the confirmed mate is within ``distance``."""
+    """WaitForAMate: stand still until the confirmed mate has declared its
+    support (its first heartbeat was heard) and is within ``distance``.
+
+    Near is not enough: a mate that is already close when it is confirmed has
+    not declared anything yet, and the task rule refuses to move an item
+    before it has (:attr:`~mapfocus.robot.protocol.Caller.supported`)."""
 
     primitive = "wait_for_mate"
     params = builtin_params("wait_for_mate")
@@ -195,6 +201,8 @@ class WaitForMate(_Coop):
         self.ctx.adapter.drive(0.0, 0.0)
         if s.caller.state is not _CONFIRMED:
             return _FAILURE
+        if not s.caller.supported:
+            return _RUNNING  # confirmed, but the world does not count the mate yet
         mate = self.ctx.focused_map.get(s.caller.partner or "")
         if mate is not None and isinstance(mate.location, Point) and distance2d(
                 mate.location, self.ctx.state().pose) <= self.distance:

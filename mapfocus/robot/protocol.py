@@ -74,6 +74,8 @@ CALLING    ``poll``: no yes by                 CALLING; ``help_call`` with a new
 CONFIRMED  ``answer_yes`` from another robot   CONFIRMED; ``dismiss`` to it
 CONFIRMED  any message of the call from the    CONFIRMED; the mate was heard now
            mate
+CONFIRMED  ``heartbeat`` from the mate         CONFIRMED; the mate has *declared*
+                                               its support (:attr:`~Caller.supported`)
 CONFIRMED  ``poll``: a ``heartbeat`` period    CONFIRMED; ``heartbeat`` to the
            elapsed                             mate
 CONFIRMED  ``release`` from the mate           BACKOFF (the mate gave up)
@@ -84,6 +86,15 @@ BACKOFF    ``poll``: ``recall_delay`` elapsed  CALLING; ``help_call`` with a new
 any        ``finish(now)``                     IDLE; ``release`` to the mate, or
                                                ``dismiss`` to the pending yeses
 =========  ==================================  ==================================
+
+A confirmed caller is not yet a *supported* one. The simulator's task rule
+(:mod:`mapfocus.sim.support`) lets an item move only once the mate has
+declared its support by a message of its own -- its first ``heartbeat`` --
+and the confirm takes a radio latency to reach the mate, which answers on its
+next tick: a leader that drove as soon as it confirmed would try what the
+world refuses. :attr:`Caller.supported` turns true when the caller *hears*
+that heartbeat, so by then the world, which read it off the air when it was
+sent, has it too; ``wait_for_mate`` waits for it.
 
 Volunteer states
 ----------------
@@ -415,7 +426,7 @@ class Caller:
     """
 
     # Slots: robots' machines are read every tick, by thousands of robots.
-    __slots__ = ("_count", "_dismissed", "_last_beat", "_last_heard", "_no",
+    __slots__ = ("_count", "_declared", "_dismissed", "_last_beat", "_last_heard", "_no",
                  "_outbox", "_since", "_yes", "call_id", "concerns",
                  "expected_answers", "mate", "position", "robot_id", "state",
                  "timing")
@@ -441,12 +452,30 @@ class Caller:
         self._dismissed: set[str] = set()
         self._last_heard = 0.0
         self._last_beat = 0.0
+        self._declared = False  # the mate's heartbeat was heard since the confirm
         self._outbox: list[Message] = []
 
     @property
     def partner(self) -> str | None:
         """The mate while CONFIRMED, else None (for ``RobotState.partner``)."""
         return self.mate if self.state is _CONFIRMED else None
+
+    @property
+    def supported(self) -> bool:
+        """Whether the mate has declared its support: CONFIRMED, and its
+        ``heartbeat`` on this call heard since the confirm. Only then may the
+        item move (the task rule counts the mate from that message on).
+
+        >>> c = Caller("r1", Timing(answer_window=0.0))
+        >>> _ = c.call(0.0)
+        >>> c.on_message(Message("answer_yes", "r2", "r1", {"call": "r1/1", "utility": 1.0}), 0.0)
+        >>> [m.kind for m in c.poll(0.0)], c.state.value, c.supported
+        (['confirm'], 'confirmed', False)
+        >>> c.on_message(Message("heartbeat", "r2", "r1", {"call": "r1/1"}), 0.1)
+        >>> c.supported
+        True
+        """
+        return self._declared and self.state is _CONFIRMED
 
     @property
     def answers(self) -> dict[str, float]:
@@ -532,6 +561,8 @@ class Caller:
             self._last_heard = now
             if msg.kind == RELEASE:  # the mate gave up (or was never ours)
                 self._back_off(now)
+            elif msg.kind == HEARTBEAT:  # its declaration of support (a late yes is none)
+                self._declared = True
         elif msg.kind == ACCEPT and who not in self._dismissed:
             self._dismissed.add(who)  # a late yes: free it at once
             self._outbox.append(self._to(who, DISMISS, now))
@@ -551,6 +582,7 @@ class Caller:
         mate = min(self._yes, key=lambda v: (-self._yes[v], v))
         self.state, self.mate, self._since = _CONFIRMED, mate, now
         self._last_heard = self._last_beat = now
+        self._declared = False
         others = sorted(v for v in self._yes if v != mate)
         self._dismissed = set(others)
         confirm = self._to(mate, CONFIRM, now, concerns=self.concerns)

@@ -84,7 +84,15 @@ import numpy as np
 
 from mapfocus.model.messages import Message, as_world_object
 from mapfocus.model.modeler import Op, SensorProcessor, Upsert
-from mapfocus.model.perception import HOME_ID, Camera, CameraSpec, Frame, RangeScanners, Sighting
+from mapfocus.model.perception import (
+    HOME_ID,
+    Camera,
+    CameraSpec,
+    Frame,
+    RangeScanners,
+    Sighting,
+    teammate_attributes,
+)
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import Point, distance2d
 from mapfocus.model.world import Delivery
@@ -185,7 +193,8 @@ class RobotSpec:
     """One robot: id, start position, speed limit (m/s), gripper reach (m),
     and its sensors (``radio_period`` None: every world step). The camera
     (:class:`~mapfocus.model.perception.CameraSpec`) sees all round unless
-    given a field of view."""
+    given a field of view. ``robot_type`` and ``capabilities`` are what the
+    others observe of it (the ``robot`` objects' attributes of those names)."""
 
     robot_id: str
     position: tuple[float, float]
@@ -195,6 +204,8 @@ class RobotSpec:
     camera: CameraSpec = field(default_factory=lambda: CameraSpec(fov=None))
     ranger: RangeSpec = field(default_factory=RangeSpec)
     radio_period: float | None = None
+    robot_type: str | None = None
+    capabilities: tuple[str, ...] = ("camera", "gripper")
 
 
 @dataclass(frozen=True)
@@ -387,6 +398,11 @@ class ScriptedWorld:
             b.heading = math.atan2(vy, vx)
         b.x, b.y = self._clamp(b.x + vx * self.dt, b.y + vy * self.dt)
 
+    def _teammate(self, robot_id: str) -> dict[str, object]:
+        """What the others observe of ``robot_id``: its type and capabilities."""
+        spec = self._robots[robot_id].spec
+        return teammate_attributes(spec.robot_type, spec.capabilities)
+
     def _clamp(self, x: float, y: float) -> tuple[float, float]:
         w, h = self.arena
         return (min(max(float(x), 0.0), w), min(max(float(y), 0.0), h))
@@ -560,7 +576,8 @@ class ScriptedRobot:
         for r, b in list(world._bodies.items()):
             if r != me and spec.sees(s.pose, s.heading, Point(b.x, b.y)):
                 seen.append(Sighting("robot", r, Point(b.x, b.y),
-                                     {"heading": b.heading, "holding": b.held}))
+                                     {"heading": b.heading, "holding": b.held,
+                                      **world._teammate(r)}))
         home = world.home
         if home.contains(s.pose) or spec.sees(s.pose, s.heading, home.center,
                                               reach=spec.range + home.radius):
@@ -571,7 +588,8 @@ class ScriptedRobot:
         """The range scanners: the other robots within range, recognised."""
         world, me = self._world, self.robot_id
         near = world.robots_near(world.position(me), self.spec.ranger.range, exclude=me)
-        return tuple(Sighting("robot", r, world.position(r)) for r in near) or None
+        return tuple(Sighting("robot", r, world.position(r), world._teammate(r))
+                     for r in near) or None
 
 
 # -- the radio receiver -------------------------------------------------------------

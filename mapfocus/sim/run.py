@@ -261,7 +261,9 @@ def _plain(v: Any) -> Any:
 def _header(sc: Scenario, world: SimWorld) -> dict[str, Any]:
     robots = [{"id": r.robot_id, "type": next(e.type for e in sc.robots() if e.id == r.robot_id),
                "radius": r.kind.radius, "range": r.kind.range.range,
-               "camera_range": r.kind.camera.range, "camera_fov": r.kind.camera.fov_degrees}
+               # no camera (camera: none): nothing to draw
+               "camera_range": r.kind.camera.range if r.kind.camera else 0.0,
+               "camera_fov": r.kind.camera.fov_degrees if r.kind.camera else 0.0}
               for r in world.robots]
     return {"type": "header", "scenario": sc.name, "seed": sc.seed, "dt": sc.dt,
             "arena": {"width": sc.arena.width, "height": sc.arena.height,

@@ -40,29 +40,49 @@ from typing import TYPE_CHECKING
 
 from mapfocus.model.messages import Message, as_world_object
 from mapfocus.model.modeler import Delete, Op, SensorProcessor, Upsert
-from mapfocus.model.perception import HOME_ID, Camera, Frame, RangeScanners, Scan, Sighting, View
+from mapfocus.model.perception import (
+    HOME_ID,
+    Camera,
+    CameraSpec,
+    Frame,
+    RangeScanners,
+    Scan,
+    Sighting,
+    View,
+    teammate_attributes,
+)
 from mapfocus.model.space import EVERYWHERE, Point, angle_diff
 from mapfocus.model.worldmodel import Snapshot
 from mapfocus.model.worldobject import WorldObject
 from mapfocus.robot.protocol import HANDSHAKE
 
 if TYPE_CHECKING:
-    from mapfocus.sim.world import SimRobot
+    from mapfocus.sim.world import SimRobot, SimWorld
 
 __all__ = ["ENDS", "INTENTIONS", "RadioSensor", "camera_frame", "range_scan", "sensors_for"]
 
 
 def sensors_for(robot: SimRobot) -> tuple[SensorProcessor, ...]:
-    """``robot``'s camera, range scanners and radio receiver, in that order."""
+    """``robot``'s camera, range scanners and radio receiver, in that order
+    (no camera for a robot type declared ``camera: none``)."""
     kind = robot.kind
-    camera = Camera(kind.camera, lambda t: camera_frame(robot), view=_view(robot))
     ring = RangeScanners(robot.robot_id, lambda t: range_scan(robot), period=kind.range.period,
                          radius=kind.radius)
-    return (camera, ring, RadioSensor(robot, robot.world.dt))
+    radio = RadioSensor(robot, robot.world.dt)
+    if kind.camera is None:
+        return (ring, radio)
+    camera = Camera(kind.camera, lambda t: camera_frame(robot), view=_view(robot))
+    return (camera, ring, radio)
+
+
+def _camera(robot: SimRobot) -> CameraSpec:
+    spec = robot.kind.camera
+    assert spec is not None, "sensors_for gives a robot without a camera no camera"
+    return spec
 
 
 def _half_fov(robot: SimRobot) -> float:
-    fov = robot.kind.camera.fov
+    fov = _camera(robot).fov
     return math.inf if fov is None else fov / 2
 
 
@@ -80,7 +100,7 @@ def _in_cone(dx: float, dy: float, heading: float, reach: float, half_fov: float
 
 
 def _view(robot: SimRobot) -> View:
-    reach, half = robot.kind.camera.range, _half_fov(robot)
+    reach, half = _camera(robot).range, _half_fov(robot)
 
     def view(pose: Point, heading: float, where: Point) -> bool:
         return _in_cone(where.x - pose.x, where.y - pose.y, heading, reach, half)
@@ -94,7 +114,7 @@ def camera_frame(robot: SimRobot) -> Frame:
     world, me = robot.world, robot.robot_id
     tx, ty = world.true_position(me)
     fix, heading = robot.fix, robot.heading
-    reach, half = robot.kind.camera.range, _half_fov(robot)
+    reach, half = _camera(robot).range, _half_fov(robot)
     seen: list[Sighting] = []
 
     def at(x: float, y: float) -> Point:  # measured relative, placed by the fix
@@ -105,13 +125,20 @@ def camera_frame(robot: SimRobot) -> Frame:
             seen.append(Sighting("item", item, at(x, y), {"held_by": holder}))
     for other, (x, y, h, held) in world.robot_states().items():
         if other != me and _in_cone(x - tx, y - ty, heading, reach, half):
-            seen.append(Sighting("robot", other, at(x, y), {"heading": h, "holding": held}))
+            seen.append(Sighting("robot", other, at(x, y), {"heading": h, "holding": held,
+                                                            **_teammate(world, other)}))
     (x0, y0, x1, y1) = world.home_box
     cx, cy, half_side = (x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 2
     inside = x0 <= tx <= x1 and y0 <= ty <= y1
     if inside or _in_cone(cx - tx, cy - ty, heading, reach + half_side * math.sqrt(2), half):
         seen.append(Sighting("home", HOME_ID, at(cx, cy), {"radius": half_side}))
     return Frame(fix, heading, tuple(seen))
+
+
+def _teammate(world: SimWorld, robot_id: str) -> dict[str, object]:
+    """``robot_id``'s type and capabilities, from the team's roster (the scenario)."""
+    kind = world.robot(robot_id).kind
+    return teammate_attributes(kind.name, kind.capabilities)
 
 
 def range_scan(robot: SimRobot) -> Scan:
@@ -180,6 +207,7 @@ class RadioSensor:
             pos = m.fields.get("position")
             if isinstance(pos, tuple | list) and len(pos) >= 2 and m.sender != self.robot.robot_id:
                 told = Point(float(pos[0]), float(pos[1]))
-                ops.append(Upsert(WorldObject(m.sender, "robot", told, timestamp=m.sent_at,
-                                              source=f"robot:{m.sender}")))
+                ops.append(Upsert(WorldObject(m.sender, "robot", told,
+                                              _teammate(self.robot.world, m.sender),
+                                              timestamp=m.sent_at, source=f"robot:{m.sender}")))
         return ops

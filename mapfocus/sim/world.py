@@ -10,13 +10,18 @@ runs on the scripted backend runs here (:class:`~mapfocus.robot.team.Team`).
 
 The task rules are the simulation's, not the robots' goodwill
 (:mod:`mapfocus.sim.support`): a robot may grasp an item alone, but while
-it holds an item no mate with a standing declaration of support is within
-the support radius of, its drive is refused (it cannot move the item), and
-releasing it in the home area is refused (the gripper stays closed). Each
-refused attempt is counted once (a refused move lasts until the robot stops
-asking, or support comes). A supported item released in the home area is
-delivered: counted and removed; the mission is complete when no item is
-left.
+it holds an item fewer mates with a standing declaration of support than
+the carry rule needs (``task.supporters``, 1 by default) are within the
+support radius of, its drive is refused (it cannot move the item), and
+releasing it in the home area is refused (the gripper stays closed). Which
+messages declare support and end it is the scenario's too (``task:``, see
+:class:`~mapfocus.lang.scenario.TaskSpec`). A
+robot of a type without a gripper (``gripper: none``) that tries to catch an
+item is refused too (it holds nothing). Each refused attempt is counted once
+(a refused move lasts until the robot stops asking, or support comes; a
+refused catch until the robot lets a step pass without trying). A
+supported item released in the home area is delivered: counted and
+removed; the mission is complete when no item is left.
 
 The layout (where items and robots start) is the model layer's pure,
 seeded placement (:func:`mapfocus.model.layout.plan`), so ``mapfocus
@@ -79,7 +84,9 @@ class SimWorld:
         self.physics = Physics(width=w, height=h, dt=sc.dt,
                                wall_thickness=sc.arena.wall_thickness)
         self.radio = Radio(sc.radio, dt=sc.dt, rng=np.random.default_rng([sc.seed, _RADIO]))
-        self.ledger = SupportLedger()
+        task = sc.task
+        self.ledger = SupportLedger(opened_by=task.opened_by, declared_by=task.declared_by,
+                                    ended_by=task.ended_by)
         self.delivered: list[Delivery] = []
         self.violations = 0
         self._tick = 0
@@ -141,7 +148,8 @@ class SimWorld:
 
     def supporters(self, holder: str) -> list[str]:
         """Mates with a standing declaration of support for ``holder``'s item
-        and within the support radius of it, by id."""
+        and within the support radius of it, by id (:meth:`supported` counts
+        them against the carry rule)."""
         item = self._robots[holder].held
         if item is None:
             return []
@@ -149,6 +157,10 @@ class SimWorld:
         radius = self.scenario.task.support_radius
         return [s for s in self.ledger.declared(item, holder)
                 if math.dist(self.physics.robot_position(s), (ix, iy)) <= radius]
+
+    def supported(self, holder: str) -> bool:
+        """Whether ``holder``'s item has the supporters the carry rule needs."""
+        return len(self.supporters(holder)) >= self.scenario.task.supporters
 
     def range_scan(self, robot_id: str) -> tuple[list[float], list[float]]:
         """This step's ray distances and angles for ``robot_id`` (all robots'
@@ -209,7 +221,7 @@ class SimWorld:
         if speed > robot.kind.max_speed:  # the speed limit keeps the direction
             vx, vy = vx * robot.kind.max_speed / speed, vy * robot.kind.max_speed / speed
         moving = speed > 0.0
-        if moving and robot.held is not None and not self.supporters(robot.robot_id):
+        if moving and robot.held is not None and not self.supported(robot.robot_id):
             if not robot.refused:
                 self.violations += 1
                 self._events.append(f"refuse move {robot.robot_id} {robot.held} (unsupported)")
@@ -224,8 +236,18 @@ class SimWorld:
     def _grip(self, robot: SimRobot) -> bool:
         if robot.held is not None:
             return True
+        gripper = robot.kind.gripper
+        if gripper is None:
+            # No gripper: nothing is caught. A catch action retries every tick;
+            # the attempt counts once, as a refused move does, until a step
+            # passes without one.
+            if robot.grip_refused_at < self._tick - 1:
+                self.violations += 1
+                self._events.append(f"refuse grip {robot.robot_id} (no gripper)")
+            robot.grip_refused_at = self._tick
+            return False
         x, y = self.physics.robot_position(robot.robot_id)
-        reach = robot.kind.radius + robot.kind.gripper.reach
+        reach = robot.kind.radius + gripper.reach
         near = sorted((math.dist((x, y), self.physics.item_position(i)), i)
                       for i in self.physics.item_ids() if i not in self._holder)
         near = [c for c in near if c[0] <= reach]
@@ -244,7 +266,7 @@ class SimWorld:
             return
         ix, iy = self.physics.item_position(item)
         if self.in_home(ix, iy):
-            if not self.supporters(robot.robot_id):
+            if not self.supported(robot.robot_id):
                 self.violations += 1
                 self._events.append(f"refuse delivery {robot.robot_id} {item} (unsupported)")
                 return
@@ -281,6 +303,7 @@ class SimRobot:
         self.command = (0.0, 0.0)
         self.held: str | None = None
         self.refused = False
+        self.grip_refused_at = -2  # the last tick a catch was refused (no gripper)
         self.inbox: list[Message] = []
         self._received = 0
         self._seq = 0

@@ -49,7 +49,9 @@ Grammar
         product     = unary { ( "*" | "/" ) unary } ;
         unary       = "-" unary | primary ;
         primary     = literal | "(" expr ")" | quantifier | call | reference ;
-        quantifier  = ( "any" | "all" | "count" | "min_distance" ) NAME [ "where" expr ] ;
+        quantifier  = qword NAME [ "where" expr ] | qword "(" NAME [ "where" expr ] ")"
+                    | ( "argmin" | "argmax" ) "(" NAME [ "where" expr ] "," expr ")" ;
+        qword       = "any" | "all" | "count" | "min_distance" | "nearest" ;
         call        = NAME "(" [ expr { "," expr } ] ")" ;
         reference   = ( "me" | "var" | "outer" ) "." NAME | "$" NAME | NAME ;
         list        = "[" [ item { "," item } ] "]" ;
@@ -59,7 +61,8 @@ Grammar
     ``NUMBER`` is decimal (``3``, ``0.25``, ``.5``, ``1e-3``); ``STRING`` is
     ``"..."`` or ``'...'`` with the escapes ``\\\\ \\" \\' \\n \\t``; ``NAME`` is
     ``[A-Za-z_][A-Za-z0-9_]*``. The words ``and or not in any all count
-    min_distance where true false none inf me var outer`` are reserved.
+    min_distance nearest argmin argmax where true false none inf me var
+    outer`` are reserved.
 
     **Precedence of** ``where``: a ``where`` clause reaches as far right as it
     can -- to the end of the expression, a closing parenthesis or a comma --
@@ -79,7 +82,8 @@ Names
     ``$name``
         A declared parameter of the parameterised behaviour (``params``).
     ``var.name``
-        A declared blackboard variable of the robot's rules (``variables``).
+        A declared variable of the robot (the ``variables:`` section of a rule
+        or behaviour file; each robot has its own, set by the ``set`` action).
     bare ``NAME`` inside ``where``
         A field of the candidate object: ``id`` (id), ``type`` (str), ``x``,
         ``y``, ``z`` (numbers; none when located EVERYWHERE), ``distance``
@@ -110,6 +114,15 @@ Semantics (evaluation never raises on a compiled condition)
       and ``min_distance T [where E]`` is the smallest ``distance`` of the
       matching objects, ``inf`` when there is none (a nan distance, from bad
       coordinates, is never the smallest).
+    * Selections yield one object, as its ``id`` (static type ``id``, none
+      when no object matches): ``nearest T [where E]`` the matching object
+      with the smallest ``distance``; ``argmin(T [where E], KEY)`` and
+      ``argmax(...)`` the one with the smallest or largest ``KEY``, a number
+      read per candidate like a ``where`` clause (``argmin(robot where
+      holding == none, distance)``). A none or nan key never wins; ties go to
+      the smallest id. Store one in a variable (the ``set`` action) or aim an
+      action at it (``move_to`` with ``target:``). Any quantifier may also be
+      written with parentheses: ``count(item where distance < 1)``.
     * Numbers are floats (``count`` gives an int). ``x / 0`` is ``inf`` with
       the signs' product sign, ``0 / 0`` is ``nan``; overflow gives ``inf``.
     * none: arithmetic or a function call with a none argument gives none;

@@ -51,6 +51,7 @@ from mapfocus.lang.conditions.vocabulary import (
     LITERAL_WORDS,
     ME_FIELDS,
     OBJECT_FIELDS,
+    SELECTIONS,
     ConditionLimits,
     Expect,
     FunctionKind,
@@ -97,7 +98,7 @@ class _Scope:
 _FAMILY: Mapping[str, str] = {"str": "s", "id": "s", "number": "n", "bool": "b", "point": "p"}
 _ACCEPTS: Mapping[FunctionKind, frozenset[str]] = {
     "number": frozenset({"number"}), "str": frozenset({"str", "id"}),
-    "id": frozenset({"str", "id"}), "bool": frozenset({"bool"}),
+    "id": frozenset({"str", "id"}), "bool": frozenset({"bool"}), "point": frozenset({"point"}),
     "any": frozenset({"number", "str", "id", "bool", "point"}),
 }
 
@@ -354,10 +355,20 @@ class Checker:
         else:
             self.types_used.add(node.type_name)
         kids: tuple[Typed, ...] = ()
+        inner = _Scope(node.type_name, otype, scope)
         if node.where is not None:
-            body = self.check(node.where, _Scope(node.type_name, otype, scope))
+            body = self.check(node.where, inner)
             self.want_bool(body, "'where'")
             kids = (body,)
+        if node.key is not None:  # argmin/argmax: a number per candidate
+            key = self.check(node.key, inner)
+            if key.type != "number" and not lenient(key.type):
+                self.error(key.node.start, "cond-type",
+                           f"'{node.kind}' ranks by a number, got {key.type}",
+                           "e.g. 'distance', or 'dist(x, y, $home_x, $home_y)'")
+            kids = (*kids, key)
+        if node.kind in SELECTIONS:  # the chosen object's id, none when nothing matches
+            return Typed(node, "id", True, kids)
         t: StaticType = "bool" if node.kind in ("any", "all") else "number"
         return Typed(node, t, False, kids)
 

@@ -59,7 +59,7 @@ from mapfocus.lang.conditions.values import (
     loose_order,
     truth,
 )
-from mapfocus.lang.conditions.vocabulary import COMPARE_OPS, kind_type, lenient
+from mapfocus.lang.conditions.vocabulary import COMPARE_OPS, SELECTIONS, kind_type, lenient
 from mapfocus.model.space import EVERYWHERE
 
 __all__ = ["Compiler"]
@@ -359,7 +359,12 @@ class Compiler:
     # -- quantifiers -----------------------------------------------------------------------------
     def quantifier(self, t: Typed, node: Quantifier) -> Fn:
         tname = node.type_name
-        body = self.truth(t.children[0]) if t.children else None
+        body = self.truth(t.children[0]) if node.where is not None else None
+        if node.kind in SELECTIONS:
+            if node.key is None:  # nearest: ranked by my distance
+                self.reads_state = True
+                return _select(tname, body, _distance, False)
+            return _select(tname, body, self.number(t.children[-1]), node.kind == "argmax")
         if node.kind == "min_distance":
             self.reads_state = True  # distances from my pose
             return _min_distance(tname, body)
@@ -425,6 +430,31 @@ def _min_distance(tname: str, body: Fn | None) -> Fn:
                     best = d
         _charge(c, len(objs))
         return best
+
+    return run
+
+
+def _select(tname: str, body: Fn | None, key: Fn, largest: bool) -> Fn:
+    """The id of the matching candidate with the smallest (``largest``: the
+    largest) key; none when no candidate matches or has a number for a key
+    (none and nan never win). Candidates come sorted by id, and only a strictly
+    better key replaces the best so far, so ties go to the smallest id."""
+    def run(c: Ctx, o: Any, u: Any) -> str | None:
+        objs = c.view.objects(tname)
+        best: Any = None
+        best_k = _INF
+        for cand in objs:
+            if body is not None and not body(c, cand, o):
+                continue
+            k = key(c, cand, o)
+            if k is None or k != k:
+                continue
+            if largest:
+                k = -k
+            if best is None or k < best_k:
+                best, best_k = cand, k
+        _charge(c, len(objs))
+        return None if best is None else as_str_nn(best.id)
 
     return run
 

@@ -170,10 +170,21 @@ def _builtins() -> FunctionRegistry:
         """The smallest absolute difference of two angles (radians), in [0, pi]."""
         return angle_diff(a, b) if math.isfinite(a - b) else math.nan
 
+    @reg.register("point", params=("number", "number"), returns="point")
+    def point(x: float, y: float) -> tuple[float, float, float]:
+        """The point (x, y) of the floor, e.g. a message field point(me.x, me.y)."""
+        return (x, y, 0.0)
+
     @reg.register("startswith", params=("str", "str"), returns="bool")
     def startswith(s: str, prefix: str) -> bool:
         """True when s starts with prefix, e.g. startswith(source, "robot:")."""
         return s.startswith(prefix)
+
+    @reg.register("has", params=("str", "str"), returns="bool")
+    def has(words: str, word: str) -> bool:
+        """True when word is one of the space-separated words, e.g. a teammate's
+        has(capabilities, "gripper")."""
+        return word in words.split()
 
     return reg
 

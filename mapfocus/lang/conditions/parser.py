@@ -11,7 +11,7 @@ syntax error, since after one the rest of the text cannot be read reliably::
     ... # doctest: +NORMALIZE_WHITESPACE
     Quantifier(pos=4, start=0, kind='any', type_name='item',
                where=Binary(pos=24, start=15, op='<', left=Name(pos=15, start=15,
-               name='distance'), right=Const(pos=26, start=26, value=0.3)))
+               name='distance'), right=Const(pos=26, start=26, value=0.3)), key=None)
     >>> parse_tree("a < b < c").message
     'comparisons do not chain'
 """
@@ -40,6 +40,7 @@ from mapfocus.lang.conditions.syntax import (
 from mapfocus.lang.conditions.vocabulary import (
     COMPARE_OPS,
     DEFAULT_LIMITS,
+    KEYED_SELECTIONS,
     LITERAL_WORDS,
     QUANTIFIERS,
     ConditionLimits,
@@ -72,7 +73,8 @@ _NEG_BP = 6  # the operand of unary minus stops at `*`/`/`
 
 # Keyword text -> its literal type, so the parser needs no casts.
 _QUANTIFIER_KINDS: Mapping[str, QuantifierKind] = {
-    "any": "any", "all": "all", "count": "count", "min_distance": "min_distance"}
+    "any": "any", "all": "all", "count": "count", "min_distance": "min_distance",
+    "nearest": "nearest", "argmin": "argmin", "argmax": "argmax"}
 _DOTTED_BASES: Mapping[str, DottedBase] = {"me": "me", "var": "var", "outer": "outer"}
 
 
@@ -219,18 +221,41 @@ class _Parser:
 
     def quantifier(self, tok: Token) -> Expr:
         kind = _QUANTIFIER_KINDS[tok.text]
+        keyed = kind in KEYED_SELECTIONS
+        # Any quantifier may be written as a call, `nearest(item where ...)`; a
+        # keyed selection must be, since its key follows a comma.
+        paren = self.peek().text == "("
+        if keyed and not paren:
+            raise self.fail(self.peek(), f"'{kind}' is written {kind}(TYPE [where ...], KEY)",
+                            f"e.g. '{kind}(robot where holding == none, distance)'")
+        if paren:
+            self.advance()
         tname = self.peek()
         if tname.kind != "name":
             raise self.fail(tname, f"expected an object type after '{kind}', got "
                                    f"{_describe(tname)}")
         self.advance()
-        where = None
+        where = key = None
         if self.peek().kind == "kw" and self.peek().text == "where":
             self.advance()
             self.in_where += 1
             where = self.expr(0)
             self.in_where -= 1
-        return self.checked(Quantifier(tname.pos, tok.pos, kind, tname.text, where))
+        if keyed:
+            if self.peek().text != ",":
+                raise self.fail(self.peek(), f"expected ',' and the key that '{kind}' ranks "
+                                f"by, got {_describe(self.peek())}",
+                                f"e.g. '{kind}({tname.text}, distance)'")
+            self.advance()
+            self.in_where += 1  # the key is read per candidate, like a where clause
+            key = self.expr(0)
+            self.in_where -= 1
+        if paren:
+            if self.peek().text != ")":
+                raise self.fail(self.peek(), f"expected ')' to close '{kind}(', got "
+                                f"{_describe(self.peek())}")
+            self.advance()
+        return self.checked(Quantifier(tname.pos, tok.pos, kind, tname.text, where, key))
 
     def call(self, name: Token) -> Expr:
         self.advance()  # "("

@@ -157,14 +157,17 @@ class Call(Expr):
 
 @dataclass(frozen=True, slots=True)
 class Quantifier(Expr):
-    """``any|all|count|min_distance TYPE [where E]``; ``pos`` is at TYPE."""
+    """``any|all|count|min_distance|nearest TYPE [where E]``, or a keyed selection
+    ``argmin|argmax(TYPE [where E], KEY)`` (``key``, read per candidate);
+    ``pos`` is at TYPE."""
 
     kind: QuantifierKind
     type_name: str
     where: Expr | None
+    key: Expr | None = None
 
     def children(self) -> tuple[Expr, ...]:
-        return () if self.where is None else (self.where,)
+        return tuple(k for k in (self.where, self.key) if k is not None)
 
     def __post_init__(self) -> None:
         self._set_height()

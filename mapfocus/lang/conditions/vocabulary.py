@@ -25,12 +25,14 @@ __all__ = [
     "COMPARE_OPS",
     "DEFAULT_LIMITS",
     "FUNCTION_KINDS",
+    "KEYED_SELECTIONS",
     "KEYWORDS",
     "KIND_TYPES",
     "LITERAL_WORDS",
     "ME_FIELDS",
     "OBJECT_FIELDS",
     "QUANTIFIERS",
+    "SELECTIONS",
     "ConditionLimits",
     "DottedBase",
     "Expect",
@@ -44,9 +46,10 @@ __all__ = [
 
 #: The static type of an expression; ``error`` marks one already reported.
 StaticType: TypeAlias = Literal["bool", "number", "str", "id", "point", "none", "any", "error"]
-FunctionKind: TypeAlias = Literal["number", "str", "id", "bool", "any"]
+FunctionKind: TypeAlias = Literal["number", "str", "id", "bool", "point", "any"]
 Expect: TypeAlias = Literal["bool", "number"] | None
-QuantifierKind: TypeAlias = Literal["any", "all", "count", "min_distance"]
+QuantifierKind: TypeAlias = Literal["any", "all", "count", "min_distance", "nearest", "argmin",
+                                    "argmax"]
 DottedBase: TypeAlias = Literal["me", "var", "outer"]
 
 #: Every diagnostic code a condition can get, and what it means.
@@ -67,9 +70,13 @@ CODES: Mapping[str, str] = {
 #: Reserved words: never a name of a type, field, parameter or function.
 KEYWORDS = frozenset({
     "and", "or", "not", "in", "any", "all", "count", "min_distance", "where",
-    "true", "false", "none", "inf", "me", "var", "outer",
+    "true", "false", "none", "inf", "me", "var", "outer", "nearest", "argmin", "argmax",
 })
-QUANTIFIERS = ("any", "all", "count", "min_distance")
+QUANTIFIERS = ("any", "all", "count", "min_distance", "nearest", "argmin", "argmax")
+#: The quantifiers that select one object and yield its id (none when none matches).
+SELECTIONS = ("nearest", "argmin", "argmax")
+#: The selections that rank candidates by a key expression: ``argmin(T [where E], KEY)``.
+KEYED_SELECTIONS = ("argmin", "argmax")
 
 #: Fields of a candidate object inside ``where``: (type, may be none, doc).
 OBJECT_FIELDS: Mapping[str, tuple[StaticType, bool, str]] = {
@@ -101,7 +108,7 @@ KIND_TYPES: Mapping[str, StaticType] = {
     "number": "number", "bool": "bool", "id": "id", "point": "point", "any": "any",
 }
 #: The kinds a registered function's parameters and result may have.
-FUNCTION_KINDS: tuple[FunctionKind, ...] = ("number", "str", "id", "bool", "any")
+FUNCTION_KINDS: tuple[FunctionKind, ...] = ("number", "str", "id", "bool", "point", "any")
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,158 @@
+"""Action parameters that are expressions of the condition language.
+
+An action parameter of kind ``expr`` (:class:`~mapfocus.focus.metrics.Param`
+``("expr", result=KIND)``) takes an expression, not a value: it is checked
+when the file is validated, against the declared types, the behaviour's
+parameters and the robot's variables, and its static type against
+``result``; it is evaluated when the action runs, on the robot's focused map
+and state, like a condition::
+
+    - action: set
+      with: {var: target, value: "nearest item where held_by == none"}
+    - action: move_to
+      with: {target: var.target}
+
+``result`` is an attribute kind (``id``, ``point``, ``float``, ``bool``, ...,
+read as in "Static types" of :mod:`mapfocus.lang.conditions`), None for any
+value, :data:`PLACE` for somewhere to go (an object's id, or a point), or
+``=NAME``: the kind of the variable that the action's parameter ``NAME``
+names (how ``set`` checks ``value`` against ``var``).
+
+While a file is expanded, an expression becomes an :class:`ExprValue` in the
+leaf's parameters (its text, where it was written, the behaviour's parameters
+in scope); :func:`compile_expr` compiles one, reporting its mistakes located
+in the file (``expr-type`` when its type does not fit ``result``); a robot's
+compiler binds the compiled expression to the robot's view as a
+:class:`BoundExpr`, which the action calls on every tick.
+
+>>> from mapfocus.diagnostics import Diagnostics
+>>> from mapfocus.lang.yamlsource import load_yaml
+>>> from mapfocus.model.objecttypes import ObjectType, TypeRegistry
+>>> types = TypeRegistry({"item": ObjectType("item")})
+>>> sink = Diagnostics()
+>>> node = load_yaml("b.yaml", text="value: count item", diagnostics=sink).get("value")
+>>> compile_expr(ExprValue("count item", node, result="id"), types, {"n": "int"},
+...              diagnostics=sink) is None
+True
+>>> print(sink.items[0].format())  # doctest: +NORMALIZE_WHITESPACE
+b.yaml:1:8: error[expr-type]: this expression is a number, but an id is wanted here
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any, Final
+
+from mapfocus.diagnostics import Diagnostics, Mark
+from mapfocus.lang.conditions import (
+    DEFAULT_FUNCTIONS,
+    Condition,
+    ConditionView,
+    FunctionRegistry,
+    compile_condition,
+)
+from mapfocus.lang.conditions.vocabulary import StaticType, kind_type, lenient
+from mapfocus.lang.yamlsource import ScalarNode
+
+__all__ = ["PLACE", "BoundExpr", "ExprValue", "accepted_types", "compile_expr", "expr_text"]
+
+#: ``result`` of a parameter that says where to go: an object's id or a point.
+PLACE: Final = "place"
+
+_NO_NAMES: Mapping[str, Any] = MappingProxyType({})
+_ARTICLE: Mapping[str, str] = {"id": "an id", "str": "a string", "number": "a number",
+                               "bool": "a bool", "point": "a point", "none": "none",
+                               "any": "any value"}
+
+
+@dataclass(frozen=True)
+class ExprValue:
+    """An expression written as an action's argument, before it is compiled.
+
+    ``node`` is the YAML scalar it was written in (for locations), ``result``
+    the kind its value must have (see the module), ``params`` the kinds of
+    the behaviour's parameters it may read as ``$name`` and ``bindings``
+    their values where the behaviour was called.
+    """
+
+    text: str
+    node: ScalarNode | None = field(default=None, compare=False, repr=False)
+    result: str | None = None
+    params: Mapping[str, str] = field(default_factory=dict)
+    bindings: Mapping[str, Any] = field(default_factory=dict, compare=False)
+
+    def __str__(self) -> str:
+        return self.text
+
+
+def expr_text(node: ScalarNode) -> str:
+    """The expression a scalar holds: a string as written, a YAML number or
+    boolean as the condition language writes it (``0``, ``true``, ``none``)."""
+    v = node.value
+    if v is None:
+        return "none"
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return str(v)
+
+
+def accepted_types(result: str | None) -> frozenset[StaticType] | None:
+    """The static types an expression may have for ``result`` (None: any)."""
+    if result is None or result == "any":
+        return None
+    if result == PLACE:
+        return frozenset({"id", "str", "point"})
+    t = kind_type(result)
+    if t in ("id", "str"):  # ids and strings are one family in the language
+        return frozenset({"id", "str"})
+    return None if t == "any" else frozenset({t})
+
+
+def compile_expr(value: ExprValue, types: Any, variables: Mapping[str, str] = _NO_NAMES, *,
+                 functions: FunctionRegistry = DEFAULT_FUNCTIONS, diagnostics: Diagnostics,
+                 key_path: str | None = None, type_code: str = "expr-type") -> Condition | None:
+    """Compile ``value`` (None after recording its diagnostics, located where
+    it was written); its static type must fit ``value.result`` (else an
+    error with code ``type_code``: ``message-field-type`` for a field of a
+    message)."""
+    node = value.node
+    span = None if node is None else node.span
+    origin = (Mark("<expression>") if node is None else
+              node.mark if span is None else span.mark)
+    compiled = compile_condition(
+        value.text, origin=origin, style=None if node is None else node.style, types=types,
+        functions=functions, params=dict(value.params), variables=dict(variables),
+        diagnostics=diagnostics, key_path=key_path, expect=None,
+        block_indent=None if span is None else span.indent,
+        source=None if span is None else span.text)
+    if compiled is None:
+        return None
+    wanted = accepted_types(value.result)
+    got = compiled.result_type
+    # A bare `none` fits every kind: it clears a variable.
+    if wanted is not None and got not in wanted and not lenient(got) and got != "none":
+        assert value.result is not None  # wanted is None otherwise
+        names = ("an object's id or a point" if value.result == PLACE
+                 else _ARTICLE[kind_type(value.result)])
+        diagnostics.error(origin, type_code, f"this expression is {_ARTICLE[got]}, but "
+                          f"{names} is wanted here", key_path=key_path)
+        return None
+    return compiled
+
+
+class BoundExpr:
+    """A compiled expression bound to one robot's view: :meth:`value` is its
+    value now (never raises; None when it has none)."""
+
+    __slots__ = ("condition", "view")
+
+    def __init__(self, condition: Condition, view: ConditionView) -> None:
+        self.condition, self.view = condition, view
+
+    def value(self) -> Any:
+        return self.condition.evaluate(self.view)
+
+    def __repr__(self) -> str:
+        return f"BoundExpr({self.condition.text!r})"

@@ -1,0 +1,7 @@
+# A report becomes an object of a type nobody declared ('itme').
+version: 1
+kind: rules
+messages:
+  item_report:
+    fields: {item: id, position: point}
+    becomes: {type: itme, id: item, at: position}
