@@ -169,18 +169,32 @@ class Choice:
         senders = {view_obj.attributes.get("sender") for view_obj in view.objects(self.type)
                    if view_obj.id in options}
         players: dict[str, Point] = {state.robot_id: state.pose}
-        for robot in view.objects("robot"):
-            if isinstance(robot.location, Point) and robot.id != state.robot_id \
-                    and robot.id not in senders and robot.attributes.get("holding") is None:
-                if self.players is not None:
-                    work += 1
-                    if not self.players.test(MapView([robot], state)):
-                        continue
-                players[robot.id] = robot.location
+        mates, filtered = self._mates(view, senders)
+        players.update((robot.id, robot.location) for robot in mates)
+        work += filtered
         result = solve(players, options,
                        lambda p, o: -distance2d(players[p], options[o]),
                        threshold=self.threshold)
         return result.choice(state.robot_id), work + result.work
+
+    def _mates(self, view: Any, senders: set[Any]) -> tuple[list[Any], int]:
+        """The mates I see that may play, in the view's order: located, not me,
+        not a caller (a sender of an option), holding nothing, and passing the
+        ``players:`` filter if there is one; with the filter evaluations counted."""
+        from mapfocus.lang.conditions import MapView
+        from mapfocus.model.space import Point
+
+        state, mates, work = view.state, [], 0
+        for robot in view.objects("robot"):
+            if not isinstance(robot.location, Point) or robot.id == state.robot_id \
+                    or robot.id in senders or robot.attributes.get("holding") is not None:
+                continue
+            if self.players is not None:
+                work += 1
+                if not self.players.test(MapView([robot], state)):
+                    continue
+            mates.append(robot)
+        return mates, work
 
     def _play_expression(self, view: Any) -> tuple[str | None, int]:
         """The game with a utility expression: the same players and tie-breaks,
@@ -188,7 +202,6 @@ class Choice:
         from mapfocus.lang.conditions import MapView
         from mapfocus.lang.conditions.evaluation import Ctx
         from mapfocus.lang.game import solve
-        from mapfocus.model.space import Point
         from mapfocus.model.worldobject import WorldObject
 
         assert self.utility is not None
@@ -205,14 +218,9 @@ class Choice:
         players = {state.robot_id: WorldObject(state.robot_id, "robot", state.pose,
                                                {"holding": state.held_item},
                                                timestamp=state.time, source="self")}
-        for robot in view.objects("robot"):
-            if isinstance(robot.location, Point) and robot.id != state.robot_id \
-                    and robot.id not in senders and robot.attributes.get("holding") is None:
-                if self.players is not None:
-                    work += 1
-                    if not self.players.test(MapView([robot], state)):
-                        continue
-                players[robot.id] = robot
+        mates, filtered = self._mates(view, senders)
+        players.update((robot.id, robot) for robot in mates)
+        work += filtered
         ctx, fn = Ctx(view, None), self.utility
 
         def utility(p: str, o: str) -> float:
