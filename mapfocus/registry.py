@@ -48,7 +48,7 @@ default bundle does, so that ``import mapfocus`` never imports a plugin).
 from __future__ import annotations
 
 import copy
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Iterator, Mapping
 from importlib.metadata import EntryPoint, entry_points
 from typing import ClassVar, Generic, Self, TypeVar
 
@@ -67,8 +67,7 @@ ENTRY_POINT_GROUPS = {
 }
 """The entry-point group of each kind of primitive."""
 
-# Groups read for one more release, with a DeprecationWarning: metrics were
-# first looked up under the package path of their module.
+
 class Registry(Generic[T]):
     """Named entries of one kind.
 
@@ -191,8 +190,7 @@ def _hook_name(ep: EntryPoint) -> str:
     return f"plugin entry point '{ep.name}' ({ep.value}) in group '{ep.group}'"
 
 
-def load_entry_points(kind: str, registry: object,
-                      *, select: Callable[[str], bool] = lambda name: True) -> list[str]:
+def load_entry_points(kind: str, registry: object) -> list[str]:
     """Call every installed entry point of ``kind``'s group with ``registry``;
     returns the names of the entry points loaded.
 
@@ -205,8 +203,6 @@ def load_entry_points(kind: str, registry: object,
     found = sorted(entry_points(group=ENTRY_POINT_GROUPS[kind]), key=_order)
     loaded = []
     for ep in found:
-        if not select(ep.name):
-            continue
         try:
             hook = ep.load()
             hook(registry)

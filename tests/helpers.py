@@ -79,6 +79,19 @@ def golden_file(path: Path, header: Sequence[str], cases: Sequence[str],
     return golden
 
 
+def rule_file_diagnostics(corpus: Path, case: str) -> list[str]:
+    """Every diagnostic ``check_rules`` gives for the rule file ``corpus/case``,
+    sorted and formatted, with paths relative to ``corpus``: one corpus
+    case's lines in a golden file."""
+    from mapfocus.diagnostics import Diagnostics
+    from mapfocus.lang.rules import check_rules
+
+    sink = Diagnostics()
+    check_rules(corpus / case, sink)
+    prefix = f"{corpus}/"
+    return [d.format().replace(prefix, "") for d in sink.sorted()]
+
+
 def run_cli(*args: str, cwd: Path, timeout: float = 60) -> subprocess.CompletedProcess[str]:
     """Run ``python -m mapfocus.cli ARGS`` in ``cwd``, a real process: its exit
     status, stdout and stderr as the user sees them (never raises on failure)."""

@@ -9,11 +9,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from helpers import golden_file
+from helpers import golden_file, rule_file_diagnostics
 
-from mapfocus.diagnostics import Diagnostics
 from mapfocus.errors import ConfigError
-from mapfocus.lang.rules import check_rules, load_rules, load_rules_text
+from mapfocus.lang.rules import load_rules, load_rules_text
 from mapfocus.model.messages import Becomes, Message, as_world_object
 from mapfocus.model.modeler import Upsert, WorldModeler
 from mapfocus.model.perception import CameraSpec
@@ -198,10 +197,7 @@ HEADER = [
 
 
 def _diagnostics(case: str) -> list[str]:
-    sink = Diagnostics()
-    check_rules(CORPUS / case, sink)
-    prefix = f"{CORPUS}/"
-    return [d.format().replace(prefix, "") for d in sink.sorted()]
+    return rule_file_diagnostics(CORPUS, case)
 
 
 _golden = golden_file(CORPUS / "expected.txt", HEADER, CASES, _diagnostics)

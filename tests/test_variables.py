@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from helpers import golden_file
+from helpers import golden_file, rule_file_diagnostics
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -26,7 +26,7 @@ from mapfocus.diagnostics import Diagnostics, Mark
 from mapfocus.errors import ConfigError
 from mapfocus.lang.conditions import MapView, compile_condition
 from mapfocus.lang.jsonschemas import file_schema
-from mapfocus.lang.rules import TOP_KEYS, RuleSet, check_rules, load_rules, load_rules_text
+from mapfocus.lang.rules import TOP_KEYS, RuleSet, load_rules, load_rules_text
 from mapfocus.model.focusedmap import FocusedMap
 from mapfocus.model.objecttypes import AttributeSpec, ObjectType, TypeRegistry
 from mapfocus.model.robotstate import RobotState
@@ -173,10 +173,7 @@ def test_undeclared_variables_are_still_an_error_without_a_variables_section() -
 
 # -- the corpus ---------------------------------------------------------------------------------
 def _diagnostics(case: str) -> list[str]:
-    sink = Diagnostics()
-    check_rules(CORPUS / case, sink)
-    prefix = f"{CORPUS}/"
-    return [d.format().replace(prefix, "") for d in sink.sorted()]
+    return rule_file_diagnostics(CORPUS, case)
 
 
 _golden = golden_file(CORPUS / "expected.txt", HEADER, CASES, _diagnostics)

@@ -305,6 +305,9 @@ class ScriptedWorld:
         self._bodies = {s.robot_id: _Body(*self._clamp(*s.position), s.heading, s.max_speed)
                         for s in specs}
         self._robots = {s.robot_id: ScriptedRobot(self, s) for s in specs}
+        # What others observe of each robot: fixed by its spec, made once.
+        self._teammates = {s.robot_id: teammate_attributes(s.robot_type, s.capabilities)
+                           for s in specs}
         self._in_flight: dict[int, list[_InFlight]] = {}
         self._events: list[str] = []
         self._records: list[StepRecord] = []
@@ -400,8 +403,7 @@ class ScriptedWorld:
 
     def _teammate(self, robot_id: str) -> dict[str, object]:
         """What the others observe of ``robot_id``: its type and capabilities."""
-        spec = self._robots[robot_id].spec
-        return teammate_attributes(spec.robot_type, spec.capabilities)
+        return self._teammates[robot_id]
 
     def _clamp(self, x: float, y: float) -> tuple[float, float]:
         w, h = self.arena

@@ -49,7 +49,6 @@ from mapfocus.model.perception import (
     Scan,
     Sighting,
     View,
-    teammate_attributes,
 )
 from mapfocus.model.space import EVERYWHERE, Point, angle_diff
 from mapfocus.model.worldmodel import Snapshot
@@ -137,8 +136,7 @@ def camera_frame(robot: SimRobot) -> Frame:
 
 def _teammate(world: SimWorld, robot_id: str) -> dict[str, object]:
     """``robot_id``'s type and capabilities, from the team's roster (the scenario)."""
-    kind = world.robot(robot_id).kind
-    return teammate_attributes(kind.name, kind.capabilities)
+    return world.teammates[robot_id]
 
 
 def range_scan(robot: SimRobot) -> Scan:

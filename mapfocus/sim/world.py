@@ -57,6 +57,7 @@ from mapfocus.lang.scenario import RobotEntry, RobotType, Scenario
 from mapfocus.model.layout import LayoutError, home_box, plan
 from mapfocus.model.messages import Message
 from mapfocus.model.modeler import SensorProcessor
+from mapfocus.model.perception import teammate_attributes
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import Point
 from mapfocus.model.world import Delivery
@@ -105,6 +106,11 @@ class SimWorld:
             pos, heading = starts[entry.id]
             self.physics.add_robot(entry.id, pos, radius=kind.radius, mass=kind.mass)
             self._robots[entry.id] = SimRobot(self, entry, kind, heading, rank)
+        # What others observe of each robot (its type and capabilities): fixed
+        # by the roster, so made once, not again for every sighting.
+        self.teammates: dict[str, dict[str, object]] = {
+            rid: teammate_attributes(r.kind.name, r.kind.capabilities)
+            for rid, r in self._robots.items()}
 
     # -- queries -------------------------------------------------------------------
     @property
