@@ -11,14 +11,11 @@ import json
 import os
 import sys
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, Any, NoReturn
+from typing import Any, NoReturn
 
 from mapfocus.diagnostics import Diagnostic
 from mapfocus.errors import ConfigError, MapFocusError
 from mapfocus.lang.kinds import FILE_KINDS
-
-if TYPE_CHECKING:  # the commands import what they need when they run
-    from mapfocus.lang.plugins import Plugins
 
 __all__ = ["EXIT_INTERNAL", "EXIT_INVALID", "EXIT_OK", "EXIT_USAGE", "build_parser", "main"]
 
@@ -179,7 +176,23 @@ def _jsonable(value: Any) -> Any:
 def _cmd_schema(args: argparse.Namespace) -> int:
     from mapfocus.lang.jsonschemas import SCHEMAS
 
-    print(json.dumps(SCHEMAS[args.kind], indent=2))
+    text = json.dumps(SCHEMAS[args.kind], indent=2) + "\n"
+    if args.out is None:
+        sys.stdout.write(text)
+        return EXIT_OK
+    # A schema file of one's own, for the `# yaml-language-server: $schema=...`
+    # comment of files that live away from this package's schemas/ folder.
+    try:
+        folder = os.path.dirname(args.out)
+        if folder:
+            os.makedirs(folder, exist_ok=True)
+        with open(args.out, "w", encoding="utf-8") as f:
+            f.write(text)
+    except OSError as exc:
+        print(f"mapfocus schema: error: cannot write {args.out}: {exc.strerror or exc}",
+              file=sys.stderr)
+        return EXIT_USAGE
+    print(f"wrote {args.out} (the JSON Schema of {args.kind} files)")
     return EXIT_OK
 
 
@@ -223,31 +236,26 @@ def _cmd_graph(args: argparse.Namespace) -> int:
 
 def _cmd_primitives(args: argparse.Namespace) -> int:
     from mapfocus.lang.plugins import Plugins
+    from mapfocus.lang.reference import (
+        DEFAULT_MESSAGES,
+        format_markdown,
+        format_text,
+        load_messages,
+        reference_rows,
+    )
 
     # The default bundle: what `validate` checks against, installed plugins included.
-    plugins = Plugins.default()
-    rows: list[dict[str, Any]] = [
-        {"name": name, "kind": "action", "doc": m.doc,
-         "params": {k: _param_json(p) for k, p in m.params.items()},
-         "requires": list(m.requires)}
-        for name, m in plugins.actions.items()]
-    rows += _condition_functions(plugins)
+    plugins = Plugins.builtin() if args.builtin else Plugins.default()
+    rows = reference_rows(plugins, load_messages(args.rules, plugins))
+    # Where the messages come from, as a reader can find it (not this machine's path).
+    source = ", ".join(args.rules) if args.rules else os.path.join(
+        "mapfocus", "data", os.path.basename(DEFAULT_MESSAGES))
     if args.json:
         print(json.dumps(rows, indent=2))
-        return EXIT_OK
-    width = _text_width()
-    for kind in ("action", "function"):
-        print(f"{kind}s:")
-        for row in (r for r in rows if r["kind"] == kind):
-            print(_wrapped(f"{row['name']}: ", row["doc"], "  ", "      ", width))
-            if row.get("requires"):  # the capabilities a robot type needs to run it
-                print(f"      requires: {', '.join(row['requires'])}")
-            for pname, p in row["params"].items():
-                default = "required" if p["required"] else f"default {p['default']!r}"
-                doc = p.get("doc") or ""
-                print(_wrapped(f"{pname}: {p['kind']} ({default}){' - ' if doc else ''}", doc,
-                               "      ", "          ", width))
-    print("locality metrics: see 'mapfocus metrics'")
+    elif args.markdown:
+        sys.stdout.write(format_markdown(rows, source=source))
+    else:
+        print(format_text(rows, width=_text_width(), source=source))
     return EXIT_OK
 
 
@@ -259,27 +267,10 @@ def _text_width() -> int:
 
 
 def _wrapped(head: str, doc: str, indent: str, hang: str, width: int) -> str:
-    """``head`` then the whole of ``doc`` (never cut), wrapped to ``width`` at
-    word boundaries: paragraphs (blank-line separated) are kept apart, the
-    lines within one are joined first (a docstring's own line breaks are not
-    the reader's)."""
-    import textwrap
+    """``head`` then the whole of ``doc``, wrapped (:func:`mapfocus.lang.reference.wrapped`)."""
+    from mapfocus.lang.reference import wrapped
 
-    paragraphs = [" ".join(p.split()) for p in doc.split("\n\n") if p.strip()] or [""]
-    lines = textwrap.wrap(head + paragraphs[0], width, initial_indent=indent,
-                          subsequent_indent=hang, break_long_words=False,
-                          break_on_hyphens=False) or [indent + head.rstrip()]
-    for paragraph in paragraphs[1:]:
-        lines += textwrap.wrap(paragraph, width, initial_indent=hang, subsequent_indent=hang,
-                               break_long_words=False, break_on_hyphens=False)
-    return "\n".join(lines)
-
-
-def _condition_functions(plugins: Plugins) -> list[dict[str, Any]]:
-    return [{"name": name, "kind": "function", "doc": fn.doc,
-             "params": {f"arg{i}": {"kind": k, "required": True}
-                        for i, k in enumerate(fn.params)}}
-            for name, fn in plugins.conditions.items()]
+    return wrapped(head, doc, indent, hang, width)
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -345,13 +336,6 @@ class _Progress:
 
     def __exit__(self, *exc: object) -> None:
         self.bar.close()
-
-
-def _param_json(p: Any) -> dict[str, Any]:
-    out: dict[str, Any] = {"kind": p.kind, "required": p.required, "doc": p.doc}
-    if not p.required:
-        out["default"] = _jsonable(p.default)
-    return out
 
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
@@ -591,9 +575,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_metrics)
 
-    p = sub.add_parser("schema", help="print the JSON Schema of a file kind")
+    p = sub.add_parser("schema", help="print (or write) the JSON Schema of a file kind")
     p.add_argument("kind", nargs="?", choices=FILE_KINDS,
                    default="rules")
+    p.add_argument("--out", metavar="PATH", default=None,
+                   help="write it to PATH (folders made as needed), e.g. the file a "
+                        "'# yaml-language-server: $schema=PATH' comment names")
     p.set_defaults(func=_cmd_schema)
 
     p = sub.add_parser("graph", help="draw behaviours, the Selector's FSA, or a compiled tree")
@@ -610,8 +597,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--title", default=None)
     p.set_defaults(func=_cmd_graph)
 
-    p = sub.add_parser("primitives", help="list the registered actions and condition functions")
-    p.add_argument("--json", action="store_true")
+    p = sub.add_parser("primitives",
+                       help="the reference: every action, condition function, locality "
+                            "metric and message kind, described whole")
+    p.add_argument("rules", nargs="*", metavar="RULES",
+                   help="rule files whose declared messages to list (default: the "
+                        "package's mapfocus/data/messages.yaml)")
+    shape = p.add_mutually_exclusive_group()
+    shape.add_argument("--json", action="store_true")
+    shape.add_argument("--markdown", action="store_true",
+                       help="as a Markdown page (docs/reference.md is "
+                            "'mapfocus primitives --builtin --markdown')")
+    p.add_argument("--builtin", action="store_true",
+                   help="the built-ins only, without installed plugins")
     p.set_defaults(func=_cmd_primitives)
     p = sub.add_parser("experiment",
                        help="sweep a scenario (team sizes x seeds x focus ...) into a results DB")

@@ -272,7 +272,7 @@ def test_variables_of_one_robot_never_change_anothers(ticks: list[str]) -> None:
     for rid in ticks:
         brains[rid].step()
     for rid, brain in brains.items():
-        assert brain.view.context.variables == {"n": float(ticks.count(rid)),
+        assert brain.view.context.variables == {"n": ticks.count(rid),
                                                 "target": rid if rid in ticks else None}
 
 

@@ -20,6 +20,8 @@ What is here
       (name, typed parameters, documentation) that files are checked against.
     * :mod:`mapfocus.lang.scenario` -- scenario files; and
       :mod:`mapfocus.lang.validate` -- ``mapfocus validate``.
+    * :mod:`mapfocus.lang.reference` -- everything files may name, described
+      whole: ``mapfocus primitives`` and ``docs/reference.md``.
 
 What it may import
     :mod:`mapfocus.errors`, :mod:`mapfocus.diagnostics`,

@@ -23,7 +23,13 @@ leaf's parameters (its text, where it was written, the behaviour's parameters
 in scope); :func:`compile_expr` compiles one, reporting its mistakes located
 in the file (``expr-type`` when its type does not fit ``result``); a robot's
 compiler binds the compiled expression to the robot's view as a
-:class:`BoundExpr`, which the action calls on every tick.
+:class:`BoundExpr`, which the action calls on every tick. The compiled
+expression is an :class:`ExprCondition`: it keeps the kind that was wanted,
+so that ``set`` stores its value in that kind (see
+:func:`~mapfocus.lang.variables.stored_value`). Numbers are floats in the
+language, so whether an ``int`` gets a whole number is mostly known only when
+it runs; an expression that is *never* whole (``var.n + 0.5``, ``1.5``,
+``inf``) is an error at once (``expr-not-whole``).
 
 >>> from mapfocus.diagnostics import Diagnostics
 >>> from mapfocus.lang.yamlsource import load_yaml
@@ -40,6 +46,8 @@ b.yaml:1:8: error[expr-type]: this expression is a number, but an id is wanted h
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -53,10 +61,14 @@ from mapfocus.lang.conditions import (
     FunctionRegistry,
     compile_condition,
 )
+from mapfocus.lang.conditions.checker import Ref, Typed
+from mapfocus.lang.conditions.locations import mark_at
+from mapfocus.lang.conditions.syntax import Binary, Const, Quantifier, Unary
 from mapfocus.lang.conditions.vocabulary import StaticType, kind_type, lenient
 from mapfocus.lang.yamlsource import ScalarNode
 
-__all__ = ["PLACE", "BoundExpr", "ExprValue", "accepted_types", "compile_expr", "expr_text"]
+__all__ = ["PLACE", "BoundExpr", "ExprCondition", "ExprValue", "accepted_types",
+           "compile_expr", "expr_text", "never_whole"]
 
 #: ``result`` of a parameter that says where to go: an object's id or a point.
 PLACE: Final = "place"
@@ -110,6 +122,59 @@ def accepted_types(result: str | None) -> frozenset[StaticType] | None:
     return None if t == "any" else frozenset({t})
 
 
+@dataclass(frozen=True)
+class ExprCondition(Condition):
+    """A compiled action argument: a :class:`~mapfocus.lang.conditions.Condition`
+    that also keeps ``wanted``, the ``result`` it was checked against (the
+    variable's kind for ``set``'s ``value``), for the action that stores it."""
+
+    wanted: str | None = None
+
+
+def never_whole(typed: Typed | None) -> int | None:
+    """Where (a character offset) an expression shows that its value is never a
+    whole number, or None when it may be one (or when it is none).
+
+    Only what the text proves: a literal that is not whole (``0.5``, ``inf``),
+    its negation, and a whole number plus or minus one (whole: an integral
+    literal, ``count``, a declared ``int`` variable, parameter or attribute,
+    and their sums, differences and products). ``var.n / 2`` and ``me.x`` may
+    be whole: the action's runtime rule decides those.
+    """
+    return _never_whole(typed) if typed is not None else None
+
+
+def _whole(t: Typed) -> bool:
+    node = t.node
+    if isinstance(node, Const):
+        v = node.value
+        return isinstance(v, float) and math.isfinite(v) and v.is_integer()
+    if isinstance(node, Quantifier):
+        return node.kind == "count"
+    if isinstance(node, Unary) and node.op == "-":
+        return _whole(t.children[0])
+    if isinstance(node, Binary) and node.op in ("+", "-", "*"):
+        return all(_whole(k) for k in t.children)
+    return isinstance(t.ref, Ref) and t.ref.kind == "int"  # a declared int: var, $, attribute
+
+
+def _never_whole(t: Typed) -> int | None:
+    node = t.node
+    if isinstance(node, Const):
+        v = node.value
+        whole = isinstance(v, float) and math.isfinite(v) and v.is_integer()
+        return None if whole or not isinstance(v, float) else node.pos
+    if isinstance(node, Unary) and node.op == "-":
+        return _never_whole(t.children[0])
+    if isinstance(node, Binary) and node.op in ("+", "-"):
+        a, b = t.children
+        if _whole(a):
+            return _never_whole(b)
+        if _whole(b):
+            return _never_whole(a)
+    return None
+
+
 def compile_expr(value: ExprValue, types: Any, variables: Mapping[str, str] = _NO_NAMES, *,
                  functions: FunctionRegistry = DEFAULT_FUNCTIONS, diagnostics: Diagnostics,
                  key_path: str | None = None, type_code: str = "expr-type") -> Condition | None:
@@ -139,7 +204,19 @@ def compile_expr(value: ExprValue, types: Any, variables: Mapping[str, str] = _N
         diagnostics.error(origin, type_code, f"this expression is {_ARTICLE[got]}, but "
                           f"{names} is wanted here", key_path=key_path)
         return None
-    return compiled
+    at = never_whole(compiled.tree) if value.result == "int" else None
+    if at is not None:
+        # An int holds whole numbers only; `set` would fail every time it ran.
+        diagnostics.error(
+            mark_at(origin, None if node is None else node.style, value.text, at,
+                    None if span is None else span.indent, None if span is None else span.text),
+            "expr-not-whole", "this expression is never a whole number, but an int is "
+            "wanted here", hint="make the variable (or field) a float, or round the value "
+            "with floor(...) or ceil(...)", key_path=key_path)
+        return None
+    return ExprCondition(**{f.name: getattr(compiled, f.name)
+                            for f in dataclasses.fields(compiled) if f.init},
+                         wanted=value.result)
 
 
 class BoundExpr:
@@ -153,6 +230,12 @@ class BoundExpr:
 
     def value(self) -> Any:
         return self.condition.evaluate(self.view)
+
+    @property
+    def kind(self) -> str | None:
+        """The kind the value was checked against (``int`` for an int
+        variable's ``set``), None when any value was allowed."""
+        return self.condition.wanted if isinstance(self.condition, ExprCondition) else None
 
     def __repr__(self) -> str:
         return f"BoundExpr({self.condition.text!r})"

@@ -7,6 +7,12 @@ its kind (``rules`` and ``behaviours`` by :func:`~mapfocus.lang.rules.check_rule
 every diagnostic of every file, sorted by position, de-duplicated (an
 imported file is reported once).
 
+A file whose ``# yaml-language-server: $schema=PATH`` comment names a file
+that does not exist (a shipped file copied elsewhere keeps its relative
+``../schemas/rules.json``) gets a warning, ``schema-comment``, whose hint is
+the command that writes the schema there (:func:`check_schema_comment`);
+warnings never make a file invalid.
+
 >>> report = validate_paths(["rules"])
 >>> report.ok, report.files[:1]
 (True, ['rules/focus.yaml'])
@@ -16,6 +22,8 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import re
+import urllib.parse
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -36,6 +44,7 @@ __all__ = [
     "UsageError",
     "ValidationReport",
     "check_file",
+    "check_schema_comment",
     "format_report",
     "validate_paths",
     "yaml_files",
@@ -108,8 +117,11 @@ def check_file(path: str, sink: Diagnostics, *, plugins: Plugins | None = None,
     (see :func:`~mapfocus.lang.rules.check_rules`; ``registry=`` is deprecated).
     """
     plugins = bundle(plugins, caller="check_file", registry=registry)
+    check_schema_comment(path, sink)
     before = len(sink.items)
-    check_rules(path, sink, plugins=plugins)
+    rules = check_rules(path, sink, plugins=plugins)
+    for imported in rules.files[1:] if rules is not None else ():
+        check_schema_comment(imported, sink)  # reported once (validate_paths de-duplicates)
     for i, d in enumerate(sink.items[before:], start=before):
         if d.code == "unknown-kind" and d.mark.path == path:
             kind = _declared_kind(path)
@@ -123,6 +135,59 @@ def check_file(path: str, sink: Diagnostics, *, plugins: Plugins | None = None,
                 hint = did_you_mean(kind, ALL_KINDS) or "one of: " + ", ".join(ALL_KINDS)
                 sink.items[i] = dataclasses.replace(d, hint=hint)
             return
+
+
+#: The yaml-language-server's modeline: ``# yaml-language-server: $schema=WHERE``.
+_MODELINE = re.compile(r"^(\s*#\s*yaml-language-server:\s*\$schema=)(\S+)")
+_KIND_LINE = re.compile(r"""^kind:\s*["']?([A-Za-z_]+)""")
+
+
+def check_schema_comment(path: str, sink: Diagnostics) -> None:
+    """Warn (``schema-comment``, at the path in the comment) when the file's
+    ``$schema=`` comment names a file, relative to the file's folder or
+    absolute (``file://`` too), that does not exist: an editor then checks
+    nothing, silently. A URL (``https://...``) is not checked. The hint names
+    ``mapfocus schema KIND --out PATH``, which writes the schema where the
+    comment looks for it (PATH as seen from where validate runs).
+
+    >>> import tempfile
+    >>> folder = tempfile.mkdtemp()
+    >>> path = os.path.join(folder, "r.yaml")
+    >>> with open(path, "w") as f:
+    ...     _ = f.write("# yaml-language-server: $schema=schemas/rules.json\\nkind: rules\\n")
+    >>> sink = Diagnostics()
+    >>> check_schema_comment(path, sink)
+    >>> d = sink.items[0]
+    >>> d.severity, d.code, (d.mark.line, d.mark.col), d.hint.split("'")[1].split(" --out")[0]
+    ('warning', 'schema-comment', (1, 33), 'mapfocus schema rules')
+    """
+    try:
+        with open(path, encoding="utf-8", errors="replace") as f:
+            lines = f.read().splitlines()
+    except OSError:
+        return  # the loader reports a file it cannot read
+    found = next(((i, m) for i, line in enumerate(lines)
+                  if (m := _MODELINE.match(line)) is not None), None)
+    if found is None:
+        return
+    index, match = found
+    written = match.group(2)
+    target = written
+    if written.startswith("file://"):
+        target = urllib.parse.unquote(urllib.parse.urlparse(written).path)
+    elif "://" in written:
+        return  # a URL: editors fetch it; nothing here can tell whether it is there
+    where = os.path.normpath(os.path.join(os.path.dirname(path), target))
+    if os.path.isfile(where):
+        return
+    kinds = [m.group(1) for line in lines if (m := _KIND_LINE.match(line)) is not None]
+    stem = os.path.splitext(os.path.basename(target))[0]
+    kind = next((k for k in (*kinds, stem) if k in FILE_KINDS), "rules")
+    sink.warning(Mark(path, index + 1, len(match.group(1)) + 1), "schema-comment",
+                 f"the $schema comment names '{written}', which does not exist from this "
+                 "file's folder (editors check nothing)",
+                 hint=f"write the schema there with 'mapfocus schema {kind} --out {where}', "
+                      "or point the comment at a schema file that exists")
 
 
 def _check_layout(scenario: layout.LayoutScenario, sink: Diagnostics) -> None:

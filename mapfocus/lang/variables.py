@@ -18,6 +18,15 @@ A variable may be declared in several files (say a rule file and the
 behaviour file importing it) if the declarations agree; two different
 declarations of one name are an error (``variable-conflict``).
 
+A variable always holds a value of its kind, or none (:func:`stored_value`,
+the rule ``set`` applies): the condition language computes with floats, so
+``set`` stores a whole number in an ``int`` variable as an int (``var.n + 1``
+is ``1``, not ``1.0``) and a point as a :class:`~mapfocus.model.space.Point`,
+like the defaults; a value a variable cannot hold (``var.n / 2`` when ``n`` is
+odd) is never rounded nor stored: ``set`` fails and the variable keeps its
+value. A value that is never whole (``var.n + 0.5``) is a static error
+(``expr-not-whole``) where the file is checked.
+
 >>> from mapfocus.lang.yamlsource import load_yaml
 >>> sink = Diagnostics()
 >>> root = load_yaml("b.yaml", text="variables: {target: {kind: id, default: none}, "
@@ -38,9 +47,13 @@ b.yaml:1:42: error[variable-default]: the default of 'y' must be an int, got str
 
 from __future__ import annotations
 
+import math
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Final
+
+import numpy as np
 
 from mapfocus.diagnostics import Diagnostics, Mark, did_you_mean
 from mapfocus.lang.schema import Any as AnyValue
@@ -55,6 +68,7 @@ __all__ = [
     "VariableDecl",
     "merge_variables",
     "parse_variables",
+    "stored_value",
     "variable_kinds",
 ]
 
@@ -86,6 +100,55 @@ class VariableDecl:
     default: Any = None
     mark: Mark | None = None
     doc: str = ""
+
+
+def stored_value(kind: str, value: Any) -> Any:
+    """``value`` as a variable of ``kind`` holds it; :class:`ValueError` when it
+    cannot hold it (the caller, ``set``, then leaves the variable as it was).
+
+    none clears a variable of any kind. An ``int`` takes a whole, finite
+    number (``4.0`` becomes ``4``; ``2.5``, ``inf`` and ``nan`` are refused,
+    never rounded: round with ``floor``/``ceil`` in the expression), a
+    ``float`` any number, a ``bool`` a boolean (``true`` is not ``1``), an
+    ``id`` or ``str`` a string, a ``point`` two or three finite coordinates
+    (a :class:`~mapfocus.model.space.Point`, as its default is). Another kind
+    (a plugin's) is stored as it is.
+
+    >>> stored_value("int", 3.0), stored_value("float", 2), stored_value("point", (1.0, 2.0, 0.0))
+    (3, 2.0, Point(1, 2, 0))
+    >>> stored_value("int", 2.5)
+    Traceback (most recent call last):
+    ...
+    ValueError: an int variable holds whole numbers, not 2.5
+    """
+    if value is None or kind not in VARIABLE_KINDS:
+        return value
+    number = _real(value)
+    if kind == "int" and number:
+        if isinstance(value, numbers.Integral):
+            return int(value)
+        x = float(value)
+        if math.isfinite(x) and x.is_integer():
+            return int(x)
+    elif kind == "float" and number:
+        return float(value)
+    elif kind == "bool" and isinstance(value, bool | np.bool_):
+        return bool(value)
+    elif kind in ("id", "str") and isinstance(value, str):
+        return str(value)
+    elif kind == "point" and isinstance(value, tuple | list) and len(value) in (2, 3):
+        coords = [float(c) for c in value if _real(c)]
+        if len(coords) == len(value) and all(math.isfinite(c) for c in coords):
+            return Point(*coords)
+    what = {"int": "whole numbers", "float": "numbers", "bool": "true or false",
+            "id": "ids", "str": "strings", "point": "points of finite coordinates"}[kind]
+    article = "an" if kind[0] in "aeiou" else "a"
+    raise ValueError(f"{article} {kind} variable holds {what}, not {value!r}")
+
+
+def _real(value: object) -> bool:
+    """A real number, not a boolean (``true`` is not ``1`` in the language)."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
 
 
 def variable_kinds(decls: Mapping[str, VariableDecl]) -> dict[str, str]:
