@@ -2,10 +2,12 @@
 # The behaviour set of the paper's cooperative foraging (section 4.4):
 # 12 LLBs, the HLBs GET-ITEM and NEGOTIATE, and the CB BRING-ITEM-TO-HOME; beyond
 # the paper, GiveUp (a leader nobody answers in 60 s drops its item and is free to
-# help) and STAY-WITH-MATE (the leader never outruns its supporter).
+# help) and STAY-WITH-MATE (the leader never outruns its supporter). The robots
+# agree by the recruitment protocol of recruit.yaml: the LLBs below drive its roles
+# (the leader the caller, the supporter the volunteer) and name no message.
 version: 1
 kind: behaviours
-imports: [../rules/messages.yaml]
+imports: [../rules/messages.yaml, recruit.yaml]
 
 llb:
   Wander:
@@ -21,12 +23,14 @@ llb:
     doc: grasp an item
     action: catch_item
   Call:
-    doc: send a message requiring help to bring an item home
-    action: call_for_help
+    doc: send a message requiring help to bring an item home; wait for a confirmed mate
+    action: protocol_input
+    with: {protocol: recruit, role: caller, input: call, until: confirmed}
   WaitForAMate:
     doc: if the call was positively answered, wait for the incoming mate
-    action: wait_for_mate
-    with: {distance: 0.8}
+    action: protocol_wait
+    with: {protocol: recruit, role: caller, state: confirmed,
+           until: "var.declared and any robot where id == me.partner and distance <= 0.8"}
   GoToHome:
     doc: move toward the home area holding an item
     action: move_to_home
@@ -37,27 +41,29 @@ llb:
     with: {seconds: 0.5}
   EnterHomeArea:
     doc: enter the home area and leave the item there
-    action: enter_home
-    with: {speed: 0.3, tolerance: 0.4, depth: 0.1}   # just inside: a second pair drops beside
+    action: enter_home               # just inside: a second pair drops beside
+    with: {protocol: recruit, role: caller, speed: 0.3, tolerance: 0.4, depth: 0.1}
   GiveUp:
     doc: drop the item and withdraw the call, after waiting for a mate in vain
     action: give_up
+    with: {protocol: recruit, role: caller}
   AnswerYes:
     doc: positively answer a help request (when the game picks me)
-    action: answer_call
-    with: {agree: true}
+    action: protocol_answer
+    with: {protocol: recruit, role: volunteer, agree: true}
   AnswerNo:
     doc: negatively answer a help request
-    action: answer_call
-    with: {agree: false}
+    action: protocol_answer
+    with: {protocol: recruit, role: volunteer, agree: false}
   GoToMate:
-    doc: reach the robot I answered, once it confirms
-    action: go_to_mate
-    with: {distance: 0.5}
+    doc: reach the robot I answered, once it confirms (where it called from, out of sight)
+    action: approach_peer
+    with: {protocol: recruit, role: volunteer, waiting: waiting, engaged: committed,
+           fallback: var.leader_at, distance: 0.5}
   Support:
     doc: move toward the home area supporting the robot that holds the item
-    action: support
-    with: {distance: 0.4, speed: 0.45}
+    action: follow_peer
+    with: {protocol: recruit, role: volunteer, engaged: committed, distance: 0.4, speed: 0.45}
 
 hlb:
   GET-ITEM:
@@ -158,6 +164,9 @@ cb:
             children:
               - NEGOTIATE: {leading: false}
               - Support
-    recruit: {by: leader, call: help_call, accept: answer_yes, refuse: answer_no, confirm: confirm,
-              dismiss: dismiss, answer_window: 1.0, call_timeout: 10, confirm_timeout: 5}
-    abort: {mate_lost: 5, timeout: 180}
+    protocol:
+      use: recruit
+      roles: {leader: caller, supporter: volunteer}
+      with: {answer_window: 1.0, call_timeout: 10, confirm_timeout: 5, mate_lost: 5,
+             heartbeat: 1.25}
+    abort: {timeout: 180}

@@ -11,7 +11,7 @@ The package is split by layer, each importing only the ones below it
 world model, World Modeler, focused map), :mod:`mapfocus.focus` (metrics,
 Map Focuser), :mod:`mapfocus.runtime`, :mod:`mapfocus.lang` (YAML rule,
 behaviour and scenario files, conditions, the Selector), :mod:`mapfocus.bt`,
-:mod:`mapfocus.robot` (actions, the handshake, the compiled robot, teams),
+:mod:`mapfocus.robot` (actions, protocols, the compiled robot, teams),
 :mod:`mapfocus.sim`, :mod:`mapfocus.viz`, :mod:`mapfocus.experiments`,
 :mod:`mapfocus.bench` and the CLI. ``import mapfocus`` loads the model and
 focus half only; every other name below loads its layer on first use, so a

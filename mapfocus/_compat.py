@@ -57,7 +57,8 @@ MOVED_MODULES: Mapping[str, str] = {
     "mapfocus.adapter": "mapfocus.robot.adapter",
     "mapfocus.primitives": "mapfocus.robot.actions",
     "mapfocus.coop": "mapfocus.robot.coop",
-    "mapfocus.protocol": "mapfocus.robot.protocol",
+    # The Python handshake is now only the reference of the YAML protocol.
+    "mapfocus.protocol": "mapfocus.testing.handshake",
     "mapfocus.avoidance": "mapfocus.robot.avoidance",
     "mapfocus.compiler": "mapfocus.robot.compiler",
     "mapfocus.team": "mapfocus.robot.team",

@@ -1,7 +1,8 @@
 # yaml-language-server: $schema=../schemas/rules.json
-# The messages of the recruitment handshake, declared once: mapfocus.robot.protocol
-# takes each step's message kind from `handshake:`, the simulator's radio turns
-# `intention:` into the sender's intention object, and the attributes below are
+# The messages of the recruitment handshake (the protocol is behaviours/recruit.yaml),
+# declared once: their fields, what they tell the receiver of their sender's intention
+# (`intention:`, which the simulator's radio turns into the sender's intention object),
+# and their part in the simulator's carry rule (`support:`). The attributes below are
 # what their fields make of the communication objects they become when received.
 # mapfocus/data/messages.yaml is a copy of this file, installed with the package
 # (tests/test_messages_declaration.py checks that the two are identical).
@@ -16,34 +17,30 @@ types:
 messages:
   help_call:
     doc: I hold an item and need a mate to carry it home
-    handshake: call
     fields: {call: id, concerns: id, position: point}
     intention: {kind: carry, concerns: concerns}    # I will carry the item
   answer_yes:
     doc: I can come; utility says how well I fit
-    handshake: accept
     fields: {call: id, utility: float}
     intention: {kind: support, concerns: addressee} # I will support the caller
   answer_no:
-    handshake: refuse
     fields: {call: id}
     intention: end
   confirm:
     doc: you are my mate (sent at most once per call)
-    handshake: confirm
+    support: opens                                  # names the addressee a supporter
     fields: {call: id, concerns: id}
     intention: {kind: lead, concerns: addressee}    # I lead, with you
   dismiss:
     doc: thanks, someone else comes
-    handshake: dismiss
     fields: {call: id}
     intention: end
   release:
     doc: the partnership is over
-    handshake: release
+    support: ends
     fields: {call: id}
     intention: end
   heartbeat:
     doc: I am still with you
-    handshake: heartbeat
+    support: declares                               # the supporter's declaration
     fields: {call: id}

@@ -12,8 +12,8 @@ from mapfocus.lang.scenario import Scenario, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "foraging.yaml"
-FILES = ["behaviours/foraging.yaml", "rules/focus.yaml", "rules/foraging.yaml",
-         "rules/messages.yaml", "scenarios/foraging.yaml"]
+FILES = ["behaviours/foraging.yaml", "behaviours/recruit.yaml", "rules/focus.yaml",
+         "rules/foraging.yaml", "rules/messages.yaml", "scenarios/foraging.yaml"]
 
 
 def without_paths(sc: Scenario) -> Scenario:

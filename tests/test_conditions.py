@@ -70,6 +70,8 @@ def _types() -> TypeRegistry:
 TYPES = _types()
 PARAMS = {"radius": "float", "home_x": "float", "home_y": "float", "target": "str"}
 VARIABLES = {"fsa_state": "str", "flag": "bool", "level": "float"}
+#: The fields of the message a protocol's transition received (``msg.``).
+MESSAGE = {"utility": "float", "sender": "id", "call": "id"}
 
 
 def compile_(text: str, sink: Diagnostics | None = None, **kw: Any) -> Condition | None:
@@ -644,8 +646,8 @@ CASES = corpus()
 def diagnose(case: Case) -> list[Diagnostic]:
     sink = Diagnostics()
     assert compile_condition(case.text, origin=case.origin, style=case.style, types=TYPES,
-                             params=PARAMS, variables=VARIABLES, diagnostics=sink,
-                             block_indent=case.block_indent) is None
+                             params=PARAMS, variables=VARIABLES, message=MESSAGE,
+                             diagnostics=sink, block_indent=case.block_indent) is None
     return sink.items
 
 

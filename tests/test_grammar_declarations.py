@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 
 from mapfocus.diagnostics import Diagnostics
 from mapfocus.lang import behaviourfiles as bf
+from mapfocus.lang import protocolspec as ps
 from mapfocus.lang import rules as rules_module
 from mapfocus.lang import selector as sel
 from mapfocus.lang.focusspec import FOCUS
@@ -33,16 +34,42 @@ ROOT = Path(__file__).resolve().parents[1]
 ADDED = "zz_added"
 
 BEHAVIOURS = "version: 1\nkind: behaviours\n"
-CB = """
+CB = f"""imports: [{ROOT / "behaviours" / "recruit.yaml"}]
 llb:
-  Stop: {action: stop}
+  Stop: {{action: stop}}
 cb:
   PAIR:
     roles:
-      leader: {runs: Stop%(role)s}
-      supporter: {runs: Stop}
-    recruit: {by: leader%(recruit)s}
-    abort: {mate_lost: 5%(abort)s}%(cb)s
+      leader: {{runs: Stop%(role)s}}
+      supporter: {{runs: Stop}}
+    protocol: {{use: recruit, roles: {{leader: caller, supporter: volunteer}}%(protocol)s}}
+    abort: {{timeout: 5%(abort)s}}%(cb)s
+"""
+#: A protocol with one hole per declaration of its grammar.
+PROTOCOL = """version: 1
+kind: behaviours
+messages:
+  ask: {fields: {c: id, v: float}}
+  bid: {fields: {c: id, v: float}}
+protocols:
+  P:
+    conversation: c%(protocol)s
+    roles:
+      a:
+        initial: s%(role)s
+        offers: {message: ask, keep: 1%(offers)s}
+        states:
+          s:
+            transitions:
+              - input: go
+                do: [open, {send: {message: ask, to: broadcast, fields: {v: 1}%(send)s}}]
+                goto: t%(transition)s
+              - {input: take, do: [join, {send: {message: bid, fields: {v: 2}}}], goto: t}
+          t:
+            bids: {accept: bid, value: v%(bids)s}%(state)s
+            transitions:
+              - {after: 1, do: [{award: {winner: ask, fields: {v: 3}%(award)s}}], goto: s}
+              - {after: 2, goto: s}
 """
 SELECTOR = f"""version: 1
 kind: rules
@@ -75,9 +102,25 @@ class Case:
 
 
 def _cb(at: str) -> str:
-    holes = dict.fromkeys(("role", "recruit", "abort", "cb"), "")
+    holes = dict.fromkeys(("role", "protocol", "abort", "cb"), "")
     holes[at] = f"\n    {ADDED}: 1" if at == "cb" else f", {ADDED}: 1"
     return BEHAVIOURS + CB % holes
+
+
+def _protocol(at: str) -> str:
+    holes = dict.fromkeys(("protocol", "role", "offers", "state", "transition", "send",
+                           "bids", "award"), "")
+    if at == "protocol":
+        holes[at] = f"\n    {ADDED}: 1"
+    elif at == "role":
+        holes[at] = f"\n        {ADDED}: 1"
+    elif at == "state":
+        holes[at] = f"\n            {ADDED}: 1"
+    elif at == "transition":
+        holes[at] = f"\n                {ADDED}: 1"
+    else:
+        holes[at] = f", {ADDED}: 1"
+    return PROTOCOL % holes
 
 
 def _selector(at: str) -> str:
@@ -111,7 +154,19 @@ CASES = [
          "    tree: {action: stop}\n", f"hlb.Idle.params.s.{ADDED}"),
     Case("cb", bf.DEFINITIONS["cb"], _cb("cb"), f"cb.PAIR.{ADDED}"),
     Case("role", bf.ROLE, _cb("role"), f"cb.PAIR.roles.leader.{ADDED}"),
-    Case("recruit", bf.RECRUIT, _cb("recruit"), f"cb.PAIR.recruit.{ADDED}"),
+    Case("protocol use", bf.CB_PROTOCOL, _cb("protocol"), f"cb.PAIR.protocol.{ADDED}"),
+    Case("protocol", ps.PROTOCOL, _protocol("protocol"), f"protocols.P.{ADDED}"),
+    Case("protocol role", ps.ROLE, _protocol("role"), f"protocols.P.roles.a.{ADDED}"),
+    Case("offers", ps.OFFERS, _protocol("offers"), f"protocols.P.roles.a.offers.{ADDED}"),
+    Case("protocol state", ps.STATE, _protocol("state"),
+         f"protocols.P.roles.a.states.t.{ADDED}"),
+    Case("protocol transition", ps.TRANSITION, _protocol("transition"),
+         f"protocols.P.roles.a.states.s.transitions[0].{ADDED}"),
+    Case("send", ps.SEND, _protocol("send"),
+         f"protocols.P.roles.a.states.s.transitions[0].do[1].send.{ADDED}"),
+    Case("bids", ps.BIDS, _protocol("bids"), f"protocols.P.roles.a.states.t.bids.{ADDED}"),
+    Case("award", ps.AWARD, _protocol("award"),
+         f"protocols.P.roles.a.states.t.transitions[0].do[0].award.{ADDED}"),
     Case("abort", bf.ABORT, _cb("abort"), f"cb.PAIR.abort.{ADDED}"),
     Case("inline action", bf.INLINE_ACTION, _tree(f"{{action: stop, {ADDED}: 1}}"),
          f"hlb.Idle.tree.{ADDED}"),

@@ -133,11 +133,16 @@ version: 1
 kind: behaviours
 llb:
   Stop: {action: stop}
+protocols:
+  duo:
+    conversation: call
+    roles:
+      a: {initial: s, states: {s: {transitions: [{input: go}]}}}
+      b: {initial: s, states: {s: }}
 cb:
   BOTH:
     roles: {leader: {runs: Stop}, supporter: {runs: Stop}}
-    recruit: {by: leader}
-    abort: {mate_lost: 5}
+    protocol: {use: duo, roles: {leader: a, supporter: b}}
     complete: "me.holding == none"
 """)
     g = graphs.behaviour_graph(rules.behaviours)

@@ -222,12 +222,12 @@ def test_an_ambiguous_boolean_is_reported_with_the_other_errors(tmp_path: Path) 
 
 def test_unknown_role_lists_the_roles_even_with_a_did_you_mean() -> None:
     corpus = ROOT / "tests" / "data" / "language"
-    report = validate_paths([str(corpus / "cb-recruit-unknown-role.yaml"),
-                             str(corpus / "sel-unknown-role.yaml")])
+    misspelt = ROOT / "tests" / "data" / "protocols" / "cb-misspelt-cb-role.yaml"
+    report = validate_paths([str(misspelt), str(corpus / "sel-unknown-role.yaml")])
     hints = {d.mark.path.rsplit("/", 1)[-1]: d.hint for d in report.errors
              if d.code == "unknown-role"}
-    assert hints["cb-recruit-unknown-role.yaml"] == (
-        "did you mean 'leader'? (CB 'CARRY' has roles: leader, supporter)")
+    assert hints["cb-misspelt-cb-role.yaml"] == (
+        "did you mean 'leader'? (CB 'PAIR' has roles: leader, supporter)")
     assert hints["sel-unknown-role.yaml"] == "its roles: leader, supporter"
 
 

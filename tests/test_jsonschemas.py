@@ -43,10 +43,40 @@ def test_shipped_files_match_their_schema(path: Path) -> None:
      "team": {"size": 2, "members": [{"id": "a", "type": "bot"}]}},
     {"version": 1, "kind": "scenario", "name": "x", "rules": "r.yaml", "robot_types": {},
      "radio": {"range": 0}},
+    # protocols and a CB's protocol use (mapfocus.lang.protocolspec, CB_PROTOCOL)
+    {"version": 1, "kind": "behaviours", "protocols": {"p": {"conversation": "c"}}},
+    {"version": 1, "kind": "behaviours", "protocols": {"p": {"conversation": "c", "roles": {
+        "r": {"initial": "s", "states": {"s": {"transitions": [{"input": "go",
+                                                                "do": ["opne"]}]}}}}}}},
+    {"version": 1, "kind": "behaviours", "protocols": {"p": {"conversation": "c", "roles": {
+        "r": {"initial": "s", "states": {"s": 3}}}}}},
+    {"version": 1, "kind": "behaviours", "protocols": {"p": {
+        "conversation": "c", "params": {"t": -1},
+        "roles": {"r": {"initial": "s", "states": {"s": None}}}}}},
+    {"version": 1, "kind": "behaviours", "cb": {"C": {
+        "roles": {"a": {"runs": "X"}, "b": {"runs": "X"}}, "recruit": {"by": "a"}}}},
+    {"version": 1, "kind": "behaviours", "cb": {"C": {
+        "roles": {"a": {"runs": "X"}, "b": {"runs": "X"}},
+        "protocol": {"use": "p", "roles": {"a": "x", "b": "y"}}, "abort": {"mate_lost": 5}}}},
 ])
 def test_schemas_reject_wrong_shapes(doc: dict[str, object]) -> None:
     with pytest.raises(jsonschema.ValidationError):
         jsonschema.validate(doc, SCHEMAS[str(doc["kind"])])
+
+
+def test_a_state_with_nothing_to_do_matches_the_schema_as_the_parser_reads_it() -> None:
+    """``done:`` (null) is a protocol state without transitions for the loader
+    (protocolspec._state); the JSON Schema says so too."""
+    doc = yaml.safe_load("""
+version: 1
+kind: behaviours
+protocols:
+  p:
+    conversation: c
+    roles:
+      r: {initial: s, states: {s: {transitions: [{input: go, goto: done}]}, done: }}
+""")
+    jsonschema.validate(doc, SCHEMAS["behaviours"])
 
 
 def test_schema_command_prints_each_kind(capsys: pytest.CaptureFixture[str]) -> None:

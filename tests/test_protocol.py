@@ -1,6 +1,8 @@
-"""The CB handshake (mapfocus.robot.protocol): unit tests of each transition, then a
-team of callers and volunteers talking through the scripted backend's lossy,
-reordering, duplicating radio, checking the safety invariant at every step."""
+"""The reference CB handshake in Python (mapfocus.testing.handshake, the oracle
+of the YAML protocol behaviours/recruit.yaml, see test_protocols.py): unit tests
+of each transition, then a team of callers and volunteers talking through the
+scripted backend's lossy, reordering, duplicating radio, checking the safety
+invariant at every step."""
 
 from __future__ import annotations
 
@@ -14,13 +16,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mapfocus.lang.game import solve
-from mapfocus.lang.rules import builtin_types
+from mapfocus.lang.rules import package_messages
 from mapfocus.model.messages import Message
 from mapfocus.model.modeler import WorldModeler
 from mapfocus.model.objecttypes import value_matches
 from mapfocus.model.space import Point, distance2d
-from mapfocus.robot.protocol import (
-    HANDSHAKE,
+from mapfocus.sim.kinematic import RadioModel, RobotSpec, ScriptedRobot, ScriptedWorld
+from mapfocus.testing.handshake import (
     Caller,
     CallerState,
     ProtocolError,
@@ -28,9 +30,7 @@ from mapfocus.robot.protocol import (
     Volunteer,
     VolunteerState,
     call_number,
-    declare_messages,
 )
-from mapfocus.sim.kinematic import RadioModel, RobotSpec, ScriptedRobot, ScriptedWorld
 
 T = Timing(answer_window=0.3, call_timeout=1.0, confirm_timeout=1.0, mate_lost=1.0,
            heartbeat=0.25, recall_delay=0.2)
@@ -273,7 +273,7 @@ def test_messages_become_valid_communication_objects() -> None:
     from mapfocus.model.messages import as_world_object
     from mapfocus.model.modeler import Upsert
 
-    wm = WorldModeler(types=declare_messages(builtin_types().copy()))
+    wm = WorldModeler(types=package_messages().copy())
     c, v = Caller("r1", T), Volunteer("r2", T)
     call = c.call(0.0, concerns="i-1", position=(1.0, 1.0))
     v.consider(call, 0.0)
@@ -398,7 +398,7 @@ def assert_declared(sent: list[tuple[float, Message]]) -> None:
     """Every message sent is of a declared kind, with exactly the declared
     fields, each of its declared kind (rules/messages.yaml)."""
     for _, m in sent:
-        declared = HANDSHAKE.messages[m.kind].fields
+        declared = package_messages().message_types[m.kind].fields
         assert set(m.fields) == set(declared), m
         assert all(value_matches(declared[k].kind, v) for k, v in m.fields.items()), m
 
@@ -407,7 +407,8 @@ def test_every_message_sent_is_as_declared() -> None:
     team = make_team(3, 9, RadioModel(loss=0.3, reorder=True, duplicate=0.2))
     for _ in range(1500):
         team.step()
-    assert {m.kind for _, m in team.sent} == set(HANDSHAKE.messages)  # every kind was sent
+    # Every kind was sent.
+    assert {m.kind for _, m in team.sent} == set(package_messages().message_types)
     assert_declared(team.sent)
 
 

@@ -131,11 +131,12 @@ MAIN: dict[str, Main] = {
     # -- CBs ---------------------------------------------------------------------------
     "cb-one-role.yaml": Main("cb-roles", 14, 7, "one role"),
     "cb-role-without-runs.yaml": Main("cb-role-without-behaviour", 15, 7, "role without runs"),
-    "cb-without-recruit.yaml": Main("missing-key", 13, 5, "no recruit"),
-    "cb-recruit-unknown-role.yaml": Main("unknown-role", 16, 19, "recruit.by: leadr"),
-    "cb-recruit-unknown-message.yaml": Main("unknown-message", 15, 33, "recruit.call: help_cal"),
-    "cb-without-mate-lost.yaml": Main("cb-no-abort", 17, 12, "abort without mate_lost"),
-    "cb-mate-lost-negative.yaml": Main("param-range", 16, 24, "mate_lost: -5"),
+    "cb-without-protocol.yaml": Main("missing-key", 13, 5, "no protocol"),
+    "cb-protocol-unknown-role.yaml": Main("unknown-role", 16, 65,
+                                          "protocol.roles: supporter: volunter"),
+    "cb-protocol-unknown.yaml": Main("unknown-protocol", 15, 21, "protocol.use: recruti"),
+    "cb-abort-mate-lost.yaml": Main("cb-abort-mate-lost", 17, 13, "abort.mate_lost is gone"),
+    "cb-mate-lost-negative.yaml": Main("range", 15, 95, "protocol.with: mate_lost: -5"),
     "cb-unknown-key.yaml": Main("unknown-key", 18, 5, "'complet' for 'complete'"),
     "cb-complete-syntax.yaml": Main("cond-syntax", 17, 27, "complete: 'a = b'"),
     # -- selector ----------------------------------------------------------------------
@@ -169,7 +170,7 @@ MAIN: dict[str, Main] = {
     "sel-unknown-transition-key.yaml": Main("unknown-key", 15, 41, "'priority' in a transition"),
     # -- loader ------------------------------------------------------------------------
     "yaml-tab.yaml": Main("yaml-syntax", 6, 1, "a tab in the indentation"),
-    "with-yes-no.yaml": Main("yaml-ambiguous-bool", 7, 19, "agree: yes / agree: no"),
+    "with-yes-no.yaml": Main("yaml-ambiguous-bool", 8, 55, "agree: yes / agree: no"),
     "with-yes-key.yaml": Main("yaml-ambiguous-bool", 8, 7, "yes: as a key of with"),
     "import-missing-behaviours.yaml": Main("import-missing", 4, 46, "a missing behaviours file"),
     "import-cycle-rules.yaml": Main("import-cycle", 4, 11, "rules -> behaviours -> rules",
@@ -287,9 +288,9 @@ def test_several_mistakes_in_a_behaviour_file_are_all_reported_sorted() -> None:
         ("cond-syntax", 29, 58),
         ("param-type", 30, 31),
         ("param-range", 31, 31),
-        ("missing-key", 34, 5),
+        ("missing-key", 34, 5),  # no protocol:
         ("cb-roles", 35, 7),
-        ("param-range", 36, 24),
+        ("param-range", 36, 22),  # abort.timeout: -5
     ]
     assert got == sorted(got, key=lambda t: (t[1], t[2]))
 
@@ -312,7 +313,7 @@ def test_several_mistakes_in_a_selector_are_all_reported_sorted() -> None:
 
 def test_yes_and_no_are_both_reported() -> None:
     got = [(d.code, d.mark.line, d.mark.col) for d in _report(["with-yes-no.yaml"])]
-    assert got == [("yaml-ambiguous-bool", 7, 19), ("yaml-ambiguous-bool", 11, 14)]
+    assert got == [("yaml-ambiguous-bool", 8, 55), ("yaml-ambiguous-bool", 14, 14)]
 
 
 def test_did_you_mean_hints() -> None:
@@ -331,9 +332,9 @@ def test_did_you_mean_hints() -> None:
     assert got == hints
 
 
-def test_cb_no_abort_message_has_balanced_braces() -> None:
-    (d,) = _report(["cb-without-mate-lost.yaml"])
-    assert "'abort: {mate_lost: SECONDS}'" in d.message
+def test_cb_abort_mate_lost_hint_has_balanced_braces() -> None:
+    (d,) = _report(["cb-abort-mate-lost.yaml"])
+    assert d.hint is not None and "'protocol: {with: {mate_lost: SECONDS}}'" in d.hint
 
 
 def test_a_broken_named_condition_is_recorded_once() -> None:

@@ -68,7 +68,8 @@ def test_shipped_scenario_values() -> None:
     assert sc.arena == ArenaSpec(*map(float, doc["arena"]["size"]), home["corner"],
                                  float(home["size"]), ArenaSpec().wall_thickness)
     assert sc.items == ItemsSpec(**doc["items"])
-    assert sc.task == TaskSpec(**doc["task"])
+    # The carry rule's kinds the file leaves out come from the declarations' support:.
+    assert sc.task == TaskSpec(**doc["task"], **HANDSHAKE_KINDS)
     assert sc.focus == FocusSpec(**doc["focus"])
     assert sc.radio == RadioSpec(**doc["radio"])
     spec = doc["robot_types"]["forager"]
@@ -108,7 +109,8 @@ def test_defaults_are_the_dataclass_defaults() -> None:
     sc = _text("robot_types: {bot: {}}\n")
     assert sc.arena == ArenaSpec()
     assert sc.items == ItemsSpec()
-    assert sc.radio == RadioSpec() and sc.task == TaskSpec() and sc.focus == FocusSpec()
+    assert sc.radio == RadioSpec() and sc.focus == FocusSpec()
+    assert sc.task == TaskSpec(**HANDSHAKE_KINDS)
     assert sc.robot_types == {"bot": RobotType("bot")}
     assert (sc.seed, sc.time_limit, sc.dt) == (0, 1200.0, 0.05)
     assert sc.team == TeamSpec(size=4, mix=("bot",))
@@ -143,6 +145,8 @@ def test_explicit_members_and_a_type_of_its_own_rules() -> None:
 
 
 _TEAM = "robot_types: {bot: {}}\n"
+#: The carry rule's kinds by the support: of rules/messages.yaml.
+HANDSHAKE_KINDS = {"opened_by": "confirm", "declared_by": "heartbeat", "ended_by": ("release",)}
 
 
 def test_the_carry_rule_is_read_from_the_task_section() -> None:
@@ -151,8 +155,9 @@ def test_the_carry_rule_is_read_from_the_task_section() -> None:
                "  ended_by: [release, dismiss]\n")
     assert sc.task == TaskSpec(support_radius=0.9, supporters=2, opened_by="confirm",
                                declared_by="answer_yes", ended_by=("release", "dismiss"))
-    # Omitted: the handshake's own messages (None), one supporter -- today's rule.
-    assert _text(_TEAM).task == TaskSpec(1.2, 1, None, None, None)
+    # Omitted: the messages whose declaration says support: (the handshake's in
+    # rules/messages.yaml), one supporter -- today's rule.
+    assert _text(_TEAM).task == TaskSpec(1.2, 1, **HANDSHAKE_KINDS)
 
 
 def test_the_carry_rule_names_declared_messages_with_the_fields_it_reads() -> None:

@@ -11,13 +11,12 @@ import pytest
 from mapfocus.focus.config import FocusConfig
 from mapfocus.focus.focuser import MapFocuser
 from mapfocus.focus.metrics import EverywhereMetric, Radius
-from mapfocus.lang.rules import builtin_types
+from mapfocus.lang.rules import package_messages
 from mapfocus.model.messages import Message
 from mapfocus.model.modeler import Delete, SensorProcessor, Upsert, WorldModeler
 from mapfocus.model.perception import HOME_ID, CameraSpec
 from mapfocus.model.space import EVERYWHERE, Point, distance2d
 from mapfocus.robot.adapter import RobotAdapter
-from mapfocus.robot.protocol import declare_messages
 from mapfocus.runtime.simulated import SimulatedRuntime
 from mapfocus.sim.kinematic import (
     HomeArea,
@@ -296,7 +295,7 @@ def focused_run(seed: int) -> tuple[ScriptedWorld, WorldModeler, MapFocuser, Sim
                           robots=[RobotSpec("r1", (2, 2), camera=cam), RobotSpec("r2", (8, 8))],
                           seed=seed)
     r1 = world.robot("r1")
-    wm = WorldModeler(types=declare_messages(builtin_types().copy()))
+    wm = WorldModeler(types=package_messages().copy())
     focuser = MapFocuser(wm.view, FOCUS, r1.state, period=0.05)
     runtime = SimulatedRuntime(wm, r1.sensors(), [world, focuser])
     r1.drive(0.4, 0.3)
@@ -335,7 +334,7 @@ def test_a_team_runs_in_lockstep_one_runtime_per_robot() -> None:
                           robots=[RobotSpec("r1", (2, 2)), RobotSpec("r2", (8, 7))], seed=1)
     focusers, runtimes = {}, []
     for robot in world.robots:
-        wm = WorldModeler(types=declare_messages(builtin_types().copy()))
+        wm = WorldModeler(types=package_messages().copy())
         focusers[robot.robot_id] = MapFocuser(wm.view, FOCUS, robot.state, period=0.05)
         runtimes.append(SimulatedRuntime(wm, robot.sensors(), [focusers[robot.robot_id]]))
     world.robot("r1").drive(0.3, 0.0)

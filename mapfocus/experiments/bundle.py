@@ -15,8 +15,8 @@ what a run depends on besides the code, so
 >>> b.scenario
 'scenarios/foraging.yaml'
 >>> sorted(b.files)  # doctest: +NORMALIZE_WHITESPACE
-['behaviours/foraging.yaml', 'rules/focus.yaml', 'rules/foraging.yaml',
- 'rules/messages.yaml', 'scenarios/foraging.yaml']
+['behaviours/foraging.yaml', 'behaviours/recruit.yaml', 'rules/focus.yaml',
+ 'rules/foraging.yaml', 'rules/messages.yaml', 'scenarios/foraging.yaml']
 >>> with tempfile.TemporaryDirectory() as tmp:
 ...     path = b.materialize(tmp)
 ...     os.path.relpath(path, tmp), bundle_scenario(path).content_hash == b.content_hash

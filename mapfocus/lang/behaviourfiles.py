@@ -23,13 +23,16 @@
                     - condition: "any item where distance < 0.3"
                     - GoToItem: {speed: 0.5}
               - CatchItem
-    cb:                                  # cooperative: roles, recruitment, abort, completion
+    cb:                                  # cooperative: roles, protocol, abort, completion
       BRING-ITEM-TO-HOME:
         roles:
           leader: {runs: LeadHome}
           supporter: {runs: SupportMate}
-        recruit: {by: leader, call: help_call, call_timeout: 10, confirm_timeout: 5}
-        abort: {mate_lost: 5, timeout: 120}
+        protocol:                        # how they agree (see mapfocus.lang.protocolspec)
+          use: recruit                   # declared under protocols: (behaviours/recruit.yaml)
+          roles: {leader: caller, supporter: volunteer}
+          with: {call_timeout: 10, confirm_timeout: 5}
+        abort: {timeout: 120}
         complete: "me.holding == none"
 
 Tree nodes: a behaviour name (``CatchItem``), a reference with arguments
@@ -56,11 +59,12 @@ parser takes the keys it accepts from them, and
 files.
 
 >>> sorted(DEFINITIONS["cb"].fields)
-['abort', 'complete', 'doc', 'params', 'recruit', 'roles']
+['abort', 'complete', 'doc', 'params', 'protocol', 'roles']
 """
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any, Final, get_args
@@ -71,9 +75,9 @@ from mapfocus.lang import treespec as spec
 from mapfocus.lang.exprparams import ExprValue, expr_text
 from mapfocus.lang.kinds import LAYERS, Layer
 from mapfocus.lang.manifests import DEFAULT_ACTIONS, ActionRegistry
+from mapfocus.lang.protocolspec import ProtocolDef
 from mapfocus.lang.schema import (
     INVALID,
-    MISSING,
     Bool,
     Custom,
     Field,
@@ -92,15 +96,33 @@ from mapfocus.lang.schema import (
 from mapfocus.lang.schema import Any as AnyValue
 from mapfocus.lang.variables import VariableDecl
 from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, SeqNode
-from mapfocus.model.messages import HandshakeStep
 from mapfocus.model.objecttypes import TypeRegistry
 
 __all__ = [
-    "ABORT", "COMPOSITE_ALIASES", "COMPOSITE_BODIES", "CONDITION_NODE", "DECORATOR_BODIES",
-    "DEFINITIONS", "INLINE_ACTION", "LAYERS", "NODE", "PARAM_DECL", "PARAM_KINDS",
-    "RECIPIENT_WORDS", "RECRUIT", "RECRUIT_MESSAGES", "ROLE", "TREE_KEYWORDS", "TREE_NODE",
-    "BehaviourDef", "BehaviourSet",
-    "Expander", "Layer", "ParamDecl", "Placeholder", "RoleDef", "parse_behaviour_sections",
+    "ABORT",
+    "CB_PROTOCOL",
+    "COMPOSITE_ALIASES",
+    "COMPOSITE_BODIES",
+    "CONDITION_NODE",
+    "DECORATOR_BODIES",
+    "DEFINITIONS",
+    "INLINE_ACTION",
+    "LAYERS",
+    "NODE",
+    "PARAM_DECL",
+    "PARAM_KINDS",
+    "RECIPIENT_WORDS",
+    "ROLE",
+    "TREE_KEYWORDS",
+    "TREE_NODE",
+    "BehaviourDef",
+    "BehaviourSet",
+    "Expander",
+    "Layer",
+    "ParamDecl",
+    "Placeholder",
+    "RoleDef",
+    "parse_behaviour_sections",
 ]
 
 _REQUIRED: Any = object()
@@ -119,10 +141,6 @@ COMPOSITE_ALIASES: Final[Mapping[str, spec.CompositeKind]] = {
     "parallel": "parallel"}
 #: Words of the tree language: a behaviour cannot be named after one.
 TREE_KEYWORDS: Final = (*COMPOSITE_ALIASES, "condition", "action", *spec.DECORATORS)
-#: The handshake steps whose message kind a CB may name in ``recruit:``; an
-#: absent one is the handshake's own kind (rules/messages.yaml).
-RECRUIT_MESSAGES: Final[tuple[HandshakeStep, ...]] = (
-    "call", "accept", "refuse", "confirm", "dismiss")
 
 #: A tree node, wherever one is written (``tree``, ``children``, ``child``, ``runs``).
 NODE: Ref[Any] = Ref("node", lambda: TREE_NODE)
@@ -224,18 +242,15 @@ ROLE = Map({
     "doc": Field(Str()),
     "complete": Field(Str(), doc="condition: the CB is done for this role"),
 }, name="role")
-RECRUIT = Map({
-    "by": Field(Str(), required=True, doc="the role that calls for mates"),
-    **{step: Field(Str(), doc=f"the message kind of the handshake's '{step}' step")
-       for step in RECRUIT_MESSAGES},
-    "call_timeout": Field(_POSITIVE, default=10.0),
-    "confirm_timeout": Field(_POSITIVE, default=5.0),
-    "answer_window": Field(_POSITIVE, default=1.0),
-}, name="recruitment")
+CB_PROTOCOL = Map({
+    "use": Field(Str(), required=True, doc="a protocol declared under protocols:"),
+    "roles": Field(MapOf(Str()), required=True,
+                   doc="CB role -> the protocol role its robots drive"),
+    "with": Field(MapOf(Float(min=0)), default={}, doc="the protocol's parameters (s)"),
+}, name="protocol use")
 #: A CB is run by several robots: two roles at least.
 _ROLES = MapOf(ROLE, min_len=2)
 ABORT = Map({
-    "mate_lost": Field(_POSITIVE, required=True, doc="seconds without news of the mate"),
     "timeout": Field(_POSITIVE, doc="seconds before the CB gives up (impatience)"),
 }, name="abort")
 #: The body of an LLB, an HLB and a CB.
@@ -247,8 +262,9 @@ DEFINITIONS: Final[Mapping[Layer, Map]] = {
     "cb": Map({
         "doc": _DOC, "params": _PARAMS,
         "roles": Field(_ROLES, required=True, doc="role name -> what it runs"),
-        "recruit": Field(RECRUIT, required=True, doc="how mates are called and commit"),
-        "abort": Field(ABORT, required=True),
+        "protocol": Field(CB_PROTOCOL, required=True,
+                          doc="how the robots agree: a protocol and its roles"),
+        "abort": Field(ABORT),
         "complete": Field(Str(), doc="condition: the CB is done"),
     }, name="CB"),
 }
@@ -298,7 +314,8 @@ class BehaviourDef:
     with_: MapNode | None = None         # llb
     tree: Node | None = None             # hlb
     roles: dict[str, RoleDef] = field(default_factory=dict)   # cb
-    recruit: dict[str, Any] = field(default_factory=dict)    # cb
+    protocol: dict[str, Any] = field(default_factory=dict)   # cb: use, roles, with
+    protocol_node: MapNode | None = None                     # cb
     abort: dict[str, float] = field(default_factory=dict)     # cb
     complete: ScalarNode | None = None   # cb
     misspelt: bool = False  # had unknown keys: what they meant may be missing
@@ -340,6 +357,8 @@ class BehaviourSet:
     files: list[str] = field(default_factory=list)
     #: Per-robot variables the trees may read and set (:mod:`mapfocus.lang.variables`).
     variables: dict[str, VariableDecl] = field(default_factory=dict)
+    #: The protocols CBs agree by (:mod:`mapfocus.lang.protocolspec`), by name.
+    protocols: dict[str, ProtocolDef] = field(default_factory=dict)
 
     def layer_of(self, name: str) -> Layer | None:
         d = self.defs.get(name)
@@ -382,7 +401,11 @@ def _parse_def(name: str, layer: Layer, body: Node, path: str, mark: Mark, where
     if not isinstance(body, MapNode):
         sink.error(body.mark, "type", f"{layer.upper()} '{name}' is a mapping", key_path=where)
         return None
-    misspelt = check_keys(body, DEFINITIONS[layer], sink, where)
+    # A CB's old recruit: gets an error of its own (cb-recruit-replaced), not a
+    # second one as an unknown key.
+    keys = body if layer != "cb" else MapNode(body.mark, tuple(
+        e for e in body.entries if e[0].value != "recruit"))
+    misspelt = check_keys(keys, DEFINITIONS[layer], sink, where)
     d = BehaviourDef(name, layer, path, mark, misspelt=misspelt)
     doc = body.get("doc")
     if isinstance(doc, ScalarNode) and isinstance(doc.value, str):
@@ -446,15 +469,33 @@ def _parse_cb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) -> 
                            key_path=f"{where}.roles.{role}.complete")
             d.roles[role] = RoleDef(role, runs, rmark, role_done)
     recruit = body.get("recruit")
-    if not isinstance(recruit, MapNode):
-        sink.error(_at(recruit, body), "missing-key" if recruit is None else "type",
-                   f"CB '{d.name}' needs 'recruit:' (how mates are called and commit)",
-                   key_path=f"{where}.recruit")
-    else:
-        _parse_recruit(d, recruit, f"{where}.recruit", sink)
+    if recruit is not None:
+        kn = body.key_node("recruit")
+        sink.error(kn.mark if kn else recruit.mark, "cb-recruit-replaced",
+                   "'recruit:' is gone: a CB names the protocol its robots agree by",
+                   hint="write 'protocol: {use: recruit, roles: {leader: caller, supporter: "
+                   "volunteer}, with: {...}}' and import behaviours/recruit.yaml (or a "
+                   "protocol of your own)", key_path=f"{where}.recruit")
+    proto = body.get("protocol")
+    if isinstance(proto, MapNode):
+        _parse_protocol_use(d, proto, f"{where}.protocol", sink)
+    elif recruit is None:
+        sink.error(_at(proto, body), "missing-key" if proto is None else "type",
+                   f"CB '{d.name}' needs 'protocol: {{use: NAME, roles: {{CB role: protocol "
+                   "role}}' (how its robots agree)", key_path=f"{where}.protocol")
     abort = body.get("abort")
     if isinstance(abort, MapNode):
-        check_keys(abort, ABORT, sink, f"{where}.abort")
+        lost = abort.get("mate_lost")
+        if lost is not None:
+            kn = abort.key_node("mate_lost")
+            sink.error(kn.mark if kn else lost.mark, "cb-abort-mate-lost",
+                       "a lost mate is the protocol's business now: its 'silence:' transition",
+                       hint="give the time to the protocol: 'protocol: {with: {mate_lost: "
+                       "SECONDS}}'", key_path=f"{where}.abort.mate_lost")
+        # mate_lost has an error of its own (above); every other key is checked.
+        check_keys(MapNode(abort.mark, tuple(e for e in abort.entries
+                                             if e[0].value != "mate_lost")),
+                   ABORT, sink, f"{where}.abort")
         for key, value in abort.items():
             if key in ABORT.fields:
                 num = _number(value, f"{where}.abort.{key}", sink, positive=True)
@@ -462,10 +503,6 @@ def _parse_cb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) -> 
                     d.abort[key] = num
     elif abort is not None:
         sink.error(abort.mark, "type", "'abort' is a mapping", key_path=f"{where}.abort")
-    if "mate_lost" not in d.abort and not (isinstance(abort, MapNode) and "mate_lost" in abort):
-        sink.error(_at(abort, body), "cb-no-abort",
-                   f"CB '{d.name}' must say when a lost mate aborts it ('abort: {{mate_lost: "
-                   "SECONDS}'): nobody waits forever", key_path=f"{where}.abort.mate_lost")
     complete = body.get("complete")
     if isinstance(complete, ScalarNode) and isinstance(complete.value, str):
         d.complete = complete
@@ -474,39 +511,35 @@ def _parse_cb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) -> 
                    key_path=f"{where}.complete")
 
 
-def _parse_recruit(d: BehaviourDef, node: MapNode, where: str, sink: Diagnostics) -> None:
-    check_keys(node, RECRUIT, sink, where)
-    # Message kinds left out are the handshake's own: only the timings have defaults.
-    out: dict[str, Any] = {key: decl.default for key, decl in RECRUIT.fields.items()
-                           if decl.default is not MISSING}
-    for key, value in node.items():
-        decl = RECRUIT.fields.get(key)
-        if decl is None:
-            continue
-        if isinstance(decl.schema, Float):  # a time: in the words of the other times
-            num = _number(value, f"{where}.{key}", sink, positive=True)
-            if num is not None:
-                out[key] = num
-        elif not isinstance(decl.schema, Str):  # what the declaration says, plainly
-            checked = decl.schema.check(value, sink, f"{where}.{key}")
-            if checked is not INVALID:
-                out[key] = checked
-        elif isinstance(value, ScalarNode) and isinstance(value.value, str):
-            out[key] = value.value  # a role or a message kind: checked by name later
-            out[f"{key}@mark"] = value.mark
-        else:
-            sink.error(value.mark, "type", f"expected a name, got {_describe(value)}",
-                       key_path=f"{where}.{key}")
-    if "by" not in out:
-        sink.error(node.mark, "missing-key", "say which role calls for mates: 'by: <role>'",
-                   key_path=f"{where}.by")
-    elif d.roles and out["by"] not in d.roles:
-        # The roles are listed even with a did-you-mean: the author sees them all.
-        guess = did_you_mean(out["by"], d.roles)
-        roles = f"CB '{d.name}' has roles: " + ", ".join(d.roles)
-        sink.error(out["by@mark"], "unknown-role", f"unknown role '{out['by']}'",
-                   hint=f"{guess} ({roles})" if guess else roles, key_path=f"{where}.by")
-    d.recruit = out
+def _parse_protocol_use(d: BehaviourDef, node: MapNode, where: str, sink: Diagnostics) -> None:
+    """``protocol: {use, roles, with}``: its shape now, the names once every
+    protocol is known (:meth:`Expander._check_protocol`)."""
+    checked = CB_PROTOCOL.check(node, sink, where)
+    if not isinstance(checked, dict):
+        return
+    d.protocol = {k: v for k, v in checked.items() if v is not INVALID}
+    d.protocol_node = node
+    roles = d.protocol.get("roles")
+    if isinstance(roles, dict) and d.roles:
+        rnode = node.get("roles")
+        meant: set[str] = set()  # the roles a misspelt one stands for
+        for role in roles:
+            if role not in d.roles:
+                kn = rnode.key_node(role) if isinstance(rnode, MapNode) else None
+                guess = did_you_mean(role, d.roles)
+                meant.update(difflib.get_close_matches(role, sorted(d.roles), n=1, cutoff=0.6))
+                listed = f"CB '{d.name}' has roles: " + ", ".join(d.roles)
+                sink.error(kn.mark if kn else node.mark, "unknown-role",
+                           f"unknown role '{role}'",
+                           hint=f"{guess} ({listed})" if guess else listed,
+                           key_path=f"{where}.roles.{role}")
+        # a role written misspelt is not missing too: its unknown-role says it all
+        missing = [r for r in d.roles if r not in roles and r not in meant]
+        if missing:
+            sink.error(_at(rnode, node), "cb-protocol-role",
+                       f"say which protocol role each CB role drives: "
+                       f"{', '.join(missing)} {'is' if len(missing) == 1 else 'are'} missing",
+                       key_path=f"{where}.roles")
 
 
 def _parse_params(node: Node, where: str, sink: Diagnostics) -> dict[str, ParamDecl]:
@@ -626,7 +659,8 @@ class Expander:
         #: ``send``, ...), with their key paths: compiled by the rule checker.
         self.expressions: list[tuple[str, ExprValue, str]] = []  # and the code of a bad type
         self._cycles: set[frozenset[str]] = set()
-        self._recruit_checked: set[str] = set()
+        self._protocol_checked: set[str] = set()
+        self._protocol_params: dict[str, tuple[str, dict[str, Any]]] = {}  # protocol -> CB, with
 
     def expand(self, name: str, args: Mapping[str, Any] | None = None, *,
                at: Mark | None = None, stack: tuple[str, ...] = (),
@@ -724,6 +758,8 @@ class Expander:
             out[key] = value
         if ok:
             ok = self._check_fields(action, pspec, out, given, with_, mark, where)
+        if ok:
+            ok = self._check_protocol_ports(action, out, given, where)
         if ok:
             self._variable_results(out)
         for key, param in pspec.items():
@@ -862,6 +898,55 @@ class Expander:
             if value is None:
                 return None
         return self._check_named(param, value, node, where)
+
+    def _check_protocol_ports(self, action: str, out: Mapping[str, Any],
+                              given: Mapping[str, Node], where: str) -> bool:
+        """An action that drives a protocol names one that is declared, one of
+        its roles, and that role's inputs and states (its manifest's ports)."""
+        if "protocol" not in out or "role" not in out:
+            return True
+        name, role = out["protocol"], out["role"]
+        if isinstance(name, Placeholder) or isinstance(role, Placeholder):
+            return True  # a parameter of the behaviour: checked where it is bound
+        at = dict(given)
+        proto = self.b.protocols.get(str(name))
+        if proto is None:
+            declared = self.b.protocols
+            self._port_error(at.get("protocol"), "unknown-protocol",
+                             f"unknown protocol '{name}'", did_you_mean(str(name), declared) or (
+                                 "protocols: " + ", ".join(declared) if declared else
+                                 "declare it under 'protocols:' (or import a file that does, "
+                                 "e.g. behaviours/recruit.yaml)"), f"{where}.with.protocol")
+            return False
+        spec_ = proto.roles.get(str(role))
+        if spec_ is None:
+            self._port_error(at.get("role"), "unknown-role",
+                             f"protocol '{proto.name}' has no role '{role}'",
+                             did_you_mean(str(role), proto.roles)
+                             or f"its roles: {', '.join(proto.roles)}", f"{where}.with.role")
+            return False
+        inputs = sorted({t.name for t in [*(t for s in spec_.states.values() for t in s.on),
+                                          *spec_.any] if t.trigger == "input" and t.name})
+        ok = True
+        for key, what in self.actions.manifest(action).ports.items():
+            value = out.get(key)
+            if not isinstance(value, str) or not value:
+                continue  # left out (a default of '' means: none)
+            known = inputs if what == "input" else list(spec_.states)
+            if value not in known:
+                code = "protocol-unknown-input" if what == "input" else "protocol-unknown-state"
+                self._port_error(at.get(key), code,
+                                 f"role '{spec_.name}' of protocol '{proto.name}' has no "
+                                 f"{what} '{value}'", did_you_mean(value, known)
+                                 or f"its {what}s: {', '.join(known) or 'none'}",
+                                 f"{where}.with.{key}")
+                ok = False
+        return ok
+
+    def _port_error(self, node: Node | None, code: str, message: str, hint: str | None,
+                    where: str) -> None:
+        mark = node.mark if node is not None else Mark("<defaults>")
+        self.sink.error(mark, code, message, hint=hint, key_path=where)
 
     def _check_named(self, param: Param, value: Any, node: Node, where: str) -> Any:
         types = self.b.types
@@ -1068,21 +1153,54 @@ class Expander:
         guarded by the abort conditions; :meth:`role_spec` picks one role."""
         return self.role_spec(d, next(iter(d.roles)), scope) if d.roles else None
 
-    def _check_recruit(self, d: BehaviourDef) -> None:
-        """The handshake's message types must be declared (once per CB)."""
-        if d.name in self._recruit_checked:
+    def _check_protocol(self, d: BehaviourDef) -> None:
+        """The protocol a CB uses exists, with the roles and parameters it
+        names (once per CB)."""
+        if d.name in self._protocol_checked or d.protocol_node is None:
             return
-        self._recruit_checked.add(d.name)
-        declared = self.b.types.message_types
-        for key in RECRUIT_MESSAGES:
-            name, mark = d.recruit.get(key), d.recruit.get(f"{key}@mark")
-            # Only names the author wrote: the defaults are the protocol's own kinds.
-            if mark is not None and isinstance(name, str) and name not in declared:
-                self.sink.error(mark, "unknown-message",
-                                f"unknown message type '{name}'",
-                                hint=did_you_mean(name, declared) or
-                                "declare it under 'messages:' in a rule file",
-                                key_path=f"cb.{d.name}.recruit.{key}")
+        self._protocol_checked.add(d.name)
+        node, where = d.protocol_node, f"cb.{d.name}.protocol"
+        name = d.protocol.get("use")
+        proto = self.b.protocols.get(name) if isinstance(name, str) else None
+        if proto is None:
+            if isinstance(name, str):
+                self.sink.error(_at(node.get("use"), node), "unknown-protocol",
+                                f"unknown protocol '{name}'",
+                                hint=did_you_mean(name, self.b.protocols) or (
+                                    "protocols: " + ", ".join(self.b.protocols)
+                                    if self.b.protocols else
+                                    "declare it under 'protocols:' (or import a file that "
+                                    "does, e.g. behaviours/recruit.yaml)"),
+                                key_path=f"{where}.use")
+            return
+        rnode = node.get("roles")
+        for cb_role, prole in dict(d.protocol.get("roles") or {}).items():
+            if prole not in proto.roles:
+                at = rnode.get(cb_role) if isinstance(rnode, MapNode) else None
+                self.sink.error(_at(at, node), "unknown-role",
+                                f"protocol '{proto.name}' has no role '{prole}'",
+                                hint=did_you_mean(prole, proto.roles) or
+                                f"its roles: {', '.join(proto.roles)}",
+                                key_path=f"{where}.roles.{cb_role}")
+        wnode = node.get("with")
+        given = dict(d.protocol.get("with") or {})
+        first = self._protocol_params.setdefault(proto.name, (d.name, given))
+        if first[1] != given:
+            # A robot runs one session of a protocol, made with the first CB's parameters.
+            self.sink.error(_at(wnode, node), "protocol-params-conflict",
+                            f"CB '{d.name}' gives protocol '{proto.name}' other parameters "
+                            f"than CB '{first[0]}' does: a robot runs one session of a protocol",
+                            hint=f"give both the same 'with:' ({first[1]}), or declare a second "
+                                 "protocol", key_path=f"{where}.with")
+        for key in given:
+            if key not in proto.params:
+                kn = wnode.key_node(key) if isinstance(wnode, MapNode) else None
+                self.sink.error(kn.mark if kn else node.mark, "protocol-unknown-param",
+                                f"protocol '{proto.name}' has no parameter '{key}'",
+                                hint=did_you_mean(key, proto.params) or (
+                                    f"its parameters: {', '.join(proto.params)}"
+                                    if proto.params else "it declares none"),
+                                key_path=f"{where}.with.{key}")
 
     def role_spec(self, d: BehaviourDef, role: str, scope: _Scope | None = None
                   ) -> spec.Node | None:
@@ -1090,24 +1208,24 @@ class Expander:
 
         ``Selector(complete?, Parallel(mate present?, <role behaviour>))``,
         under a clock timeout when ``abort.timeout`` is set (impatience). The
-        role behaviour holds the explicit handshake (call, answer, confirm);
-        ``cb_watch_mate`` fails when the confirmed mate has been silent for
-        ``abort.mate_lost`` seconds, which aborts the CB for this robot.
+        role behaviour drives the CB's protocol (call, answer, confirm);
+        ``cb_protocol`` runs the protocol for this robot and fails when the
+        protocol role this CB role drives enters a state that ``aborts``
+        (its mate was lost), which aborts the CB for this robot.
         """
         scope = scope or _Scope(d, {k: p.default for k, p in d.params.items()}, (d.name,))
-        self._check_recruit(d)
+        self._check_protocol(d)
         r = d.roles.get(role)
         if r is None or r.runs is None:
             return None
         body = self._node(r.runs, scope, f"cb.{d.name}.roles.{role}.runs")
         if body is None:
             return None
-        timing: dict[str, Any] = {k: d.recruit[k] for k in (
-            "answer_window", "call_timeout", "confirm_timeout") if k in d.recruit}
-        watch = spec.Leaf("mate present?", "action", "cb_watch_mate",
-                          {"mate_lost": d.abort.get("mate_lost", 5.0), "cb": d.name,
-                           "role": role, "leader": role == d.recruit.get("by"), **timing},
-                          r.mark)
+        roles = d.protocol.get("roles") or {}
+        watch = spec.Leaf("mate present?", "action", "cb_protocol",
+                          {"protocol": str(d.protocol.get("use", "")), "cb": d.name,
+                           "role": str(roles.get(role, role)),
+                           "params": dict(d.protocol.get("with") or {})}, r.mark)
         run = spec.Composite(f"{d.name}/{role}", "parallel", (watch, body),
                              policy="success_on_one", synchronise=False, mark=r.mark)
         children: tuple[spec.Node, ...] = (run,)

@@ -101,7 +101,7 @@ The honest reasons, in order of weight:
    least half of the maximum-weight matching (the classic bound for greedy
    matching), no more. And no solver makes robots with *different* maps
    agree in every case -- that safety comes from the explicit handshake of
-   :mod:`mapfocus.robot.protocol` (at most one confirm per call); the game only
+   protocol (``behaviours/recruit.yaml``: at most one confirm per call); the game only
    makes conflicting choices rare.
 
 The work charged (bounded on-board computation)

@@ -37,6 +37,7 @@ from mapfocus.lang.behaviourfiles import DEFINITIONS, NODE
 from mapfocus.lang.focusspec import FOCUS
 from mapfocus.lang.kinds import FILE_KINDS, LAYERS, FileKind
 from mapfocus.lang.messagespec import MESSAGE_SCHEMA
+from mapfocus.lang.protocolspec import PROTOCOL
 from mapfocus.lang.rules import SUPPORTED_VERSIONS, TOP_KEYS, TYPE_SCHEMA
 from mapfocus.lang.scenario import SCENARIO_SCHEMA, SCENARIO_VERSIONS
 from mapfocus.lang.schema import JSON_SCHEMA_DIALECT, JSONSchema, List, MapOf, Str
@@ -76,6 +77,8 @@ def _sections() -> dict[str, JSONSchema]:
         "variables": {**VARIABLES.to_json_schema(),
                       "description": "per-robot variables: name -> {kind, default}"},
         **{layer: MapOf(DEFINITIONS[layer]).to_json_schema() for layer in LAYERS},
+        "protocols": {**MapOf(PROTOCOL).to_json_schema(),
+                      "description": "coordination protocols: name -> roles and states"},
     }
 
 
@@ -115,7 +118,7 @@ def file_schema(kind: FileKind) -> JSONSchema:
     """The JSON Schema document of files of ``kind``, rendered now.
 
     >>> file_schema("behaviours")["properties"]["cb"]["additionalProperties"]["required"]
-    ['roles', 'recruit', 'abort']
+    ['roles', 'protocol']
     """
     return _scenario() if kind == "scenario" else _rule_file(kind)
 

@@ -10,7 +10,7 @@ mypy flags a misspelt ``"hlb"`` in a style table as surely as in the parser:
 
 Vocabularies declared in data rather than here: object types
 (``mapfocus/data/builtin_types.yaml``) and message kinds
-(``rules/messages.yaml``, read by :mod:`mapfocus.lang.handshake`).
+(``rules/messages.yaml``) and protocols (``protocols:`` of behaviour files).
 
 >>> FILE_KINDS, LAYERS
 (('rules', 'behaviours', 'scenario'), ('llb', 'hlb', 'cb'))

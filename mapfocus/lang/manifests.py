@@ -17,7 +17,7 @@ implementation resolves to a class declaring the same name.
 
 >>> reg = ActionRegistry.with_builtins()
 >>> reg.names()[:4]
-['answer_call', 'call_for_help', 'catch_item', 'cb_watch_mate']
+['approach_peer', 'catch_item', 'cb_protocol', 'enter_home']
 >>> sorted(reg.spec("move_to_nearest"))
 ['speed', 'tolerance', 'type']
 >>> reg.manifest("wander").implementation
@@ -62,6 +62,14 @@ class ActionManifest:
 
     >>> ActionRegistry.with_builtins().manifest("catch_item").requires
     ('gripper',)
+
+    ``ports`` says which ``str`` parameters name a part of a protocol (an
+    ``input`` or a ``state`` of the role that the ``protocol`` and ``role``
+    parameters name), so that ``mapfocus validate`` checks them against the
+    protocol's declaration:
+
+    >>> dict(ActionRegistry.with_builtins().manifest("protocol_input").ports)
+    {'input': 'input', 'until': 'state'}
     """
 
     name: str
@@ -69,18 +77,22 @@ class ActionManifest:
     doc: str = ""
     implementation: str | type = ""
     requires: tuple[str, ...] = ()
+    ports: Mapping[str, str] = field(default_factory=dict)
 
 
 ActionT = TypeVar("ActionT")
 
 
 def _m(name: str, impl: str, doc: str, *, requires: tuple[str, ...] = (),
-       **params: Param) -> ActionManifest:
-    return ActionManifest(name, params, inspect.cleandoc(doc), impl, requires)
+       ports: Mapping[str, str] | None = None, **params: Param) -> ActionManifest:
+    return ActionManifest(name, params, inspect.cleandoc(doc), impl, requires, ports or {})
 
 
 _A, _C = "mapfocus.robot.actions:", "mapfocus.robot.coop:"
 _SPEED = Param("float", 0.4, min=0.0, doc="m/s")
+# The protocol primitives name what they drive: checked against protocols: by validate.
+_PROTOCOL = Param("str", doc="a protocol declared under protocols:")
+_ROLE = Param("str", doc="one of its roles")
 
 BUILTIN_ACTION_MANIFESTS: tuple[ActionManifest, ...] = (
     _m("wander", _A + "Wander", """
@@ -117,7 +129,11 @@ BUILTIN_ACTION_MANIFESTS: tuple[ActionManifest, ...] = (
         the expression ``value``, evaluated now on my focused map and state
         (e.g. ``nearest item where held_by == none``), then SUCCESS. The value
         is checked against the variable's kind when the file is validated;
-        ``none`` clears it. Every robot has its own variables.""",
+        ``none`` clears it. Every robot has its own variables. The variable
+        keeps its kind: a whole number goes into an ``int`` as an int (``var.n
+        + 1`` gives 1, not 1.0); a value it cannot hold (``var.n / 2`` for an
+        odd ``n``) is never rounded nor stored: FAILURE, the variable as it
+        was (round with ``floor``/``ceil``).""",
        var=Param("variable", doc="a declared variable"),
        value=Param("expr", result="=var", doc="an expression of the variable's kind")),
     _m("move_to", _A + "MoveTo", """
@@ -145,45 +161,88 @@ BUILTIN_ACTION_MANIFESTS: tuple[ActionManifest, ...] = (
        message=Param("message", doc="declared message type"),
        to=Param("recipient", "*", doc="'*' for everyone, 'partner', or an id expression"),
        fields=Param("fields", {}, doc="field -> expression of the condition language")),
-    _m("call_for_help", _C + "CallForHelp",
-       "Call: broadcast a help call about the item I hold; SUCCESS when a mate is confirmed."),
-    _m("wait_for_mate", _C + "WaitForMate",
-       "WaitForAMate: stand still until the confirmed mate has declared its support "
-       "(its first heartbeat was heard) and is within ``distance``.",
-       distance=Param("float", 0.8, min=0.0, doc="m")),
-    _m("answer_call", _C + "AnswerCall", """
-        AnswerYes / AnswerNo: choose among the calls in view by the game with the
-        idle mates I see (utility: minus the distance to the caller), and answer.""",
-       agree=Param("bool", True, doc="false: always answer no")),
-    _m("go_to_mate", _C + "GoToMate",
-       "GoToMate: wait for the leader's confirm, then go within ``distance`` of it.",
+    _m("protocol_input", _C + "ProtocolInput", """
+        Deliver input ``input`` to my machine for role ``role`` of protocol
+        ``protocol`` (declared under ``protocols:``), if its state has a
+        transition on it; with ``until``, then RUNNING until the role is in
+        state ``until`` (SUCCESS), else SUCCESS when a transition fired and
+        FAILURE when none did. With ``stop`` I stand still meanwhile (the
+        paper's Call: broadcast a help call and wait for a mate).""",
+       ports={"input": "input", "until": "state"},
+       protocol=_PROTOCOL, role=_ROLE, input=Param("str", doc="the input's name"),
+       until=Param("str", "", doc="a state of the role to wait for ('': do not wait)"),
+       stop=Param("bool", True, doc="stand still while running")),
+    _m("protocol_wait", _C + "ProtocolWait", """
+        Stand still while my role ``role`` of ``protocol`` is in state
+        ``state``: SUCCESS once the condition ``until`` holds, FAILURE as soon
+        as the role is in another state (WaitForAMate: until my mate has
+        declared its support and is near).""",
+       ports={"state": "state"},
+       protocol=_PROTOCOL, role=_ROLE, state=Param("str", doc="the state to wait in"),
+       until=Param("expr", result="bool", doc="a condition: done waiting")),
+    _m("protocol_answer", _C + "ProtocolAnswer", """
+        Answer one of the offers my role ``role`` of ``protocol`` holds (its
+        ``offers:``, e.g. open help calls): SUCCESS at once when the role has
+        a peer already. With ``agree`` the offer is the one the Selector's
+        game chose (``choose:``), or else the one the game among me and the
+        mates I see gives me, each player's utility being the role's ``bid``;
+        input ``accept`` is delivered with that offer (``msg``, with
+        ``msg.bid``): SUCCESS when a transition took it, FAILURE when none
+        did; when the game gives me nothing I stay silent (FAILURE: a mate
+        takes it). Without ``agree``, input ``decline`` answers the first
+        offer (FAILURE). FAILURE when there is no offer.""",
+       ports={"accept": "input", "decline": "input"}, protocol=_PROTOCOL, role=_ROLE,
+       agree=Param("bool", True, doc="false: always decline"),
+       accept=Param("str", "accept", doc="the input that accepts an offer"),
+       decline=Param("str", "decline", doc="the input that declines one")),
+    _m("approach_peer", _C + "ApproachPeer", """
+        Go within ``distance`` of my partner (GoToMate): RUNNING, standing
+        still, while my role ``role`` of ``protocol`` is in state ``waiting``;
+        FAILURE when it is in neither ``waiting`` nor ``engaged``; when my
+        partner is out of sight, toward the point ``fallback`` (e.g. where it
+        called from); SUCCESS once there.""",
+       ports={"waiting": "state", "engaged": "state"}, protocol=_PROTOCOL, role=_ROLE,
+       waiting=Param("str", doc="the state in which I wait, standing still"),
+       engaged=Param("str", doc="the state in which I go to my partner"),
+       fallback=Param("expr", result="point", doc="where to go when it is out of sight"),
        distance=Param("float", 0.6, min=0.0, doc="m"), speed=_SPEED),
-    _m("support", _C + "Support",
-       "Support: follow the leader, keeping ``distance``, until it releases me.",
+    _m("follow_peer", _C + "FollowPeer", """
+        Follow my partner, keeping ``distance`` (Support), while my role
+        ``role`` of ``protocol`` is in state ``engaged``: RUNNING; SUCCESS,
+        standing still, once it is in another state (the partnership is
+        over).""",
+       ports={"engaged": "state"}, protocol=_PROTOCOL, role=_ROLE,
+       engaged=Param("str", doc="the state in which I follow"),
        distance=Param("float", 0.5, min=0.0, doc="m"), speed=_SPEED),
     _m("enter_home", _C + "EnterHome", """
-        EnterHomeArea: go into the home area, drop the item, release the mate.
+        EnterHomeArea: go into the home area, drop the item, and deliver input
+        ``input`` to my role ``role`` of ``protocol`` (which releases the mate).
 
         The item is dropped once the robot is within ``tolerance`` of the home's
         centre, or ``depth`` inside its edge (by the home object's ``radius``,
         when the camera reports one), whichever is reached first: a second pair
         can then drop beside the first instead of queueing for the centre.""",
-       requires=("camera", "gripper"),
+       requires=("camera", "gripper"), ports={"input": "input"},
+       protocol=_PROTOCOL, role=_ROLE,
+       input=Param("str", "finish", doc="the input that ends my part"),
        speed=Param("float", 0.3, min=0.0, doc="m/s"),
        tolerance=Param("float", 0.2, min=0.0, doc="m from the centre"),
        depth=Param("float", math.inf, min=0.0, doc="m inside the edge (inf: the centre only)")),
     _m("give_up", _C + "GiveUp", """
-        GiveUp: drop the item I hold and withdraw my call (dismissing whoever
-        answered, releasing a confirmed mate): after waiting in vain I am free
+        GiveUp: drop the item I hold and deliver input ``input`` to my role
+        ``role`` of ``protocol`` (withdrawing my call: whoever answered is
+        dismissed, a confirmed mate released): after waiting in vain I am free
         to help the others, so that a team in which everyone holds an item does
-        not wait forever."""),
-    _m("cb_watch_mate", _C + "WatchMate", """
-        The guard of a CB role: RUNNING while the partnership stands (or is being
-        formed), FAILURE once the leader's mate is lost; sets the handshake's timing.""",
-       mate_lost=Param("float", 5.0, min=0.0), cb=Param("str", ""), role=Param("str", ""),
-       leader=Param("bool", False), answer_window=Param("float", 1.0, min=0.0),
-       call_timeout=Param("float", 10.0, min=0.0),
-       confirm_timeout=Param("float", 5.0, min=0.0)),
+        not wait forever.""",
+       ports={"input": "input"}, protocol=_PROTOCOL, role=_ROLE,
+       input=Param("str", "finish", doc="the input that ends my part")),
+    _m("cb_protocol", _C + "RunProtocol", """
+        The guard of a CB role, made from the CB's ``protocol:`` section: runs
+        my machines of ``protocol`` (with the CB's parameters ``params``),
+        RUNNING while my role ``role`` is in a state that does not abort,
+        FAILURE once it enters one with ``aborts: true`` (my mate was lost).""",
+       protocol=_PROTOCOL, role=_ROLE, cb=Param("str", "", doc="the CB"),
+       params=Param("fields", {}, doc="the protocol's parameters, by name")),
 )
 _BUILTIN = {m.name: m for m in BUILTIN_ACTION_MANIFESTS}
 

@@ -5,22 +5,22 @@
     messages:
       help_call:
         doc: I hold an item and need a mate to carry it home
-        handshake: call                        # its step in the CB handshake
         fields: {call: id, concerns: id, position: point}
         intention: {kind: carry, concerns: concerns}
       release:
-        handshake: release
+        support: ends                          # its part in the carry rule
         fields: {call: id}
         intention: end
 
 Every received message becomes a ``communication`` object whose attributes
-are its fields (:func:`mapfocus.model.messages.as_world_object`). Two keys
-serve the recruitment handshake of :mod:`mapfocus.robot.protocol`, which
-reads its message kinds from this very declaration (``rules/messages.yaml``)
-instead of spelling them in code:
+are its fields (:func:`mapfocus.model.messages.as_world_object`); protocols
+(:mod:`mapfocus.lang.protocolspec`) send and receive them. Two keys say what
+the message means beyond its fields, to the simulator and to the receiver:
 
-* ``handshake`` -- which step of the handshake the message is (one of
-  :data:`~mapfocus.model.messages.HANDSHAKE_STEPS`);
+* ``support`` -- its part in the simulator's carry rule
+  (:mod:`mapfocus.sim.support`): ``opens`` (the holder names a supporter),
+  ``declares`` (the supporter declares its support) or ``ends``; the
+  scenario's ``task:`` may name other kinds instead;
 * ``intention`` -- what the message tells the receiver's world model of its
   sender: ``{kind: K, concerns: F}`` makes the sender's ``intention`` object
   say it intends ``K`` about the value of field ``F`` (or about the robot
@@ -61,7 +61,7 @@ from typing import Any, Final
 from mapfocus.diagnostics import Diagnostics, did_you_mean
 from mapfocus.lang.schema import INVALID, Custom, Field, Invalid, Map, MapOf, OneOf, Str
 from mapfocus.lang.yamlsource import MapNode, Node
-from mapfocus.model.messages import END_OF_INTENTION, HANDSHAKE_STEPS, Becomes, Intention
+from mapfocus.model.messages import END_OF_INTENTION, SUPPORT_STEPS, Becomes, Intention
 from mapfocus.model.objecttypes import ATTR_KINDS, AttributeSpec, MessageType
 
 __all__ = ["ATTRIBUTE", "BECOMES", "END", "INTENTION", "MESSAGE_SCHEMA", "attribute_spec",
@@ -92,8 +92,8 @@ BECOMES: Final = Map({
 }, name="becomes", doc="what else the receiver's World Modeler makes of the message")
 _MESSAGE = Map({
     "doc": Field(Str(), default=""),
-    "handshake": Field(Str(enum=list(HANDSHAKE_STEPS)),
-                       doc="its step in the recruitment handshake (mapfocus.robot.protocol)"),
+    "support": Field(Str(enum=list(SUPPORT_STEPS)),
+                     doc="its part in the simulator's carry rule: opens, declares or ends"),
     "fields": Field(MapOf(ATTRIBUTE), default={}),
     "intention": Field(INTENTION),
     "becomes": Field(BECOMES),
@@ -182,7 +182,7 @@ def message_type(name: str, decl: dict[str, Any]) -> MessageType:
     declared = decl.get("fields")
     fields = {a: attribute_spec(a, v) for a, v in declared.items()
               if v is not INVALID} if isinstance(declared, dict) else {}
-    step = decl.get("handshake")
+    step = decl.get("support")
     doc = decl.get("doc")
     becomes = decl.get("becomes")
     return MessageType(name, fields, doc if isinstance(doc, str) else "",

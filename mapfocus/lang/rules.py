@@ -33,10 +33,12 @@ radius(distance=1.5, dims=3)
 
 from __future__ import annotations
 
+import functools
 import os
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from importlib.resources import files
+from typing import Any, Final
 
 from mapfocus.diagnostics import Diagnostics, Mark, did_you_mean
 from mapfocus.errors import ConfigError
@@ -49,6 +51,9 @@ from mapfocus.lang.focusspec import parse_focus
 from mapfocus.lang.kinds import LAYERS, FileKind
 from mapfocus.lang.manifests import ActionRegistry
 from mapfocus.lang.plugins import Plugins, bundle
+from mapfocus.lang.protocolspec import check_never_sent, parse_protocols
+from mapfocus.lang.protocolspec import check_semantics as check_protocol
+from mapfocus.lang.protocolspec import check_structure as check_protocol_structure
 from mapfocus.lang.schema import (
     INVALID,
     List,
@@ -69,6 +74,7 @@ from mapfocus.model.objecttypes import TypeRegistry
 
 __all__ = [
     "KINDS",
+    "PACKAGE_MESSAGES",
     "SUPPORTED_VERSIONS",
     "TOP_KEYS",
     "TYPE_SCHEMA",
@@ -80,6 +86,7 @@ __all__ = [
     "compile_expression",
     "load_rules",
     "load_rules_text",
+    "package_messages",
 ]
 
 #: Format versions this release reads, per file kind.
@@ -94,7 +101,7 @@ _COMMON_KEYS = ("version", "kind", "imports", "types", "messages", "variables")
 #: The top-level keys each file kind may hold.
 TOP_KEYS: dict[str, tuple[str, ...]] = {
     "rules": (*_COMMON_KEYS, "focus", "conditions", "selector"),
-    "behaviours": (*_COMMON_KEYS, *LAYERS),
+    "behaviours": (*_COMMON_KEYS, *LAYERS, "protocols"),
 }
 
 
@@ -222,6 +229,7 @@ class _Loader:
             if isinstance(parsed, FocusConfig):
                 rules.focus = parsed
         parse_behaviour_sections(root, path, rules.behaviours, self.sink)
+        parse_protocols(root.get("protocols"), path, rules.behaviours.protocols, self.sink)
         self._named_conditions(root, rules)
         if root.get("selector") is not None:
             rules.selector_node = root.get("selector")
@@ -294,6 +302,12 @@ def _merge_into(rules: RuleSet, imported: RuleSet, base: FocusConfig | None,
             sink.error(d.mark, "duplicate-behaviour",
                        f"behaviour '{name}' is also defined at {other.mark}")
         rules.behaviours.defs.setdefault(name, d)
+    for name, proto in imported.behaviours.protocols.items():
+        known = rules.behaviours.protocols.get(name)
+        if known is not None and known is not proto:
+            sink.error(proto.mark, "duplicate-protocol",
+                       f"protocol '{name}' is also declared at {known.mark}")
+        rules.behaviours.protocols.setdefault(name, proto)
     rules.conditions.update(imported.conditions)
     merge_variables(rules.variables, imported.variables, sink)
     kept = {id(n) for n in rules.focus_nodes}  # by identity: a diamond import adds it once
@@ -332,6 +346,11 @@ def _check_semantics(rules: RuleSet, sink: Diagnostics, plugins: Plugins) -> Non
     expander = Expander(rules.behaviours, sink, actions=plugins.actions)
     functions = plugins.conditions
     variables = variable_kinds(rules.variables)
+    protocols = rules.behaviours.protocols
+    for proto in protocols.values():
+        check_protocol_structure(proto, sink)
+        check_protocol(proto, rules.types, variables, functions, sink)
+    check_never_sent(protocols, sink)
     for d in rules.behaviours.defs.values():
         if d.layer == "cb":
             for role in d.roles:
@@ -565,3 +584,25 @@ def _generic(path: str) -> Any:
     from mapfocus.diagnostics import Diagnostic
 
     return Diagnostic(Mark(path), "invalid", "invalid rule file")
+
+
+#: The package's copy of ``rules/messages.yaml``, relative to ``mapfocus``.
+PACKAGE_MESSAGES: Final = "data/messages.yaml"
+
+
+@functools.cache
+def package_messages() -> TypeRegistry:
+    """The types the package's copy of ``rules/messages.yaml`` declares (the
+    shipped handshake's messages), read once; only the built-in types and
+    primitives are in scope, so installed plugins cannot change them.
+
+    >>> sorted(package_messages().message_types)[:3]
+    ['answer_no', 'answer_yes', 'confirm']
+    """
+    sink = Diagnostics()
+    text = files("mapfocus").joinpath(PACKAGE_MESSAGES).read_text("utf-8")
+    rules = check_rules(f"<mapfocus/{PACKAGE_MESSAGES}>", sink, text=text,
+                        plugins=Plugins.builtin())
+    if rules is None or sink.has_errors:
+        raise ConfigError(sink.sorted())
+    return rules.types

@@ -213,9 +213,9 @@ class TaskSpec:
     least ``supporters`` mates that declared their support by message are
     within ``support_radius`` m of it.
 
-    Which messages count, by kind (each declared in a rule file, as
-    ``rules/messages.yaml`` declares the handshake's; None: the kind of the
-    handshake step of that name, so today's rule):
+    Which messages count, by kind (each declared in a rule file; left out:
+    the kinds whose declaration says ``support: opens``, ``declares`` or
+    ``ends``, as ``rules/messages.yaml`` does for the handshake's):
 
     * ``opened_by`` (the ``confirm``): the holder names a supporter -- a
       message to it with ``call`` (an id) and ``concerns`` (the item);
@@ -437,14 +437,14 @@ _TASK = Map({
                             "the item to move"),
     "opened_by": Field(_MESSAGE_KIND, doc="the declared message (with 'call' and "
                                           "'concerns') by which the holder names a supporter; "
-                                          "omitted: the handshake's confirm"),
+                                          "omitted: the message declared 'support: opens'"),
     "declared_by": Field(_MESSAGE_KIND, doc="the declared message (with 'call') the named "
                                             "supporter sends the holder to declare its support; "
-                                            "omitted: the handshake's heartbeat"),
+                                            "omitted: the message declared 'support: declares'"),
     "ended_by": Field(List(_MESSAGE_KIND, min_len=1),
                       doc="declared messages (with 'call') that end a support, from the "
-                          "supporter or from the holder to it; omitted: [the handshake's "
-                          "release]"),
+                          "supporter or from the holder to it; omitted: the messages declared "
+                          "'support: ends'"),
 }, name="task")
 _FOCUS = Map({
     "enabled": Field(Bool(), default=_FC.enabled, doc="false: IsLocal always true"),
@@ -909,8 +909,12 @@ class _Checker:
     _CARRY_FIELDS = {"opened_by": ("call", "concerns"), "declared_by": ("call",),
                      "ended_by": ("call",)}
 
+    #: The ``support:`` step of a message declaration that fills in each key left out.
+    _CARRY_STEPS = {"opened_by": "opens", "declared_by": "declares", "ended_by": "ends"}
+
     def carry_rule(self) -> None:
-        """The messages ``task:`` names are declared, with the fields it reads.
+        """The messages ``task:`` names are declared, with the fields it reads;
+        a key left out is filled in from the declarations' ``support:``.
 
         Declared in any rule file the team runs (the scenario's and its robot
         types'); when one of them failed to load, its errors stand alone.
@@ -920,6 +924,7 @@ class _Checker:
             return
         declared = {kind: mtype for rules in self.rule_sets.values() if rules is not None
                     for kind, mtype in rules.types.message_types.items()}
+        self._carry_defaults(task, declared)
         for key, needs in self._CARRY_FIELDS.items():
             value = task.get(key)
             if value is None or value is INVALID:
@@ -948,6 +953,25 @@ class _Checker:
                                + ": the carry rule reads " + ", ".join(needs) + " off it",
                                hint=f"add {', '.join(missing)} to the fields of '{kind}', "
                                     "or name another message")
+
+    def _carry_defaults(self, task: dict[str, Any], declared: dict[str, Any]) -> None:
+        """Fill in the carry rule's kinds the scenario left out, from ``support:``."""
+        filled: dict[str, Any] = {}
+        for key, step in self._CARRY_STEPS.items():
+            if key in task:
+                continue
+            kinds = sorted(k for k, m in declared.items() if m.support == step)
+            if key == "ended_by":
+                if kinds:
+                    filled[key] = kinds
+            elif len(kinds) == 1:
+                filled[key] = kinds[0]
+            elif len(kinds) > 1:
+                self.error(("task",), "carry-rule-ambiguous",
+                           f"messages {', '.join(kinds)} all say 'support: {step}': the carry "
+                           f"rule takes one", hint=f"name it: 'task: {{{key}: {kinds[0]}}}'")
+        if filled:
+            self.v["task"] = {**task, **filled}
 
     def rule_file(self, steps: tuple[str | int, ...], name: Any) -> RuleSet | None:
         if not isinstance(name, str):

@@ -49,23 +49,22 @@ from mapfocus.model.worldobject import WorldObject
 __all__ = [
     "BROADCAST",
     "END_OF_INTENTION",
-    "HANDSHAKE_STEPS",
+    "SUPPORT_STEPS",
     "Becomes",
-    "HandshakeStep",
     "Intention",
     "Message",
+    "SupportStep",
     "as_world_object",
 ]
 
 BROADCAST = "*"
 
-HandshakeStep: TypeAlias = Literal[
-    "call", "accept", "refuse", "confirm", "dismiss", "release", "heartbeat"]
-#: The steps of the recruitment handshake (mapfocus.robot.protocol): a call
-#: for help, a volunteer's yes or no, the caller's confirm or dismissal, a
-#: partner's release and heartbeat. Which message kind is each step is data
-#: (``handshake:`` in rules/messages.yaml), not code.
-HANDSHAKE_STEPS: Final[tuple[HandshakeStep, ...]] = get_args(HandshakeStep)
+SupportStep: TypeAlias = Literal["opens", "declares", "ends"]
+#: What a message does in the simulator's carry rule (``support:`` in a
+#: ``messages:`` declaration, :mod:`mapfocus.sim.support`): name a supporter
+#: of an item, declare one's support, or end it. The scenario's ``task:`` may
+#: name other kinds; which kinds these are is data, never code.
+SUPPORT_STEPS: Final[tuple[SupportStep, ...]] = get_args(SupportStep)
 
 
 @dataclass(frozen=True)

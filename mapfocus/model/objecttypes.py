@@ -29,7 +29,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal, Self
 
-from mapfocus.model.messages import Becomes, HandshakeStep, Intention
+from mapfocus.model.messages import Becomes, Intention, SupportStep
 from mapfocus.model.space import EVERYWHERE, Everywhere
 from mapfocus.model.worldobject import WorldObject
 from mapfocus.registry import Registry
@@ -102,15 +102,15 @@ class ObjectType:
 
 @dataclass(frozen=True)
 class MessageType:
-    """A declared message type with its fields; the handshake's own say which
-    step they are and what they tell of their sender's intention; ``becomes``
+    """A declared message type with its fields; ``support`` says what it does
+    in the carry rule, ``intention`` what it tells of its sender's intention; ``becomes``
     what else the receiver's World Modeler makes of one (an item report: the
     item)."""
 
     name: str
     fields: Mapping[str, AttributeSpec] = field(default_factory=dict)
     doc: str = ""
-    handshake: HandshakeStep | None = None
+    support: SupportStep | None = None
     intention: Intention | None = None
     becomes: Becomes | None = None
 

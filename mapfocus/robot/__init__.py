@@ -6,8 +6,8 @@ What is here
     * :mod:`mapfocus.robot.actions` -- the action primitives (py_trees
       behaviours) that LLBs bind; :mod:`mapfocus.robot.coop` -- the cooperative
       ones of NEGOTIATE and BRING-ITEM-TO-HOME.
-    * :mod:`mapfocus.robot.protocol` -- the recruitment handshake (at most one
-      confirm per call).
+    * :mod:`mapfocus.robot.protocols` -- runs the protocols declared in YAML
+      (``protocols:``; the recruitment handshake is ``behaviours/recruit.yaml``).
     * :mod:`mapfocus.robot.avoidance` -- range-scanner obstacle avoidance.
     * :mod:`mapfocus.robot.compiler` -- one robot's rules compiled into its
       brain: the Selector's automaton and a py_trees tree.

@@ -38,6 +38,8 @@ from mapfocus.bt.status import SUCCESS as _SUCCESS
 from mapfocus.focus.metrics import Param
 from mapfocus.lang.exprparams import BoundExpr
 from mapfocus.lang.manifests import ActionRegistry, builtin_params
+from mapfocus.lang.protocolspec import ProtocolDef
+from mapfocus.lang.variables import stored_value
 from mapfocus.model.focusedmap import FocusedMap
 from mapfocus.model.messages import Message
 from mapfocus.model.robotstate import RobotState
@@ -81,6 +83,10 @@ class RobotContext:
     # The option the Selector's game gave this robot on the decision now running
     # (``choose:``), e.g. the id of the call to answer; None without a game.
     choice: str | None = None
+    # The protocols the robot's CBs agree by (``protocols:``), by name, and the
+    # kinds of its variables: what its protocol sessions are made from.
+    protocols: Mapping[str, ProtocolDef] = field(default_factory=dict)
+    variable_kinds: Mapping[str, str] = field(default_factory=dict)
     _seq: int = field(default=0, init=False)
     _partner: str | None = field(default=None, init=False)
     # The behaviour the committed decision runs (None: idle); carried by every
@@ -339,7 +345,12 @@ def _value_of(arg: Any) -> Any:
 class SetVariable(Action):
     """Set my variable ``var`` (declared under ``variables:``) to the value of
     the expression ``value``, evaluated now on my focused map and state, then
-    SUCCESS; ``none`` clears it. Every robot has its own variables."""
+    SUCCESS; ``none`` clears it. Every robot has its own variables.
+
+    The variable keeps its kind (:func:`~mapfocus.lang.variables.stored_value`):
+    a whole number goes into an ``int`` as an int, a point as a ``Point``;
+    a value it cannot hold (``2.5`` for an ``int``, a point at ``inf``) is
+    neither rounded nor stored: FAILURE, and the variable keeps its value."""
 
     primitive = "set"
     params = builtin_params("set")
@@ -348,7 +359,14 @@ class SetVariable(Action):
         self.var, self.value = var, value
 
     def update(self) -> Status:
-        self.ctx.variables[self.var] = _value_of(self.value)
+        value = _value_of(self.value)
+        kind = self.value.kind if isinstance(self.value, BoundExpr) else None
+        if kind is not None:
+            try:
+                value = stored_value(kind, value)
+            except ValueError:
+                return _FAILURE
+        self.ctx.variables[self.var] = value
         return _SUCCESS
 
 

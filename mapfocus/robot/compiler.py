@@ -94,6 +94,9 @@ class RobotView:
         # The robot's own store (RobotContext.variables): never another robot's.
         return self._ctx.variables.get(name)
 
+    def message(self, name: str) -> Any:
+        return None  # trees read no message: only protocols' transitions do
+
     def with_params(self, params: Mapping[str, Any]) -> RobotView:
         return RobotView(self._ctx, params)
 
@@ -247,6 +250,7 @@ def compile_robot(rules: RuleSet, ctx: RobotContext, *, lean: bool = True,
     # Every robot starts from the declared defaults, in a store of its own.
     for name, decl in rules.variables.items():
         ctx.variables.setdefault(name, decl.default)
+    ctx.protocols, ctx.variable_kinds = rules.behaviours.protocols, variables
 
     def make_leaf(leaf: spec.Leaf) -> py_trees.behaviour.Behaviour:
         if leaf.key == _DECISION:

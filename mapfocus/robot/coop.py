@@ -1,36 +1,39 @@
-"""Cooperative primitives: the LLBs of the paper's NEGOTIATE and BRING-ITEM-TO-HOME.
+"""Cooperative primitives: the leaves that drive a robot's protocols.
 
-They drive the explicit handshake of :mod:`mapfocus.robot.protocol` (a
-:class:`~mapfocus.robot.protocol.Caller` and a :class:`~mapfocus.robot.protocol.Volunteer`
-per robot, kept in a :class:`CoopSession`) from what the robot's focused map
-holds: received messages are ``communication`` objects located EVERYWHERE,
-turned back into :class:`~mapfocus.model.messages.Message` s and handed to the state
+A cooperative behaviour's robots agree by a protocol declared in YAML
+(:mod:`mapfocus.lang.protocolspec`; the paper's recruitment handshake is
+``behaviours/recruit.yaml``), run per robot by
+:mod:`mapfocus.robot.protocols`. These leaves connect it to the behaviour
+tree: received messages are ``communication`` objects of the focused map,
+located EVERYWHERE, turned back into
+:class:`~mapfocus.model.messages.Message` s and handed to the robot's
 machines once each; what the machines want to send goes out through the
-robot adapter.
+robot adapter. They name no message, state or role of their own: the
+behaviour file says which protocol, role, input and states each one means.
 
-=================  =======================================================
-action             what it does
-=================  =======================================================
-``call_for_help``  Call: broadcast a help call about the held item;
-                   RUNNING while calling, SUCCESS once a mate is confirmed
-``wait_for_mate``  WaitForAMate: SUCCESS when the confirmed mate has declared
-                   its support (its heartbeat was heard) and is near
-``answer_call``    AnswerYes / AnswerNo: answer the call the Selector's game
-                   chose (``choose:``), or play it here among the mates in
-                   view (:func:`mapfocus.lang.game.solve`) when the rule has none
-``go_to_mate``     GoToMate: wait for the confirm, then go to the leader
-``support``        Support: follow the leader until it releases me
-``enter_home``     EnterHomeArea: go into the home area and drop the item
-``give_up``        drop the item and withdraw the call (after waiting in vain)
-``cb_watch_mate``  the guard of a CB role: FAILURE once the mate is lost
-=================  =======================================================
+===================  =====================================================
+action               what it does
+===================  =====================================================
+``protocol_input``   deliver an input (Call: ``call``), then wait for a state
+``protocol_wait``    stand still in a state until a condition holds
+                     (WaitForAMate)
+``protocol_answer``  answer an offer: the one the Selector's game chose, or
+                     the one the game among the mates I see gives me
+                     (AnswerYes / AnswerNo)
+``approach_peer``    wait, then go to my partner (GoToMate)
+``follow_peer``      follow my partner while engaged (Support)
+``enter_home``       go into the home area, drop the item, end my part
+``give_up``          drop the item and end my part
+``cb_protocol``      the guard of a CB role: runs the protocol; FAILURE once
+                     the role enters a state that ``aborts``
+===================  =====================================================
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
-from dataclasses import dataclass, field
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 from py_trees.common import Status
@@ -38,121 +41,199 @@ from py_trees.common import Status
 from mapfocus.bt.status import FAILURE as _FAILURE
 from mapfocus.bt.status import RUNNING as _RUNNING
 from mapfocus.bt.status import SUCCESS as _SUCCESS
-from mapfocus.errors import HistoryTruncatedError
+from mapfocus.errors import HistoryTruncatedError, MapFocusError
+from mapfocus.lang.exprparams import BoundExpr
 from mapfocus.lang.game import solve
 from mapfocus.lang.manifests import builtin_params
 from mapfocus.model.messages import BROADCAST, Message
-from mapfocus.model.space import Point, distance2d
+from mapfocus.model.robotstate import RobotState
+from mapfocus.model.space import Point
 from mapfocus.model.worldobject import WorldObject
 from mapfocus.robot.actions import Action, RobotContext
-from mapfocus.robot.protocol import Caller, CallerState, Timing, Volunteer, VolunteerState
+from mapfocus.robot.protocols import ProtocolSession, RoleMachine
 
 __all__ = [
     "COOP_ACTIONS",
-    "AnswerCall",
-    "CallForHelp",
-    "CoopSession",
+    "ApproachPeer",
     "EnterHome",
+    "FollowPeer",
     "GiveUp",
-    "GoToMate",
-    "Support",
-    "WaitForMate",
-    "WatchMate",
+    "ProtocolAnswer",
+    "ProtocolInput",
+    "ProtocolWait",
+    "RobotSessions",
+    "RunProtocol",
 ]
 
-_FIELDS = ("call", "utility", "concerns", "position")
 
-_IDLE, _CONFIRMED, _BACKOFF = CallerState.IDLE, CallerState.CONFIRMED, CallerState.BACKOFF
-_WAITING, _COMMITTED = VolunteerState.WAITING, VolunteerState.COMMITTED
-_BUSY = (_WAITING, _COMMITTED)
+class _RobotView:
+    """What a robot's protocol expressions read of it (a
+    :class:`~mapfocus.lang.conditions.ConditionView` over its context)."""
+
+    __slots__ = ("_ctx",)
+
+    def __init__(self, ctx: RobotContext) -> None:
+        self._ctx = ctx
+
+    @property
+    def state(self) -> RobotState:
+        return self._ctx.state()
+
+    def objects(self, type_name: str) -> Sequence[WorldObject]:
+        return tuple(self._ctx.focused_map.of_type(type_name))
+
+    def param(self, name: str) -> Any:
+        return None
+
+    def variable(self, name: str) -> Any:
+        return self._ctx.variables.get(name)
+
+    def message(self, name: str) -> Any:
+        return None
 
 
 @dataclass(slots=True)
-class CoopSession:
-    """One robot's side of the handshake, fed from its focused map."""
+class _Feed:
+    """Where one robot's session is in its focused map's change log."""
 
-    caller: Caller
-    volunteer: Volunteer
-    seen: set[str] = field(default_factory=set)
-    work: int = 0  # joint choices evaluated by the game (charged as computation)
+    seen: set[str]
     pumped_at: float = -math.inf
     fm_version: int = 0
 
+
+class RobotSessions:
+    """A robot's running protocols (one :class:`ProtocolSession` each), fed
+    from its focused map; kept in ``ctx.extras``."""
+
+    __slots__ = ("ctx", "feeds", "sessions", "work")
+
+    def __init__(self, ctx: RobotContext) -> None:
+        self.ctx = ctx
+        self.sessions: dict[str, ProtocolSession] = {}
+        self.feeds: dict[str, _Feed] = {}
+        self.work = 0  # joint choices evaluated by the offers' game (charged as computation)
+
     @classmethod
-    def of(cls, ctx: RobotContext, timing: Timing | None = None) -> CoopSession:
-        session = ctx.extras.get("coop")
-        if session is None:
-            t = timing or Timing()
-            session = cls(Caller(ctx.robot_id, t), Volunteer(ctx.robot_id, t))
-            ctx.extras["coop"] = session
-        return session
+    def of(cls, ctx: RobotContext) -> RobotSessions:
+        found = ctx.extras.get("protocols")
+        if found is None:
+            found = ctx.extras["protocols"] = cls(ctx)
+        assert isinstance(found, RobotSessions)
+        return found
 
-    def pump(self, ctx: RobotContext) -> None:
-        """Hand new messages to the machines, send what they want to send
-        (once per clock reading: several primitives of one tick share it)."""
+    def session(self, name: str, params: Mapping[str, float] | None = None) -> ProtocolSession:
+        """The robot's session of protocol ``name``, made on first use with
+        ``params`` over the protocol's defaults."""
+        s = self.sessions.get(name)
+        if s is None:
+            spec = self.ctx.protocols.get(name)
+            if spec is None:
+                raise MapFocusError(f"{self.ctx.robot_id}: no protocol '{name}' is declared")
+            s = ProtocolSession(spec, self.ctx.robot_id, params=params,
+                                view=_RobotView(self.ctx), variables=self.ctx.variables,
+                                variable_kinds=self.ctx.variable_kinds)
+            self.sessions[name] = s
+            self.feeds[name] = _Feed(set())
+        return s
+
+    def pump(self, name: str) -> ProtocolSession:
+        """Hand new messages to the machines of ``name``, send what they want
+        to send (once per clock reading: several leaves of one tick share it)."""
+        s = self.session(name)
+        feed, ctx = self.feeds[name], self.ctx
         now = ctx.now()
-        if now == self.pumped_at:
-            return
-        self.pumped_at = now
-        for obj in self._new_messages(ctx):
-            if obj.id in self.seen or obj.attributes.get("sender") == ctx.robot_id:
+        if now == feed.pumped_at:
+            return s
+        feed.pumped_at = now
+        fields = s.spec.message_fields
+        for obj in self._new_messages(feed):
+            attrs = obj.attributes
+            if obj.id in feed.seen or attrs.get("sender") == ctx.robot_id:
                 continue
-            self.seen.add(obj.id)
-            msg = _message(obj)
-            self.caller.on_message(msg, now)
-            self.volunteer.on_message(msg, now)
-        caller, volunteer = self.caller, self.volunteer
-        # Most robots most of the time neither call nor wait past a deadline:
-        # their polls would return nothing and change nothing.
-        if not (caller.quiet() and volunteer.quiet(now)):
-            for msg in (*caller.poll(now), *volunteer.poll(now)):
-                ctx.adapter.send(msg)
-        ctx.partner = caller.partner or volunteer.partner
+            feed.seen.add(obj.id)
+            kind = str(attrs.get("kind"))
+            declared = fields.get(kind)
+            if declared is not None:  # a kind of another protocol, or none: not ours
+                s.on_message(_message(obj, kind, declared), now)
+        for msg in s.poll(now):
+            ctx.adapter.send(msg)
+        ctx.partner = self.partner()
+        return s
 
-    def _new_messages(self, ctx: RobotContext) -> Iterable[WorldObject]:
+    def partner(self) -> str | None:
+        for s in self.sessions.values():
+            p = s.partner
+            if p is not None:
+                return p
+        return None
+
+    def send(self, messages: Iterable[Message]) -> None:
+        for msg in messages:
+            self.ctx.adapter.send(msg)
+
+    def _new_messages(self, feed: _Feed) -> Iterable[WorldObject]:
         """Communications that entered (or changed in) the focused map since the
         last pump: the map's change log, so the cost follows the traffic."""
-        fm = ctx.focused_map
-        if fm.type_version("communication") <= self.fm_version:
+        fm = self.ctx.focused_map
+        if fm.type_version("communication") <= feed.fm_version:
             # No communication changed since the last pump: skip reading the
             # log (robots moving in view fill it, every step).
-            self.fm_version = fm.version
+            feed.fm_version = fm.version
             return ()
         try:
-            changes = fm.changes_since(self.fm_version)
+            changes = fm.changes_since(feed.fm_version)
         except HistoryTruncatedError:
-            self.fm_version = fm.version
+            feed.fm_version = fm.version
             return list(fm.of_type("communication"))
         if changes:
-            self.fm_version = changes[-1].version
+            feed.fm_version = changes[-1].version
         return [c.obj for c in changes if c.kind != "delete" and c.obj.type == "communication"]
 
 
-def _message(obj: WorldObject) -> Message:
+def _message(obj: WorldObject, kind: str, declared: tuple[str, ...]) -> Message:
     a = obj.attributes
     to = a.get("addressee")
-    fields = {k: a[k] for k in _FIELDS if a.get(k) is not None}
-    return Message(str(a.get("kind")), str(a.get("sender")), None if to == BROADCAST else to,
-                   fields, obj.timestamp)
+    fields = {k: a[k] for k in declared if a.get(k) is not None}
+    return Message(kind, str(a.get("sender")), None if to == BROADCAST else to, fields,
+                   obj.timestamp)
 
 
-class _Coop(Action):
-    def session(self) -> CoopSession:
-        s = CoopSession.of(self.ctx)
-        s.pump(self.ctx)
-        return s
+class _ProtocolAction(Action):
+    """A leaf bound to role ``role`` of protocol ``protocol``."""
 
-    def _drop_and_finish(self, s: CoopSession) -> None:
-        """Open the gripper and end my call: the mate is released, whoever
-        answered is dismissed, and I have no partner any more."""
+    protocol: str
+    role: str
+
+    def bind(self, protocol: str, role: str) -> None:
+        self.protocol, self.role = protocol, role
+
+    def machine(self) -> RoleMachine:
+        """My machine for the role, after the session took in what is new."""
+        s = RobotSessions.of(self.ctx).pump(self.protocol)
+        machine = s.roles.get(self.role)
+        if machine is None:
+            raise MapFocusError(f"protocol '{self.protocol}' has no role '{self.role}'")
+        return machine
+
+    def deliver(self, machine: RoleMachine, name: str, offer: Message | None = None,
+                extra: Mapping[str, Any] | None = None) -> bool:
+        fired, out = machine.deliver(name, self.ctx.now(), offer, extra)
+        sessions = RobotSessions.of(self.ctx)
+        sessions.send(out)
+        self.ctx.partner = sessions.partner()
+        return fired
+
+    def _drop_and_end(self, machine: RoleMachine, name: str) -> None:
+        """Open the gripper and end my part: the machine tells whoever waits."""
         self.ctx.adapter.release()
         self.ctx.forget_state()
-        for msg in s.caller.finish(self.ctx.now()):
-            self.ctx.adapter.send(msg)
+        self.deliver(machine, name)
         self.ctx.partner = None
 
-    def _near_partner(self, distance: float, *, follow: bool, speed: float) -> Status | None:
-        partner = self.ctx.partner
+    def _near_partner(self, partner: str | None, distance: float, *, follow: bool,
+                      speed: float) -> Status | None:
+        """Steer to ``partner`` (my role's, not another protocol's) where my
+        focused map has it; None, standing still, when it has none."""
         mate = None if partner is None else self.ctx.focused_map.get(partner)
         if mate is None or not isinstance(mate.location, Point):
             self.ctx.adapter.drive(0.0, 0.0)
@@ -163,161 +244,160 @@ class _Coop(Action):
         return self._steer(mate.location, speed, distance)
 
 
-class CallForHelp(_Coop):
-    """Call: broadcast a help call about the item I hold; SUCCESS when a mate is confirmed."""
+class ProtocolInput(_ProtocolAction):
+    """Deliver an input to my role's machine; with ``until``, wait for a state."""
 
-    primitive = "call_for_help"
+    primitive = "protocol_input"
+    params = builtin_params("protocol_input")
+
+    def configure(self, *, protocol: str, role: str, input: str, until: str = "",
+                  stop: bool = True) -> None:
+        self.bind(protocol, role)
+        self.input, self.until, self.halt = input, until, stop
 
     def update(self) -> Status:
-        s = self.session()
-        now = self.ctx.now()
+        machine = self.machine()
+        if self.halt:
+            self.ctx.adapter.drive(0.0, 0.0)
+        fired = machine.has_input(self.input) and self.deliver(machine, self.input)
+        if not self.until:
+            return _SUCCESS if fired else _FAILURE
+        return _SUCCESS if machine.state_name == self.until else _RUNNING
+
+
+class ProtocolWait(_ProtocolAction):
+    """Stand still in state ``state`` until the condition ``until`` holds."""
+
+    primitive = "protocol_wait"
+    params = builtin_params("protocol_wait")
+
+    def configure(self, *, protocol: str, role: str, state: str, until: Any) -> None:
+        self.bind(protocol, role)
+        self.state_name, self.until = state, until
+
+    def update(self) -> Status:
+        machine = self.machine()
         self.ctx.adapter.drive(0.0, 0.0)
-        if s.caller.state is _IDLE:
-            pose = self.ctx.state().pose
-            self.ctx.adapter.send(s.caller.call(now, concerns=self.ctx.state().held_item,
-                                                position=(pose.x, pose.y)))
-        if s.caller.state is _CONFIRMED:
-            self.ctx.partner = s.caller.partner
-            return _SUCCESS
-        return _RUNNING
+        if machine.state_name != self.state_name:
+            return _FAILURE
+        done = self.until.value() if isinstance(self.until, BoundExpr) else self.until
+        return _SUCCESS if done else _RUNNING
 
 
-class WaitForMate(_Coop):
-    """WaitForAMate: stand still until the confirmed mate has declared its
-    support (its first heartbeat was heard) and is within ``distance``.
+class ProtocolAnswer(_ProtocolAction):
+    """AnswerYes / AnswerNo: answer an offer my role holds, chosen by the
+    Selector's game or by the game among the mates I see (utility: the
+    role's ``bid``)."""
 
-    Near is not enough: a mate that is already close when it is confirmed has
-    not declared anything yet, and the task rule refuses to move an item
-    before it has (:attr:`~mapfocus.robot.protocol.Caller.supported`)."""
+    primitive = "protocol_answer"
+    params = builtin_params("protocol_answer")
 
-    primitive = "wait_for_mate"
-    params = builtin_params("wait_for_mate")
-
-    def configure(self, *, distance: float = 0.8) -> None:
-        self.distance = distance
+    def configure(self, *, protocol: str, role: str, agree: bool = True,
+                  accept: str = "accept", decline: str = "decline") -> None:
+        self.bind(protocol, role)
+        self.yes, self.accept, self.decline = agree, accept, decline
 
     def update(self) -> Status:
-        s = self.session()
-        self.ctx.adapter.drive(0.0, 0.0)
-        if s.caller.state is not _CONFIRMED:
+        machine = self.machine()
+        if machine.peer is not None:
+            return _SUCCESS  # engaged already: nothing to answer
+        offers = {m.sender: m for m in machine.open_offers(self.ctx.now())}
+        if not offers:
             return _FAILURE
-        if not s.caller.supported:
-            return _RUNNING  # confirmed, but the world does not count the mate yet
-        mate = self.ctx.focused_map.get(s.caller.partner or "")
-        if mate is not None and isinstance(mate.location, Point) and distance2d(
-                mate.location, self.ctx.state().pose) <= self.distance:
-            return _SUCCESS
-        return _RUNNING
+        choice, bid = self._chosen(machine, offers) or self._play(machine, offers)
+        if self.yes and choice is not None:
+            # The role may refuse the accept (a guard on the offer): then nothing
+            # was answered, and the tree must not go on as if it had been.
+            fired = self.deliver(machine, self.accept, offers[choice], {"bid": bid})
+            return _SUCCESS if fired else _FAILURE
+        if not self.yes:
+            target = next(iter(offers.values()))
+            self.deliver(machine, self.decline, target, {"bid": machine.bid(target)})
+        return _FAILURE
 
-
-class AnswerCall(_Coop):
-    """AnswerYes / AnswerNo: choose among the calls in view by the game with the
-    idle mates I see (utility: minus the distance to the caller), and answer."""
-
-    primitive = "answer_call"
-    params = builtin_params("answer_call")
-
-    def configure(self, *, agree: bool = True) -> None:
-        self.yes = agree
-
-    def update(self) -> Status:
-        s = self.session()
-        now = self.ctx.now()
-        if s.volunteer.state in _BUSY:
-            return _SUCCESS
-        calls = {m.sender: m for m in s.volunteer.open_calls(now)}
-        if not calls:
-            return _FAILURE
-        choice, utility = self._chosen(calls) or self._play(s, calls)
-        target = calls.get(choice or "") if self.yes else next(iter(calls.values()))
-        if target is None or not s.volunteer.consider(target, now):
-            return _FAILURE
-        self.ctx.adapter.send(s.volunteer.answer(now, yes=self.yes and choice is not None,
-                                                 utility=utility))
-        return _SUCCESS if self.yes and choice is not None else _FAILURE
-
-    def _chosen(self, calls: dict[str, Message]) -> tuple[str | None, float] | None:
-        """The call the Selector's game chose (``choose:`` on its rule), if any."""
+    def _chosen(self, machine: RoleMachine, offers: dict[str, Message]
+                ) -> tuple[str | None, float | None] | None:
+        """The offer the Selector's game chose (``choose:`` on its rule), if any."""
         picked = self.ctx.choice
         obj = None if picked is None else self.ctx.focused_map.get(str(picked))
         if obj is None:
             return None
-        caller = obj.attributes.get("sender")
-        if caller not in calls:
+        sender = obj.attributes.get("sender")
+        if sender not in offers:
             return None
-        return str(caller), _call_utility(self.ctx.state().pose, calls[str(caller)])
+        return str(sender), machine.bid(offers[str(sender)])
 
-    def _play(self, s: CoopSession, calls: dict[str, Message]) -> tuple[str | None, float]:
+    def _play(self, machine: RoleMachine, offers: dict[str, Message]
+              ) -> tuple[str | None, float | None]:
         me = self.ctx.state()
-        where: dict[str, Point] = {self.ctx.robot_id: me.pose}
+        who: dict[str, RobotState] = {self.ctx.robot_id: me}
         for robot in self.ctx.focused_map.of_type("robot"):
-            if isinstance(robot.location, Point) and robot.id not in calls:
-                where[robot.id] = robot.location
+            if isinstance(robot.location, Point) and robot.id not in offers:
+                who[robot.id] = RobotState(robot.id, robot.location)
 
-        def utility(player: str, caller: str) -> float:
-            return _call_utility(where[player], calls[caller])
+        def utility(player: str, sender: str) -> float:
+            value = machine.bid(offers[sender], who[player])
+            return -math.inf if value is None or math.isnan(value) else value
 
-        result = solve(where, calls, utility)
-        s.work += result.work
+        result = solve(who, offers, utility)
+        RobotSessions.of(self.ctx).work += result.work
         choice = result.choice(self.ctx.robot_id)
-        return choice, (utility(self.ctx.robot_id, choice) if choice else -math.inf)
+        return choice, (utility(self.ctx.robot_id, choice) if choice else None)
 
 
-def _call_utility(at: Point, call: Message) -> float:
-    """How well a robot at ``at`` fits ``call``: closer is better, and any call
-    beats none (the game's threshold is 0); a call without position counts 10 m."""
-    pos = call.fields.get("position")
-    p = Point(*pos) if isinstance(pos, tuple | list) else None
-    return 100.0 - (distance2d(at, p) if p is not None else 10.0)
+class ApproachPeer(_ProtocolAction):
+    """GoToMate: wait while ``waiting``, then go within ``distance`` of my partner."""
 
+    primitive = "approach_peer"
+    params = builtin_params("approach_peer")
 
-class GoToMate(_Coop):
-    """GoToMate: wait for the leader's confirm, then go within ``distance`` of it."""
-
-    primitive = "go_to_mate"
-    params = builtin_params("go_to_mate")
-
-    def configure(self, *, distance: float = 0.6, speed: float = 0.4) -> None:
+    def configure(self, *, protocol: str, role: str, waiting: str, engaged: str,
+                  fallback: Any = None, distance: float = 0.6, speed: float = 0.4) -> None:
+        self.bind(protocol, role)
+        self.waiting, self.engaged, self.fallback = waiting, engaged, fallback
         self.distance, self.speed = distance, speed
 
     def update(self) -> Status:
-        s = self.session()
-        state = s.volunteer.state
-        if state is _WAITING:
+        machine = self.machine()
+        state = machine.state_name
+        if state == self.waiting:
             self.ctx.adapter.drive(0.0, 0.0)
             return _RUNNING
-        if state is not _COMMITTED:
+        if state != self.engaged:
             return _FAILURE
-        status = self._near_partner(self.distance, follow=False, speed=self.speed)
+        status = self._near_partner(machine.partner, self.distance, follow=False,
+                                    speed=self.speed)
         if status is not None:
             return status
-        # The leader is out of sight: it waits where it called from, so go there.
-        pos = s.volunteer.position
+        # The partner is out of sight: go where the fallback says (where it called from).
+        pos = self.fallback.value() if isinstance(self.fallback, BoundExpr) else self.fallback
         if isinstance(pos, tuple | list) and len(pos) >= 2:
             self._steer(Point(float(pos[0]), float(pos[1])), self.speed, self.distance)
         return _RUNNING
 
 
-class Support(_Coop):
-    """Support: follow the leader, keeping ``distance``, until it releases me."""
+class FollowPeer(_ProtocolAction):
+    """Support: follow my partner, keeping ``distance``, while ``engaged``."""
 
-    primitive = "support"
-    params = builtin_params("support")
+    primitive = "follow_peer"
+    params = builtin_params("follow_peer")
 
-    def configure(self, *, distance: float = 0.5, speed: float = 0.4) -> None:
-        self.distance, self.speed = distance, speed
+    def configure(self, *, protocol: str, role: str, engaged: str, distance: float = 0.5,
+                  speed: float = 0.4) -> None:
+        self.bind(protocol, role)
+        self.engaged, self.distance, self.speed = engaged, distance, speed
 
     def update(self) -> Status:
-        s = self.session()
-        if s.volunteer.state is not _COMMITTED:
+        machine = self.machine()
+        if machine.state_name != self.engaged:
             self.ctx.adapter.drive(0.0, 0.0)
-            return _SUCCESS  # released: the partnership is over
-        self._near_partner(self.distance, follow=True, speed=self.speed)
+            return _SUCCESS  # the partnership is over
+        self._near_partner(machine.partner, self.distance, follow=True, speed=self.speed)
         return _RUNNING
 
 
-class EnterHome(_Coop):
-    """EnterHomeArea: go into the home area, drop the item, release the mate.
+class EnterHome(_ProtocolAction):
+    """EnterHomeArea: go into the home area, drop the item, end my part.
 
     The item is dropped once the robot is within ``tolerance`` of the home's
     centre, or ``depth`` inside its edge (by the home object's ``radius``,
@@ -327,12 +407,14 @@ class EnterHome(_Coop):
     primitive = "enter_home"
     params = builtin_params("enter_home")
 
-    def configure(self, *, speed: float = 0.3, tolerance: float = 0.2,
-                  depth: float = math.inf) -> None:
+    def configure(self, *, protocol: str, role: str, input: str = "finish",
+                  speed: float = 0.3, tolerance: float = 0.2, depth: float = math.inf) -> None:
+        self.bind(protocol, role)
+        self.input = input
         self.speed, self.tolerance, self.depth = speed, tolerance, depth
 
     def update(self) -> Status:
-        s = self.session()
+        machine = self.machine()
         homes = [h for h in self.ctx.focused_map.of_type("home") if isinstance(h.location, Point)]
         if not homes:
             return _FAILURE
@@ -344,50 +426,47 @@ class EnterHome(_Coop):
             reach = max(reach, float(radius) - self.depth)
         if self._steer(target, self.speed, reach) is _RUNNING:
             return _RUNNING
-        self._drop_and_finish(s)
+        self._drop_and_end(machine, self.input)
         return _SUCCESS
 
 
-class GiveUp(_Coop):
-    """GiveUp: drop the item I hold and withdraw my call (dismissing whoever
-    answered, releasing a confirmed mate): after waiting in vain I am free
-    to help the others, so that a team in which everyone holds an item does
-    not wait forever."""
+class GiveUp(_ProtocolAction):
+    """GiveUp: drop the item I hold and end my part (withdraw my call): after
+    waiting in vain I am free to help the others, so that a team in which
+    everyone holds an item does not wait forever."""
 
     primitive = "give_up"
+    params = builtin_params("give_up")
+
+    def configure(self, *, protocol: str, role: str, input: str = "finish") -> None:
+        self.bind(protocol, role)
+        self.input = input
 
     def update(self) -> Status:
-        s = self.session()
+        machine = self.machine()
         self.ctx.adapter.drive(0.0, 0.0)
-        self._drop_and_finish(s)
+        self._drop_and_end(machine, self.input)
         return _SUCCESS
 
 
-class WatchMate(_Coop):
-    """The guard of a CB role: RUNNING while the partnership stands (or is being
-    formed), FAILURE once the leader's mate is lost; sets the handshake's timing."""
+class RunProtocol(_ProtocolAction):
+    """The guard of a CB role: runs my machines of the CB's protocol (made
+    with the CB's parameters); FAILURE once my role is in a state that aborts."""
 
-    __slots__ = ("leader", "timing")
+    primitive = "cb_protocol"
+    params = builtin_params("cb_protocol")
 
-    primitive = "cb_watch_mate"
-    params = builtin_params("cb_watch_mate")
-
-    def configure(self, **params: Any) -> None:
-        self.leader = bool(params.get("leader"))
-        mate_lost = float(params.get("mate_lost", 5.0))
-        self.timing = Timing(answer_window=float(params.get("answer_window", 1.0)),
-                             call_timeout=float(params.get("call_timeout", 10.0)),
-                             confirm_timeout=float(params.get("confirm_timeout", 5.0)),
-                             mate_lost=mate_lost, heartbeat=mate_lost / 4)
+    def configure(self, *, protocol: str, role: str, cb: str = "",
+                  params: Mapping[str, Any] | None = None) -> None:
+        self.bind(protocol, role)
+        self.cb = cb
+        self.overrides = {k: float(v) for k, v in (params or {}).items()}
 
     def update(self) -> Status:
-        s = CoopSession.of(self.ctx, self.timing)
-        s.pump(self.ctx)
-        if self.leader and s.caller.state is _BACKOFF:
-            return _FAILURE
-        return _RUNNING
+        RobotSessions.of(self.ctx).session(self.protocol, self.overrides)
+        return _FAILURE if self.machine().state.aborts else _RUNNING
 
 
-COOP_ACTIONS: tuple[type[Action], ...] = (CallForHelp, WaitForMate, AnswerCall, GoToMate,
-                                          Support, EnterHome, GiveUp, WatchMate)
-
+COOP_ACTIONS: tuple[type[Action], ...] = (ProtocolInput, ProtocolWait, ProtocolAnswer,
+                                          ApproachPeer, FollowPeer, EnterHome, GiveUp,
+                                          RunProtocol)

@@ -67,7 +67,7 @@ provide, method by method:
   device numbers unnumbered messages (``seq`` 0) so that ``Message.key``
   is unique per sender, and refuses messages in another robot's name.
   Delivery is best effort: loss, delay and reordering are expected and the
-  protocol (:mod:`mapfocus.robot.protocol`) copes with them.
+  protocol (``behaviours/recruit.yaml``, :mod:`mapfocus.robot.protocols`) copes with them.
 * ``receive()`` (not part of the protocol, but every adapter has it) -- the
   messages received since the last call, once each, for controllers that
   run the handshake directly; independent of the radio sensor's own cursor.

@@ -38,6 +38,7 @@ from collections import deque
 from collections.abc import Iterable
 from typing import TYPE_CHECKING
 
+from mapfocus.lang.rules import package_messages
 from mapfocus.model.messages import Message, as_world_object
 from mapfocus.model.modeler import Delete, Op, SensorProcessor, Upsert
 from mapfocus.model.perception import (
@@ -53,7 +54,6 @@ from mapfocus.model.perception import (
 from mapfocus.model.space import EVERYWHERE, Point, angle_diff
 from mapfocus.model.worldmodel import Snapshot
 from mapfocus.model.worldobject import WorldObject
-from mapfocus.robot.protocol import HANDSHAKE
 
 if TYPE_CHECKING:
     from mapfocus.sim.world import SimRobot, SimWorld
@@ -146,9 +146,11 @@ def range_scan(robot: SimRobot) -> Scan:
 
 
 #: What a message says its sender intends, and the messages that end it: the
-#: handshake's ``intention:`` declarations (rules/messages.yaml).
-INTENTIONS = HANDSHAKE.intentions
-ENDS = HANDSHAKE.ends
+#: ``intention:`` declarations of the package's messages (rules/messages.yaml).
+INTENTIONS = {kind: m.intention for kind, m in package_messages().message_types.items()
+              if m.intention is not None and not m.intention.ends}
+ENDS = tuple(kind for kind, m in package_messages().message_types.items()
+             if m.intention is not None and m.intention.ends)
 
 
 def _intention(m: Message) -> list[Op]:

@@ -5,8 +5,9 @@ one): the holder may carry it only while enough mates that *explicitly
 communicated* their support follow it. The simulator, which carries every
 message, reads the declarations off the air rather than trusting the robots.
 Which messages count is the scenario's carry rule
-(:class:`~mapfocus.lang.scenario.TaskSpec`); by default the handshake's own
-(:mod:`mapfocus.robot.protocol`):
+(:class:`~mapfocus.lang.scenario.TaskSpec`); by default those whose
+declaration says so (``support: opens|declares|ends`` in ``messages:``; for
+the shipped handshake, ``rules/messages.yaml``):
 
 1. the holder ``H`` *names* a supporter ``S`` for its call ``C`` about item
    ``X`` (``opened_by``, by default the ``confirm``: a message with
@@ -23,7 +24,7 @@ declaration for it are within the support radius of it; :class:`SupportLedger`
 answers who has declared, the world measures the distances.
 
 >>> from mapfocus.model.messages import Message
->>> ledger = SupportLedger()
+>>> ledger = SupportLedger(opened_by="confirm", declared_by="heartbeat", ended_by=("release",))
 >>> ledger.delivered("r1", Message("confirm", "r0", "r1", {"call": "r0/1", "concerns": "i3"}))
 >>> ledger.declared("i3")
 []
@@ -51,11 +52,32 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
 
+from mapfocus.lang.rules import package_messages
+from mapfocus.lang.scenario import TaskSpec
 from mapfocus.model.messages import Message
-from mapfocus.robot.protocol import CONFIRM, HEARTBEAT, RELEASE
 
-__all__ = ["SupportLedger"]
+__all__ = ["SupportLedger", "carry_rule_kinds"]
+
+
+def carry_rule_kinds(task: TaskSpec) -> dict[str, Any]:
+    """The message kinds of ``task``'s carry rule; a kind it leaves out (a
+    scenario made in code: a loaded one has them filled in from its team's
+    declarations) is the package's, whose declaration says ``support:`` so.
+
+    >>> carry_rule_kinds(TaskSpec())
+    {'opened_by': 'confirm', 'declared_by': 'heartbeat', 'ended_by': ('release',)}
+    """
+    declared = package_messages().message_types
+
+    def the(step: str) -> tuple[str, ...]:
+        return tuple(sorted(k for k, m in declared.items() if m.support == step))
+
+    opens, declares = the("opens"), the("declares")
+    return {"opened_by": task.opened_by or (opens[0] if opens else None),
+            "declared_by": task.declared_by or (declares[0] if declares else None),
+            "ended_by": task.ended_by if task.ended_by is not None else the("ends")}
 
 
 @dataclass
@@ -69,16 +91,15 @@ class _Pact:
 class SupportLedger:
     """Named supporters by call id, and which of them have declared.
 
-    ``opened_by``, ``declared_by`` and ``ended_by`` are message kinds (None:
-    the handshake's ``confirm``, ``heartbeat`` and ``release``, as
-    ``rules/messages.yaml`` declares them).
+    ``opened_by``, ``declared_by`` and ``ended_by`` are message kinds (the
+    scenario fills them in from the declarations' ``support:``); None: no
+    message does that (with ``opened_by`` None nobody is ever a supporter).
     """
 
     def __init__(self, *, opened_by: str | None = None, declared_by: str | None = None,
                  ended_by: Iterable[str] | None = None) -> None:
-        self.opened_by = CONFIRM if opened_by is None else opened_by
-        self.declared_by = HEARTBEAT if declared_by is None else declared_by
-        self.ended_by = frozenset((RELEASE,) if ended_by is None else ended_by)
+        self.opened_by, self.declared_by = opened_by, declared_by
+        self.ended_by = frozenset(ended_by or ())
         # call id -> supporter -> pact; a call may name several supporters.
         self._pacts: dict[str, dict[str, _Pact]] = {}
 

@@ -64,7 +64,7 @@ from mapfocus.model.world import Delivery
 from mapfocus.sim.physics import Physics
 from mapfocus.sim.radio import Radio
 from mapfocus.sim.sensors import sensors_for
-from mapfocus.sim.support import SupportLedger
+from mapfocus.sim.support import SupportLedger, carry_rule_kinds
 
 __all__ = ["Delivery", "LayoutError", "SimRobot", "SimWorld"]
 
@@ -86,8 +86,7 @@ class SimWorld:
                                wall_thickness=sc.arena.wall_thickness)
         self.radio = Radio(sc.radio, dt=sc.dt, rng=np.random.default_rng([sc.seed, _RADIO]))
         task = sc.task
-        self.ledger = SupportLedger(opened_by=task.opened_by, declared_by=task.declared_by,
-                                    ended_by=task.ended_by)
+        self.ledger = SupportLedger(**carry_rule_kinds(task))
         self.delivered: list[Delivery] = []
         self.violations = 0
         self._tick = 0

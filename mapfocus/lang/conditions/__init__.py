@@ -50,10 +50,13 @@ Grammar
         unary       = "-" unary | primary ;
         primary     = literal | "(" expr ")" | quantifier | call | reference ;
         quantifier  = qword NAME [ "where" expr ] | qword "(" NAME [ "where" expr ] ")"
+                    | ( "argmin" | "argmax" ) "(" NAME [ "where" expr ] "," expr ")"
+                    | selection "." NAME ;
+        selection   = "nearest" "(" NAME [ "where" expr ] ")"
                     | ( "argmin" | "argmax" ) "(" NAME [ "where" expr ] "," expr ")" ;
         qword       = "any" | "all" | "count" | "min_distance" | "nearest" ;
         call        = NAME "(" [ expr { "," expr } ] ")" ;
-        reference   = ( "me" | "var" | "outer" ) "." NAME | "$" NAME | NAME ;
+        reference   = ( "me" | "var" | "outer" | "msg" ) "." NAME | "$" NAME | NAME ;
         list        = "[" [ item { "," item } ] "]" ;
         item        = literal | "-" NUMBER | "-" "inf" ;
         literal     = NUMBER | STRING | "true" | "false" | "none" | "inf" ;
@@ -62,7 +65,7 @@ Grammar
     ``"..."`` or ``'...'`` with the escapes ``\\\\ \\" \\' \\n \\t``; ``NAME`` is
     ``[A-Za-z_][A-Za-z0-9_]*``. The words ``and or not in any all count
     min_distance nearest argmin argmax where true false none inf me var
-    outer`` are reserved.
+    outer msg`` are reserved.
 
     **Precedence of** ``where``: a ``where`` clause reaches as far right as it
     can -- to the end of the expression, a closing parenthesis or a comma --
@@ -88,14 +91,26 @@ Names
         A field of the candidate object: ``id`` (id), ``type`` (str), ``x``,
         ``y``, ``z`` (numbers; none when located EVERYWHERE), ``distance``
         (2D distance to me; ``inf`` for EVERYWHERE), ``age`` (seconds since it
-        was sensed or told: ``me.time - timestamp``), ``source`` (str) and
-        ``everywhere`` (bool) -- or a declared attribute of the quantified
+        was sensed or told: ``me.time - timestamp``), ``source`` (str),
+        ``everywhere`` (bool) and ``at`` (its place, a point; none when
+        located EVERYWHERE) -- or a declared attribute of the quantified
         type. A built-in field shadows an attribute of the same name. Outside
         ``where`` a bare name is an error.
+    ``msg.NAME``
+        In a protocol's transition (:mod:`mapfocus.lang.protocolspec`), a
+        field of the message it received -- a declared field, or ``sender``,
+        ``kind`` and ``to`` -- or, in a transition on an input given an
+        offer, of that offer (with ``bid``). Anywhere else ``msg.`` is an
+        error.
     ``outer.NAME``
         In a ``where`` nested in another ``where``, a field or attribute of
         the *enclosing* candidate, one level up:
         ``any item where any robot where dist(x, y, outer.x, outer.y) < 0.5``.
+    ``SELECTION.NAME``
+        A field or attribute of the object a selection written with
+        parentheses chose: ``nearest(item where held_by == none).at`` (its
+        place, a point), ``argmin(communication where kind == "claim",
+        age).sender``; none when nothing matches.
     There is no other attribute access: ``x.y``, ``me.__class__`` and the
     like are errors.
 
@@ -121,8 +136,10 @@ Semantics (evaluation never raises on a compiled condition)
       read per candidate like a ``where`` clause (``argmin(robot where
       holding == none, distance)``). A none or nan key never wins; ties go to
       the smallest id. Store one in a variable (the ``set`` action) or aim an
-      action at it (``move_to`` with ``target:``). Any quantifier may also be
-      written with parentheses: ``count(item where distance < 1)``.
+      action at it (``move_to`` with ``target:``); read one of its fields
+      with ``.NAME`` after the parenthesised form (``nearest(item).at``). Any
+      quantifier may also be written with parentheses: ``count(item where
+      distance < 1)``.
     * Numbers are floats (``count`` gives an int). ``x / 0`` is ``inf`` with
       the signs' product sign, ``0 / 0`` is ``nan``; overflow gives ``inf``.
     * none: arithmetic or a function call with a none argument gives none;

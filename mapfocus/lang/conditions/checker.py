@@ -69,7 +69,7 @@ class Ref:
     """What a name reads: ``source`` is object, outer, me, var or param;
     ``kind`` is ``field`` for a built-in field, else the declared kind."""
 
-    source: Literal["object", "outer", "me", "var", "param"]
+    source: Literal["object", "outer", "me", "var", "param", "msg"]
     name: str
     kind: str
 
@@ -114,9 +114,12 @@ class Checker:
     """
 
     def __init__(self, types: TypeRegistry, functions: FunctionRegistry,
-                 params: Mapping[str, str], variables: Mapping[str, str]) -> None:
+                 params: Mapping[str, str], variables: Mapping[str, str],
+                 message: Mapping[str, str] | None = None) -> None:
         self.types, self.functions = types, functions
         self.params, self.variables = params, variables
+        #: The fields ``msg.`` may name (a protocol's transition), None elsewhere.
+        self.message = message
         self.problems: list[Problem] = []
         self.types_used: set[str] = set()
         self.params_used: set[str] = set()
@@ -215,6 +218,8 @@ class Checker:
             return self.me_field(node)
         if node.base == "var":
             return self.variable(node)
+        if node.base == "msg":
+            return self.message_field(node)
         if scope is None or scope.parent is None:
             self.error(node.start, "cond-unknown-name",
                        "'outer' names the candidate of an enclosing 'where'; there is none here",
@@ -238,6 +243,21 @@ class Checker:
                        or f"my fields are {', '.join(ME_FIELDS)}")
             return Typed(node, "error", True)
         return Typed(node, spec[0], spec[1], ref=Ref("me", node.name, "field"))
+
+    def message_field(self, node: Dotted) -> Typed:
+        if self.message is None:
+            self.error(node.start, "cond-unknown-name",
+                       "'msg' names the message a protocol's transition received; there is none "
+                       "here", "use 'msg.' only in a protocol's message or offer transitions")
+            return Typed(node, "error", True)
+        kind = self.message.get(node.name)
+        if kind is None:
+            self.error(node.pos, "cond-unknown-message-field",
+                       f"the message has no field '{node.name}'",
+                       did_you_mean(node.name, self.message)
+                       or f"its fields are {', '.join(sorted(self.message))}")
+            return Typed(node, "error", True)
+        return Typed(node, kind_type(kind), True, ref=Ref("msg", node.name, kind))
 
     def variable(self, node: Dotted) -> Typed:
         kind = self.variables.get(node.name)
@@ -367,6 +387,15 @@ class Checker:
                            f"'{node.kind}' ranks by a number, got {key.type}",
                            "e.g. 'distance', or 'dist(x, y, $home_x, $home_y)'")
             kids = (*kids, key)
+        if node.kind in SELECTIONS and node.field is not None:  # a field of the chosen one
+            found = self.resolve(node.field, inner, "object")
+            if found is None:
+                assert otype is not None
+                self.error(node.field_pos, "cond-unknown-attribute",
+                           f"type '{node.type_name}' has no field or attribute '{node.field}'",
+                           did_you_mean(node.field, [*OBJECT_FIELDS, *otype.attributes]))
+                return Typed(node, "error", True, kids)
+            return Typed(node, found[0], True, kids, ref=found[2])
         if node.kind in SELECTIONS:  # the chosen object's id, none when nothing matches
             return Typed(node, "id", True, kids)
         t: StaticType = "bool" if node.kind in ("any", "all") else "number"
@@ -391,7 +420,8 @@ def _equality_problem(a: Typed, b: Typed) -> str | None:
 
 def analyse(text: str, types: TypeRegistry, functions: FunctionRegistry,
             params: Mapping[str, str], variables: Mapping[str, str], expect: Expect,
-            limits: ConditionLimits) -> tuple[list[Problem], Typed | None, Checker | None]:
+            limits: ConditionLimits, message: Mapping[str, str] | None = None
+            ) -> tuple[list[Problem], Typed | None, Checker | None]:
     """Parse and check ``text``: the problems found, and the typed tree (with the
     checker that typed it) when it parsed.
 
@@ -418,7 +448,7 @@ def analyse(text: str, types: TypeRegistry, functions: FunctionRegistry,
     tree = parse_tree(text, limits)
     if isinstance(tree, Problem):
         return [*problems, tree], None, None
-    checker = Checker(types, functions, params, variables)
+    checker = Checker(types, functions, params, variables, message)
     typed = checker.check(tree, None)
     problems.extend(checker.problems)
     if expect is not None and typed.type != expect and not lenient(typed.type):

@@ -51,6 +51,7 @@ from mapfocus.lang.conditions.values import (
     NORMALIZERS,
     as_num,
     as_num_nn,
+    as_point,
     as_raw,
     as_str,
     as_str_nn,
@@ -105,6 +106,7 @@ _OBJECT_FIELD_READERS: Mapping[str, Fn] = {
     "age": lambda c, o, u: c.time - as_num_nn(o.timestamp),
     "source": lambda c, o, u: as_str_nn(o.source),
     "everywhere": lambda c, o, u: o.location is EVERYWHERE,
+    "at": lambda c, o, u: None if o.location is EVERYWHERE else as_point(o.location),
 }
 _ME_READERS: Mapping[str, Fn] = {
     "id": lambda c, o, u: as_str_nn(c.state.robot_id),
@@ -223,6 +225,8 @@ class Compiler:
             return lambda c, o, u: norm(c.view.param(name))
         if ref.source == "var":
             return lambda c, o, u: norm(c.view.variable(name))
+        if ref.source == "msg":
+            return lambda c, o, u: norm(c.view.message(name))
         read = self.object_reader(ref, norm)
         if ref.source == "outer":
             return lambda c, o, u: read(c, u, None)
@@ -363,8 +367,17 @@ class Compiler:
         if node.kind in SELECTIONS:
             if node.key is None:  # nearest: ranked by my distance
                 self.reads_state = True
-                return _select(tname, body, _distance, False)
-            return _select(tname, body, self.number(t.children[-1]), node.kind == "argmax")
+                chosen = _select(tname, body, _distance, False)
+            else:
+                chosen = _select(tname, body, self.number(t.children[-1]),
+                                 node.kind == "argmax")
+            if node.field is None:
+                return lambda c, o, u: (lambda obj: None if obj is None
+                                        else as_str_nn(obj.id))(chosen(c, o, u))
+            assert isinstance(t.ref, Ref)
+            read = self.object_reader(t.ref, NORMALIZERS[kind_type(t.ref.kind)])
+            return lambda c, o, u: (lambda obj: None if obj is None
+                                    else read(c, obj, o))(chosen(c, o, u))
         if node.kind == "min_distance":
             self.reads_state = True  # distances from my pose
             return _min_distance(tname, body)
@@ -435,11 +448,11 @@ def _min_distance(tname: str, body: Fn | None) -> Fn:
 
 
 def _select(tname: str, body: Fn | None, key: Fn, largest: bool) -> Fn:
-    """The id of the matching candidate with the smallest (``largest``: the
+    """The matching candidate with the smallest (``largest``: the
     largest) key; none when no candidate matches or has a number for a key
     (none and nan never win). Candidates come sorted by id, and only a strictly
     better key replaces the best so far, so ties go to the smallest id."""
-    def run(c: Ctx, o: Any, u: Any) -> str | None:
+    def run(c: Ctx, o: Any, u: Any) -> Any:
         objs = c.view.objects(tname)
         best: Any = None
         best_k = _INF
@@ -454,7 +467,7 @@ def _select(tname: str, body: Fn | None, key: Fn, largest: bool) -> Fn:
             if best is None or k < best_k:
                 best, best_k = cand, k
         _charge(c, len(objs))
-        return None if best is None else as_str_nn(best.id)
+        return best
 
     return run
 

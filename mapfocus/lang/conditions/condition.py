@@ -90,6 +90,7 @@ def compile_condition(
     functions: FunctionRegistry = DEFAULT_FUNCTIONS,
     params: Mapping[str, str] = _NO_NAMES,
     variables: Mapping[str, str] = _NO_NAMES,
+    message: Mapping[str, str] | None = None,
     diagnostics: Diagnostics,
     key_path: str | None = None,
     expect: Expect = "bool",
@@ -100,7 +101,9 @@ def compile_condition(
     """Check ``text`` and compile it; None after recording its diagnostics.
 
     ``params`` and ``variables`` map declared names to kinds (see "Static
-    types"); ``expect`` is the static type the whole expression must have
+    types"), and so does ``message``, the fields ``msg.NAME`` may read (a
+    protocol's transition on a received message; None: ``msg.`` is an
+    error); ``expect`` is the static type the whole expression must have
     (None: any). ``origin``, ``style``, ``block_indent`` and ``source`` place
     the diagnostics (see "Locations" in :mod:`mapfocus.lang.conditions`):
     ``origin`` is where the scalar holding ``text`` starts, ``source`` its
@@ -126,7 +129,7 @@ def compile_condition(
     '(count robot where distance < 1.0) == 0'
     """
     problems, typed, checker = analyse(text, types, functions, params, variables, expect,
-                                       limits)
+                                       limits, message)
     for p in sorted(problems, key=lambda p: p.pos):
         mark = mark_at(origin, style, text, p.pos, block_indent, source)
         diagnostics.error(mark, p.code, p.message, hint=p.hint, key_path=key_path)

@@ -82,6 +82,9 @@ class ConditionView(Protocol):
 
     def variable(self, name: str) -> Any: ...
 
+    def message(self, name: str) -> Any:
+        """A field of the message a protocol's transition received (``msg.``)."""
+
 
 class MapView:
     """A :class:`ConditionView` over a collection of objects (e.g. a
@@ -116,5 +119,8 @@ class MapView:
 
     def variable(self, name: str) -> Any:
         return self._variables.get(name)
+
+    def message(self, name: str) -> Any:
+        return None  # only a protocol's view holds a message
 
 

@@ -175,6 +175,13 @@ def _builtins() -> FunctionRegistry:
         """The point (x, y) of the floor, e.g. a message field point(me.x, me.y)."""
         return (x, y, 0.0)
 
+    @reg.register("pdist", params=("point", "point"), returns="number")
+    def pdist(p: tuple[float, ...], q: tuple[float, ...]) -> float:
+        """The distance between points p and q on the floor (z ignored), e.g. a
+        bid 100 - pdist(point(me.x, me.y), msg.position)."""
+        dx, dy = p[0] - q[0], p[1] - q[1]
+        return math.sqrt(dx * dx + dy * dy)
+
     @reg.register("startswith", params=("str", "str"), returns="bool")
     def startswith(s: str, prefix: str) -> bool:
         """True when s starts with prefix, e.g. startswith(source, "robot:")."""

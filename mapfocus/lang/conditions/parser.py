@@ -11,7 +11,8 @@ syntax error, since after one the rest of the text cannot be read reliably::
     ... # doctest: +NORMALIZE_WHITESPACE
     Quantifier(pos=4, start=0, kind='any', type_name='item',
                where=Binary(pos=24, start=15, op='<', left=Name(pos=15, start=15,
-               name='distance'), right=Const(pos=26, start=26, value=0.3)), key=None)
+               name='distance'), right=Const(pos=26, start=26, value=0.3)), key=None,
+               field=None, field_pos=-1)
     >>> parse_tree("a < b < c").message
     'comparisons do not chain'
 """
@@ -43,6 +44,7 @@ from mapfocus.lang.conditions.vocabulary import (
     KEYED_SELECTIONS,
     LITERAL_WORDS,
     QUANTIFIERS,
+    SELECTIONS,
     ConditionLimits,
     DottedBase,
     Problem,
@@ -75,7 +77,8 @@ _NEG_BP = 6  # the operand of unary minus stops at `*`/`/`
 _QUANTIFIER_KINDS: Mapping[str, QuantifierKind] = {
     "any": "any", "all": "all", "count": "count", "min_distance": "min_distance",
     "nearest": "nearest", "argmin": "argmin", "argmax": "argmax"}
-_DOTTED_BASES: Mapping[str, DottedBase] = {"me": "me", "var": "var", "outer": "outer"}
+_DOTTED_BASES: Mapping[str, DottedBase] = {"me": "me", "var": "var", "outer": "outer",
+                                            "msg": "msg"}
 
 
 def _describe(tok: Token) -> str:
@@ -210,7 +213,8 @@ class _Parser:
         base = _DOTTED_BASES[tok.text]
         if self.peek().text != ".":
             what = {"me": "a field of mine", "var": "a variable name",
-                    "outer": "a field of the enclosing object"}[base]
+                    "outer": "a field of the enclosing object",
+                    "msg": "a field of the received message"}[base]
             raise self.fail(self.peek(), f"'{base}' must be followed by '.' and {what}")
         self.advance()
         name = self.peek()
@@ -250,12 +254,22 @@ class _Parser:
             self.in_where += 1  # the key is read per candidate, like a where clause
             key = self.expr(0)
             self.in_where -= 1
+        field, field_pos = None, -1
         if paren:
             if self.peek().text != ")":
                 raise self.fail(self.peek(), f"expected ')' to close '{kind}(', got "
                                 f"{_describe(self.peek())}")
             self.advance()
-        return self.checked(Quantifier(tname.pos, tok.pos, kind, tname.text, where, key))
+            if kind in SELECTIONS and self.peek().text == ".":
+                self.advance()  # a field of the selected object: nearest(item).at
+                name = self.peek()
+                if name.kind != "name":
+                    raise self.fail(name, f"expected a field after '{kind}(...).', got "
+                                          f"{_describe(name)}", "e.g. '.at', '.x' or '.sender'")
+                self.advance()
+                field, field_pos = name.text, name.pos
+        return self.checked(Quantifier(tname.pos, tok.pos, kind, tname.text, where, key,
+                                       field, field_pos))
 
     def call(self, name: Token) -> Expr:
         self.advance()  # "("

@@ -159,12 +159,15 @@ class Call(Expr):
 class Quantifier(Expr):
     """``any|all|count|min_distance|nearest TYPE [where E]``, or a keyed selection
     ``argmin|argmax(TYPE [where E], KEY)`` (``key``, read per candidate);
-    ``pos`` is at TYPE."""
+    ``pos`` is at TYPE. A selection written as a call may read a ``field`` of
+    the object it selects, ``nearest(item where ...).at`` (at ``field_pos``)."""
 
     kind: QuantifierKind
     type_name: str
     where: Expr | None
     key: Expr | None = None
+    field: str | None = None
+    field_pos: int = -1
 
     def children(self) -> tuple[Expr, ...]:
         return tuple(k for k in (self.where, self.key) if k is not None)

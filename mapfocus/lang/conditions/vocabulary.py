@@ -50,7 +50,7 @@ FunctionKind: TypeAlias = Literal["number", "str", "id", "bool", "point", "any"]
 Expect: TypeAlias = Literal["bool", "number"] | None
 QuantifierKind: TypeAlias = Literal["any", "all", "count", "min_distance", "nearest", "argmin",
                                     "argmax"]
-DottedBase: TypeAlias = Literal["me", "var", "outer"]
+DottedBase: TypeAlias = Literal["me", "var", "outer", "msg"]
 
 #: Every diagnostic code a condition can get, and what it means.
 CODES: Mapping[str, str] = {
@@ -63,6 +63,7 @@ CODES: Mapping[str, str] = {
     "cond-unknown-function": "a call of a function the registry does not hold",
     "cond-unknown-param": "$name is not a declared parameter",
     "cond-unknown-variable": "var.name is not a declared variable",
+    "cond-unknown-message-field": "msg.name is not a field of the message a protocol received",
     "cond-type": "operands of the wrong type, or not the bool required",
     "cond-arity": "a call with the wrong number of arguments",
 }
@@ -71,6 +72,7 @@ CODES: Mapping[str, str] = {
 KEYWORDS = frozenset({
     "and", "or", "not", "in", "any", "all", "count", "min_distance", "where",
     "true", "false", "none", "inf", "me", "var", "outer", "nearest", "argmin", "argmax",
+    "msg",
 })
 QUANTIFIERS = ("any", "all", "count", "min_distance", "nearest", "argmin", "argmax")
 #: The quantifiers that select one object and yield its id (none when none matches).
@@ -89,6 +91,7 @@ OBJECT_FIELDS: Mapping[str, tuple[StaticType, bool, str]] = {
     "age": ("number", False, "seconds since it was sensed or told"),
     "source": ("str", False, "'sensor:<name>' or 'robot:<id>'"),
     "everywhere": ("bool", False, "located EVERYWHERE"),
+    "at": ("point", True, "where it is, as a point (none when located EVERYWHERE)"),
 }
 #: Fields of ``me``: (type, may be none, doc).
 ME_FIELDS: Mapping[str, tuple[StaticType, bool, str]] = {

@@ -334,3 +334,8 @@
   code: cond-type
   at: 6
   note: a folded block
+# -- a protocol's message (msg.) ----------------------------------------------------
+- expr: "msg.utilty > 0.5"
+  code: cond-unknown-message-field
+  at: 5
+  note: a misspelt field of the received message

@@ -9,6 +9,7 @@ messages:
   answer_no: {doc: "I cannot help you"}
   confirm: {doc: "you are my mate"}
   dismiss: {doc: "the job is done, thanks"}
+  mate: {doc: "I am your mate (the pairing protocol)", fields: {call: id}}
 llb:
   Wander:
     doc: move in a random direction, changing it every two seconds
@@ -116,6 +117,50 @@ cb:
           sequence:
             memory: true
             children: [AnswerYes, GoToRobot, ApproachMate, FollowMate]
-    recruit: {by: leader, call: help_call, call_timeout: 10, confirm_timeout: 5}
-    abort: {mate_lost: 5, timeout: 120}
+    protocol:
+      use: pairing
+      roles: {leader: leader, supporter: supporter}
+      with: {mate_lost: 5}
+    abort: {timeout: 120}
     complete: "me.holding == none"
+protocols:
+  pairing:
+    doc: the leader calls, the first to answer is its mate, until one goes silent
+    conversation: call
+    params: {call_timeout: 10, mate_lost: 2}
+    roles:
+      leader:
+        initial: alone
+        states:
+          alone:
+            transitions:
+              - input: call
+                do: [open, {send: {message: mate, to: broadcast}}]
+                goto: calling
+          calling:
+            transitions:
+              - message: mate
+                to_me: true
+                do: [join]
+                goto: paired
+              - after: $call_timeout
+                goto: alone
+          paired:
+            partner: true
+            transitions:
+              - silence: $mate_lost
+                goto: alone
+      supporter:
+        initial: free
+        states:
+          free:
+            transitions:
+              - message: mate
+                conversation: any
+                do: [join, {send: {message: mate}}]
+                goto: helping
+          helping:
+            partner: true
+            transitions:
+              - silence: $mate_lost
+                goto: free

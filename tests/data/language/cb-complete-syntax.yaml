@@ -1,17 +1,17 @@
 # The completion condition of a CB uses '=' instead of '=='.
 version: 1
 kind: behaviours
-imports: [../../../rules/messages.yaml]
+imports: [../../../behaviours/recruit.yaml]
 llb:
   LeadHome:
     action: move_to_home
   SupportMate:
-    action: support
+    action: follow_partner
 cb:
   CARRY:
     roles:
       leader: {runs: LeadHome}
       supporter: {runs: SupportMate}
-    recruit: {by: leader, call: help_call}
-    abort: {mate_lost: 5}
+    protocol: {use: recruit, roles: {leader: caller, supporter: volunteer}}
+    abort: {timeout: 120}
     complete: "me.holding = none"

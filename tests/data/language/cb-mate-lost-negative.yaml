@@ -1,16 +1,16 @@
-# A negative 'mate_lost' delay: seconds must be > 0.
+# A negative 'mate_lost' (the protocol's parameter, given by the CB): seconds are >= 0.
 version: 1
 kind: behaviours
-imports: [../../../rules/messages.yaml]
+imports: [../../../behaviours/recruit.yaml]
 llb:
   LeadHome:
     action: move_to_home
   SupportMate:
-    action: support
+    action: follow_partner
 cb:
   CARRY:
     roles:
       leader: {runs: LeadHome}
       supporter: {runs: SupportMate}
-    recruit: {by: leader, call: help_call}
-    abort: {mate_lost: -5, timeout: 120}
+    protocol: {use: recruit, roles: {leader: caller, supporter: volunteer}, with: {mate_lost: -5}}
+    abort: {timeout: 120}

@@ -1,16 +1,16 @@
 # A CB with a single role: cooperation needs two or more.
 version: 1
 kind: behaviours
-imports: [../../../rules/messages.yaml]
+imports: [../../../behaviours/recruit.yaml]
 llb:
   LeadHome:
     action: move_to_home
   SupportMate:
-    action: support
+    action: follow_partner
     with: {distance: 0.6}
 cb:
   CARRY:
     roles:
       leader: {runs: LeadHome}
-    recruit: {by: leader, call: help_call}
-    abort: {mate_lost: 5}
+    protocol: {use: recruit, roles: {leader: caller}}
+    abort: {timeout: 120}

@@ -1,17 +1,17 @@
 # The supporter role says nothing about what it runs.
 version: 1
 kind: behaviours
-imports: [../../../rules/messages.yaml]
+imports: [../../../behaviours/recruit.yaml]
 llb:
   LeadHome:
     action: move_to_home
   SupportMate:
-    action: support
+    action: follow_partner
     with: {distance: 0.6}
 cb:
   CARRY:
     roles:
       leader: {runs: LeadHome}
       supporter: {doc: follow the leader}
-    recruit: {by: leader, call: help_call}
-    abort: {mate_lost: 5}
+    protocol: {use: recruit, roles: {leader: caller, supporter: volunteer}}
+    abort: {timeout: 120}

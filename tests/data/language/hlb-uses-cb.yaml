@@ -1,20 +1,20 @@
 # A CB referenced inside an HLB tree: only the Selector runs CBs.
 version: 1
 kind: behaviours
-imports: [../../../rules/messages.yaml]
+imports: [../../../behaviours/recruit.yaml]
 llb:
   LeadHome:
     action: move_to_home
   SupportMate:
-    action: support
+    action: follow_partner
     with: {distance: 0.6}
 cb:
   CARRY:
     roles:
       leader: {runs: LeadHome}
       supporter: {runs: SupportMate}
-    recruit: {by: leader, call: help_call}
-    abort: {mate_lost: 5}
+    protocol: {use: recruit, roles: {leader: caller, supporter: volunteer}}
+    abort: {timeout: 120}
 hlb:
   DELIVER:
     tree:

@@ -33,4 +33,4 @@ cb:
   CARRY:
     roles:
       leader: {runs: GET-ITEM}
-    abort: {mate_lost: -5}
+    abort: {timeout: -5}

@@ -3,6 +3,6 @@ version: 1
 kind: behaviours
 llb:
   Answer:
-    action: answer_call
+    action: protocol_answer
     with:
       yes: true

@@ -1,17 +1,17 @@
-# A CB must say when a lost mate aborts it: 'abort' has no 'mate_lost'.
+# protocol.roles maps the supporter to 'volunter', not a role of the protocol.
 version: 1
 kind: behaviours
-imports: [../../../rules/messages.yaml]
+imports: [../../../behaviours/recruit.yaml]
 llb:
   LeadHome:
     action: move_to_home
   SupportMate:
-    action: support
+    action: follow_partner
     with: {distance: 0.6}
 cb:
   CARRY:
     roles:
       leader: {runs: LeadHome}
       supporter: {runs: SupportMate}
-    recruit: {by: leader, call: help_call}
+    protocol: {use: recruit, roles: {leader: caller, supporter: volunter}}
     abort: {timeout: 120}

@@ -1,17 +1,16 @@
-# recruit.by names 'leadr', not a role of the CB.
+# A CB without 'protocol': how do its robots agree?
 version: 1
 kind: behaviours
-imports: [../../../rules/messages.yaml]
+imports: [../../../behaviours/recruit.yaml]
 llb:
   LeadHome:
     action: move_to_home
   SupportMate:
-    action: support
+    action: follow_partner
     with: {distance: 0.6}
 cb:
   CARRY:
     roles:
       leader: {runs: LeadHome}
       supporter: {runs: SupportMate}
-    recruit: {by: leadr, call: help_call}
-    abort: {mate_lost: 5}
+    abort: {timeout: 120}

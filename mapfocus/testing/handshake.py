@@ -1,12 +1,20 @@
-"""Recruiting a mate by explicit messages: the handshake of BRING-ITEM-TO-HOME.
+"""The reference handshake in Python: the oracle of the YAML protocol.
+
+The recruitment handshake of BRING-ITEM-TO-HOME is declared in YAML
+(``behaviours/recruit.yaml``) and run by :mod:`mapfocus.robot.protocols`.
+This module is the hand-written Python version it replaced, kept only as the
+reference of a differential test (``tests/test_protocols.py`` checks that
+the YAML protocol sends the same messages at the same times as these
+machines, under random traffic with loss, duplication and reordering). No
+module of the package imports it (an import-linter contract says so); its
+message kinds are those of ``rules/messages.yaml``, written here once.
 
 Two robots are needed to carry an item (section 4): the robot holding it
 *calls* for help, the others *answer* yes or no, and the supporter follows
 only "after having explicitly declared that it will give such support".
 This module is that negotiation (the NEGOTIATE high-level behaviour) as two
 message-driven state machines, pure logic: no behaviour tree, no backend, no
-clock of its own. The behaviours call them with the current time and send
-what they return through :meth:`~mapfocus.robot.adapter.RobotAdapter.send`.
+clock of its own: called with the current time, they return what to send.
 
 * :class:`Caller` -- the robot that needs help (it holds an item);
 * :class:`Volunteer` -- a robot that could support.
@@ -31,30 +39,16 @@ Every message of the handshake carries ``call``, the **call id**
 answers to an old call are recognised as stale. Messages are left
 unnumbered (``seq`` 0): the communication device numbers them.
 
-The code names the handshake's *steps* (:data:`~mapfocus.model.messages.HandshakeStep`);
-which message kind each step is, its fields and what it tells the
-receiver of its sender's intention are declared once, in
-``rules/messages.yaml`` (installed as ``mapfocus/data/messages.yaml``), and
-read here through the rule language (:data:`HANDSHAKE`):
-
->>> for kind, m in HANDSHAKE.messages.items():
-...     fields = ", ".join(f"{f}: {a.kind}" for f, a in m.fields.items())
-...     print(f"{m.handshake:9} {kind:10} {fields}")
-call      help_call  call: id, concerns: id, position: point
-accept    answer_yes call: id, utility: float
-refuse    answer_no  call: id
-confirm   confirm    call: id, concerns: id
-dismiss   dismiss    call: id
-release   release    call: id
-heartbeat heartbeat  call: id
+The message kinds are those ``rules/messages.yaml`` declares:
+``help_call`` (fields call, concerns, position), ``answer_yes`` (call,
+utility), ``answer_no``, ``confirm`` (call, concerns), ``dismiss``,
+``release`` and ``heartbeat`` (call).
 
 The call is broadcast; a yes or no goes to the caller, a confirm or a
 dismissal to a volunteer, a release or a heartbeat to the mate. The caller
 picks the yes with the best ``utility``; a confirm says *you* are my mate
 (sent at most once per call id); a release ends the partnership (item
-delivered, mate lost, or "I am not your mate"). :func:`declare_messages`
-adds the messages (and the attributes they give ``communication`` objects)
-to a :class:`~mapfocus.model.objecttypes.TypeRegistry`.
+delivered, mate lost, or "I am not your mate").
 
 Caller states
 -------------
@@ -167,137 +161,32 @@ from __future__ import annotations
 
 import functools
 import math
-import os
-from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import StrEnum
-from importlib.resources import files
 from typing import Any, Final
 
-from mapfocus.diagnostics import Diagnostics
-from mapfocus.errors import ConfigError, MapFocusError
-from mapfocus.lang.plugins import Plugins
-from mapfocus.lang.rules import check_rules
-from mapfocus.model.messages import HANDSHAKE_STEPS, HandshakeStep, Intention, Message
-from mapfocus.model.objecttypes import MessageType, TypeRegistry
+from mapfocus.errors import MapFocusError
+from mapfocus.model.messages import Message
 
 __all__ = [
-    "ACCEPT", "CALL", "CONFIRM", "DECLARATION", "DEFAULT_TIMING", "DISMISS", "HANDSHAKE",
-    "HEARTBEAT", "REFUSE", "RELEASE", "Caller", "CallerState", "Handshake", "ProtocolError",
-    "Timing", "Volunteer", "VolunteerState", "call_number", "declare_messages",
-    "load_handshake",
+    "ACCEPT", "CALL", "CONFIRM", "DEFAULT_TIMING", "DISMISS", "HEARTBEAT", "REFUSE",
+    "RELEASE", "Caller", "CallerState", "ProtocolError", "Timing", "Volunteer",
+    "VolunteerState", "call_number",
 ]
-
-#: The package's copy of ``rules/messages.yaml``, relative to ``mapfocus``.
-DECLARATION: Final = "data/messages.yaml"
 
 
 class ProtocolError(MapFocusError):
-    """A state machine was asked for something its state does not allow, or
-    a declaration leaves a step of the handshake without a message kind."""
+    """A state machine was asked for something its state does not allow."""
 
 
-@dataclass(frozen=True)
-class Handshake:
-    """The handshake's messages, as a rule file declares them.
-
-    ``types`` is everything the file declares (the message types, and the
-    attributes their fields give ``communication`` objects, on top of the
-    built-in types); ``kinds`` names the message kind of each step;
-    ``intentions`` maps the kinds that declare their sender's intention to
-    it, and ``ends`` lists the kinds that end it.
-    """
-
-    types: TypeRegistry
-    kinds: Mapping[HandshakeStep, str]
-    intentions: Mapping[str, Intention]
-    ends: tuple[str, ...]
-
-    @classmethod
-    def from_types(cls, types: TypeRegistry) -> Handshake:
-        """Read the steps and intentions off the declared message types;
-        every step must be the ``handshake:`` of exactly one of them."""
-        by_step: dict[str, list[str]] = {}
-        for mtype in types.message_types.values():
-            if mtype.handshake is not None:
-                by_step.setdefault(mtype.handshake, []).append(mtype.name)
-        problems = [f"no message is the handshake's '{step}'" for step in HANDSHAKE_STEPS
-                    if step not in by_step]
-        problems += [f"'{step}' is the handshake step of {', '.join(kinds)}: of one only"
-                     for step, kinds in by_step.items() if len(kinds) > 1]
-        if problems:
-            raise ProtocolError("; ".join(problems))
-        told = {m.name: m.intention for m in types.message_types.values()
-                if m.intention is not None}
-        return cls(types, {step: by_step[step][0] for step in HANDSHAKE_STEPS},
-                   {kind: it for kind, it in told.items() if not it.ends},
-                   tuple(kind for kind, it in told.items() if it.ends))
-
-    def kind(self, step: HandshakeStep) -> str:
-        """The message kind of ``step``.
-
-        >>> HANDSHAKE.kind("accept")
-        'answer_yes'
-        """
-        return self.kinds[step]
-
-    @property
-    def messages(self) -> dict[str, MessageType]:
-        """The handshake's message types by kind, in the order of the steps."""
-        return {kind: self.types.message_types[kind] for kind in self.kinds.values()}
-
-
-def load_handshake(path: str | os.PathLike[str] | None = None) -> Handshake:
-    """The handshake declared by the rule file ``path``; by default the
-    package's copy of ``rules/messages.yaml`` (:data:`DECLARATION`).
-
-    A declaration that does not load raises
-    :class:`~mapfocus.errors.ConfigError`; one that leaves a step without a
-    message kind, :class:`ProtocolError`. Only the built-in types and
-    primitives are in scope (:meth:`~mapfocus.lang.plugins.Plugins.builtin`):
-    installed plugins cannot change the protocol.
-    """
-    sink = Diagnostics()
-    if path is None:
-        text = files("mapfocus").joinpath(DECLARATION).read_text("utf-8")
-        rules = check_rules(f"<mapfocus/{DECLARATION}>", sink, text=text,
-                            plugins=Plugins.builtin())
-    else:
-        rules = check_rules(path, sink, plugins=Plugins.builtin())
-    if rules is None or sink.has_errors:
-        raise ConfigError(sink.sorted())
-    return Handshake.from_types(rules.types)
-
-
-#: The handshake as the package declares it (read once, on import).
-HANDSHAKE: Final = load_handshake()
-# Module constants, read by the machines on every message: the kind of each step.
-CALL: Final = HANDSHAKE.kind("call")
-ACCEPT: Final = HANDSHAKE.kind("accept")
-REFUSE: Final = HANDSHAKE.kind("refuse")
-CONFIRM: Final = HANDSHAKE.kind("confirm")
-DISMISS: Final = HANDSHAKE.kind("dismiss")
-RELEASE: Final = HANDSHAKE.kind("release")
-HEARTBEAT: Final = HANDSHAKE.kind("heartbeat")
-
-
-def declare_messages(types: TypeRegistry) -> TypeRegistry:
-    """Declare the handshake's messages in ``types`` and return it.
-
-    Received messages become ``communication`` objects whose attributes are
-    the fields, so the declaration's ``communication`` attributes are added
-    to that type too (a typed World Modeler would refuse them otherwise).
-
-    >>> reg = declare_messages(TypeRegistry())
-    >>> sorted(reg.message_types["answer_yes"].fields)
-    ['call', 'utility']
-    >>> reg.object_types["communication"].attributes["utility"].kind
-    'float'
-    """
-    for mtype in HANDSHAKE.messages.values():
-        types.add_message_type(mtype)
-    types.add_object_type(HANDSHAKE.types.object_types["communication"])
-    return types
+# The kinds of rules/messages.yaml, written once (a test checks they are declared there).
+CALL: Final = "help_call"
+ACCEPT: Final = "answer_yes"
+REFUSE: Final = "answer_no"
+CONFIRM: Final = "confirm"
+DISMISS: Final = "dismiss"
+RELEASE: Final = "release"
+HEARTBEAT: Final = "heartbeat"
 
 
 def call_number(call_id: object) -> int | None:
