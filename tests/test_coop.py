@@ -465,6 +465,23 @@ def test_answer_answers_the_call_the_selector_chose() -> None:
     assert a.status is SUCCESS and helper.sessions.work == 0  # no game was played
 
 
+def test_the_selectors_verdict_is_final_when_its_call_is_gone() -> None:
+    """Regression (issue 11): when the Selector's game (``choose:``, with its own
+    players filter) chose a call that is no longer open, the answer used to play
+    a second game among every mate in view, players or not, and answer another
+    call. The Selector's verdict is final: no answer, FAILURE."""
+    world = world_of(("r1", (5.0, 5.0)), ("r2", (5.8, 5.0)), item_at=(5.0, 5.0))
+    leader, helper = Bot(world, "r1"), Bot(world, "r2")
+    assert leader.robot.grip()
+    tick(world, [(leader, call(leader))])
+    helper.ctx.choice = "msg:r9#1"  # the call the game chose: no longer in the map
+    a = answer(helper)
+    events = tick(world, [(helper, a)])
+    assert a.status is FAILURE
+    assert not [e for e in events if e.startswith("send r2")]
+    assert helper.sessions.work == 0  # no second game was played
+
+
 def test_answer_survives_a_truncated_change_log() -> None:
     """A focused map whose change log no longer reaches back to the last pump:
     the session rereads every communication and still hears the call."""

@@ -184,8 +184,10 @@ BUILTIN_ACTION_MANIFESTS: tuple[ActionManifest, ...] = (
         Answer one of the offers my role ``role`` of ``protocol`` holds (its
         ``offers:``, e.g. open help calls): SUCCESS at once when the role has
         a peer already. With ``agree`` the offer is the one the Selector's
-        game chose (``choose:``), or else the one the game among me and the
-        mates I see gives me, each player's utility being the role's ``bid``;
+        game chose (``choose:``: its verdict is final, so a chosen offer that
+        is no longer open is not answered), or, on a decision without a game,
+        the one the game among me and the mates I see gives me, each player's
+        utility being the role's ``bid``;
         input ``accept`` is delivered with that offer (``msg``, with
         ``msg.bid``): SUCCESS when a transition took it, FAILURE when none
         did; when the game gives me nothing I stay silent (FAILURE: a mate

@@ -304,7 +304,12 @@ class ProtocolAnswer(_ProtocolAction):
         offers = {m.sender: m for m in machine.open_offers(self.ctx.now())}
         if not offers:
             return _FAILURE
-        choice, bid = self._chosen(machine, offers) or self._play(machine, offers)
+        if self.ctx.choice is not None:
+            # The Selector's game (choose:, with its players and utility) chose
+            # for this decision: its verdict is final, never a second game.
+            choice, bid = self._chosen(machine, offers) or (None, None)
+        else:
+            choice, bid = self._play(machine, offers)
         if self.yes and choice is not None:
             # The role may refuse the accept (a guard on the offer): then nothing
             # was answered, and the tree must not go on as if it had been.
