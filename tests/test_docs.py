@@ -44,3 +44,21 @@ def test_sentry_example_compiles_and_ticks() -> None:
     team.run(100)
     assert {d.key for _, _, d in team.decisions} == {"GUARD"}
     assert np.isfinite(world.position("s1").x)
+
+
+def test_the_assign_example_starts_a_behaviour_from_a_protocol() -> None:
+    """docs/examples/assign-*.yaml: a protocol's transition sets var.task and the
+    Selector starts FETCH; before any assignment the robots run Assign."""
+    from mapfocus.lang.rules import load_rules
+    from mapfocus.robot.team import Team
+    from mapfocus.sim.kinematic import RobotSpec, ScriptedWorld
+
+    rules = load_rules(ROOT / "docs" / "examples" / "assign-rules.yaml")
+    world = ScriptedWorld(robots=[RobotSpec("a", (2, 2)), RobotSpec("b", (3, 2))], seed=1)
+    team = Team.build(rules, world, seed=1)
+    team.record = True
+    team.run(60)
+    keys = [(rid, d.key) for _, rid, d in team.decisions]
+    assert ("a", "Assign") in keys and ("b", "Assign") in keys
+    assert keys[-1][1] == "FETCH" and keys[-2][1] == "FETCH"
+    assert {m.ctx.variables["task"] for m in team.members.values()} == {"fetch"}
