@@ -87,13 +87,27 @@ def _session(robot_id: str, timing: Timing) -> tuple[ProtocolSession, _Me]:
     return s, me
 
 
-class YamlCaller:
-    """The YAML protocol's caller role behind the reference Caller's interface."""
+class _YamlRole:
+    """One role of the YAML protocol, for a robot of the reference team."""
+
+    role = ""
 
     def __init__(self, robot_id: str, timing: Timing = T) -> None:
         self.robot_id, self.timing = robot_id, timing
         session, self.me = _session(robot_id, timing)
-        self.m: RoleMachine = session.roles["caller"]
+        self.m: RoleMachine = session.roles[self.role]
+
+    def on_message(self, msg: Message, now: float) -> None:
+        self.m.on_message(msg, now)
+
+    def poll(self, now: float) -> list[Message]:
+        return self.m.poll(now)
+
+
+class YamlCaller(_YamlRole):
+    """The YAML protocol's caller role behind the reference Caller's interface."""
+
+    role = "caller"
 
     @property
     def state(self) -> CallerState:
@@ -123,24 +137,18 @@ class YamlCaller:
         assert fired and len(out) == 1
         return out[0]
 
-    def on_message(self, msg: Message, now: float) -> None:
-        self.m.on_message(msg, now)
-
-    def poll(self, now: float) -> list[Message]:
-        return self.m.poll(now)
-
     def finish(self, now: float) -> list[Message]:
         return self.m.deliver("finish", now)[1]
 
 
-class YamlVolunteer:
+class YamlVolunteer(_YamlRole):
     """The YAML protocol's volunteer role behind the reference Volunteer's
     interface (``consider`` then ``answer``: one input, with the offer)."""
 
+    role = "volunteer"
+
     def __init__(self, robot_id: str, timing: Timing = T) -> None:
-        self.robot_id, self.timing = robot_id, timing
-        session, self.me = _session(robot_id, timing)
-        self.m: RoleMachine = session.roles["volunteer"]
+        super().__init__(robot_id, timing)
         self._considered: Message | None = None
 
     @property
@@ -177,12 +185,6 @@ class YamlVolunteer:
                                     {"bid": float(utility)})
         assert fired and len(out) == 1
         return out[0]
-
-    def on_message(self, msg: Message, now: float) -> None:
-        self.m.on_message(msg, now)
-
-    def poll(self, now: float) -> list[Message]:
-        return self.m.poll(now)
 
     def quit(self, now: float) -> list[Message]:
         return self.m.deliver("quit", now)[1]

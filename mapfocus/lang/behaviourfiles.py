@@ -468,14 +468,11 @@ def _parse_cb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) -> 
                 sink.error(done.mark, "type", "'complete' is a condition (a string)",
                            key_path=f"{where}.roles.{role}.complete")
             d.roles[role] = RoleDef(role, runs, rmark, role_done)
-    recruit = body.get("recruit")
-    if recruit is not None:
-        kn = body.key_node("recruit")
-        sink.error(kn.mark if kn else recruit.mark, "cb-recruit-replaced",
-                   "'recruit:' is gone: a CB names the protocol its robots agree by",
-                   hint="write 'protocol: {use: recruit, roles: {leader: caller, supporter: "
-                   "volunteer}, with: {...}}' and import behaviours/recruit.yaml (or a "
-                   "protocol of your own)", key_path=f"{where}.recruit")
+    recruit = _gone(body, "recruit", "cb-recruit-replaced",
+                    "'recruit:' is gone: a CB names the protocol its robots agree by",
+                    "write 'protocol: {use: recruit, roles: {leader: caller, supporter: "
+                    "volunteer}, with: {...}}' and import behaviours/recruit.yaml (or a "
+                    "protocol of your own)", where, sink)
     proto = body.get("protocol")
     if isinstance(proto, MapNode):
         _parse_protocol_use(d, proto, f"{where}.protocol", sink)
@@ -485,13 +482,10 @@ def _parse_cb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) -> 
                    "role}}' (how its robots agree)", key_path=f"{where}.protocol")
     abort = body.get("abort")
     if isinstance(abort, MapNode):
-        lost = abort.get("mate_lost")
-        if lost is not None:
-            kn = abort.key_node("mate_lost")
-            sink.error(kn.mark if kn else lost.mark, "cb-abort-mate-lost",
-                       "a lost mate is the protocol's business now: its 'silence:' transition",
-                       hint="give the time to the protocol: 'protocol: {with: {mate_lost: "
-                       "SECONDS}}'", key_path=f"{where}.abort.mate_lost")
+        _gone(abort, "mate_lost", "cb-abort-mate-lost",
+              "a lost mate is the protocol's business now: its 'silence:' transition",
+              "give the time to the protocol: 'protocol: {with: {mate_lost: SECONDS}}'",
+              f"{where}.abort", sink)
         # mate_lost has an error of its own (above); every other key is checked.
         check_keys(MapNode(abort.mark, tuple(e for e in abort.entries
                                              if e[0].value != "mate_lost")),
@@ -509,6 +503,18 @@ def _parse_cb(d: BehaviourDef, body: MapNode, where: str, sink: Diagnostics) -> 
     elif complete is not None:
         sink.error(complete.mark, "type", "'complete' is a condition (a string)",
                    key_path=f"{where}.complete")
+
+
+def _gone(body: MapNode, key: str, code: str, message: str, hint: str, where: str,
+          sink: Diagnostics) -> Node | None:
+    """Report ``key`` of ``body`` (a key of an older format, with what replaced
+    it) at the key itself; its value, or None when it is absent."""
+    value = body.get(key)
+    if value is not None:
+        kn = body.key_node(key)
+        sink.error(kn.mark if kn else value.mark, code, message, hint=hint,
+                   key_path=f"{where}.{key}")
+    return value
 
 
 def _parse_protocol_use(d: BehaviourDef, node: MapNode, where: str, sink: Diagnostics) -> None:

@@ -128,9 +128,9 @@ forever for a lost mate (a warning, ``protocol-no-silence``).
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Final, Literal, TypeAlias
+from typing import Any, Final, Literal, TypeAlias, TypeVar
 
 from mapfocus.diagnostics import Diagnostics, Mark, did_you_mean
 from mapfocus.lang.conditions import compile_condition
@@ -459,22 +459,33 @@ def _protocol(name: str, body: Node, path: str, mark: Mark, where: str,
             # declared, if badly: its value has its own error, and `$name` or a CB's
             # `with: {name: ...}` naming it is no second mistake
             params.update({k: 0.0 for k, _v in pnode.items() if k not in params})
-    roles: dict[str, RoleSpec] = {}
-    rnode = body.get("roles")
-    if not isinstance(rnode, MapNode) or len(rnode) == 0:
-        sink.error(_at(rnode, body), "missing-key" if rnode is None else "type",
-                   f"protocol '{name}' needs 'roles:' (role name -> states)",
-                   key_path=f"{where}.roles")
-    else:
-        for rname, rbody in rnode.items():
-            rkey = rnode.key_node(rname)
-            role = _role(rname, rbody, rkey.mark if rkey else rnode.mark,
-                         f"{where}.roles.{rname}", sink)
-            if role is not None:
-                roles[rname] = role
+    roles = _entries(body, "roles", f"protocol '{name}' needs 'roles:' (role name -> states)",
+                     _role, where, sink)
     doc = body.get("doc")
     return ProtocolDef(name, path, mark, conv or "", params, roles,
                        str(doc.value) if isinstance(doc, ScalarNode) else "")
+
+
+_T = TypeVar("_T")
+
+
+def _entries(body: MapNode, key: str, missing: str,
+             parse: Callable[[str, Node, Mark, str, Diagnostics], _T | None], where: str,
+             sink: Diagnostics) -> dict[str, _T]:
+    """The named entries of ``body[key]`` (roles, states), each parsed by ``parse``;
+    ``missing`` is the error when there is none."""
+    node = body.get(key)
+    out: dict[str, _T] = {}
+    if not isinstance(node, MapNode) or len(node) == 0:
+        sink.error(_at(node, body), "missing-key" if node is None else "type", missing,
+                   key_path=f"{where}.{key}")
+        return out
+    for name, value in node.items():
+        kn = node.key_node(name)
+        parsed = parse(name, value, kn.mark if kn else node.mark, f"{where}.{key}.{name}", sink)
+        if parsed is not None:
+            out[name] = parsed
+    return out
 
 
 def _role(name: str, body: Node, mark: Mark, where: str, sink: Diagnostics) -> RoleSpec | None:
@@ -487,19 +498,8 @@ def _role(name: str, body: Node, mark: Mark, where: str, sink: Diagnostics) -> R
     if init_node is None:
         sink.error(body.mark, "missing-key", f"role '{name}' needs 'initial: STATE'",
                    key_path=f"{where}.initial")
-    states: dict[str, StateDef] = {}
-    snode = body.get("states")
-    if not isinstance(snode, MapNode) or len(snode) == 0:
-        sink.error(_at(snode, body), "missing-key" if snode is None else "type",
-                   f"role '{name}' needs 'states:' (state name -> transitions)",
-                   key_path=f"{where}.states")
-    else:
-        for sname, sbody in snode.items():
-            skey = snode.key_node(sname)
-            st = _state(sname, sbody, skey.mark if skey else snode.mark,
-                        f"{where}.states.{sname}", sink)
-            if st is not None:
-                states[sname] = st
+    states = _entries(body, "states", f"role '{name}' needs 'states:' (state name -> "
+                      "transitions)", _state, where, sink)
     role = RoleSpec(name, mark, initial or "", _at(init_node, body), states,
                     _transitions(body.get("any"), f"{where}.any", sink))
     onode = body.get("offers")
