@@ -14,6 +14,7 @@ imports: [../rules/sector-messages.yaml, foraging.yaml]
 variables:
   sector: {kind: int, doc: the sector I claim (none before my first claim)}
   rank: {kind: float, doc: my rank in claims (lower keeps a sector)}
+  tries: {kind: int, default: 0, doc: sectors I lost; after four I stop claiming and just help}
   reported_at: {kind: float, default: -100.0, doc: when I last reported an item}
   spotted: {kind: id, doc: the item in another robot's sector I report}
   spotted_sector: {kind: int, doc: its sector}
@@ -22,6 +23,7 @@ protocols:
   sectors:
     doc: claim a sector by broadcast; the lowest rank keeps it
     conversation: claim
+    always: true             # an owner answers claims even while it carries an item
     params:
       patience: 1.5          # s without a better claim: the sector is mine
       refresh: 2.0           # s between an owner's repeated claims (late robots hear them)
@@ -32,6 +34,7 @@ protocols:
           unclaimed:
             transitions:
               - input: claim
+                when: "var.tries < 4"     # more robots than sectors: the last ones only help
                 do:
                   - set: {rank: "me.x + 10 * me.y"}   # distinct start places: distinct ranks
                   - open
@@ -43,8 +46,14 @@ protocols:
               - message: claim          # a better claim to my sector: take the next one
                 conversation: any
                 when: "msg.sector == var.sector and msg.rank < var.rank"
-                do: [{set: {sector: "var.sector + 1 - 4 * floor((var.sector + 1) / 4)"}}]
+                do: [{set: {sector: "var.sector + 1 - 4 * floor((var.sector + 1) / 4)",
+                            tries: "var.tries + 1"}}]
                 goto: unclaimed
+              - message: claim          # a worse claim to my sector: say at once I claim it
+                conversation: any
+                when: "msg.sector == var.sector and msg.rank > var.rank"
+                do: [{send: {message: claim, to: sender,
+                             fields: {sector: var.sector, rank: var.rank}}}]
               - after: $patience
                 goto: owner
           owner:
@@ -52,8 +61,14 @@ protocols:
               - message: claim
                 conversation: any
                 when: "msg.sector == var.sector and msg.rank < var.rank"
-                do: [{set: {sector: "var.sector + 1 - 4 * floor((var.sector + 1) / 4)"}}]
+                do: [{set: {sector: "var.sector + 1 - 4 * floor((var.sector + 1) / 4)",
+                            tries: "var.tries + 1"}}]
                 goto: unclaimed
+              - message: claim          # a worse claim to my sector: say at once it is mine
+                conversation: any
+                when: "msg.sector == var.sector and msg.rank > var.rank"
+                do: [{send: {message: claim, to: sender,
+                             fields: {sector: var.sector, rank: var.rank}}}]
               - every: $refresh
                 do: [{send: {message: claim, to: broadcast,
                              fields: {sector: var.sector, rank: var.rank}}}]

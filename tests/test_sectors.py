@@ -7,6 +7,7 @@ protocol's conflict rule and the reports checked in a run, and run to completion
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -52,13 +53,20 @@ def test_the_design_is_drawn(tmp_path: Path) -> None:
         assert "SEARCH-SECTOR" in (tmp_path / name).read_text() or what == "fsa"
 
 
-def _team(seed: int) -> tuple[SimWorld, Team[SimWorld]]:
+def _team(seed: int, robots: int = 4) -> tuple[SimWorld, Team[SimWorld]]:
     sc = load_scenario(SCENARIO)
-    sc = type(sc)(**{**sc.__dict__, "seed": seed})
+    sc = dataclasses.replace(sc, seed=seed, team=dataclasses.replace(sc.team, size=robots))
     world = SimWorld(sc)
     team = Team.build(load_team_rules(sc), world, seed=seed,
                       options=TeamOptions.for_scenario(sc))
     return world, team
+
+
+def _claims(team: Team[SimWorld]) -> dict[str, tuple[int, int, str]]:
+    """Each robot's sector, lost claims, and the state of its claimer role."""
+    return {rid: (m.ctx.variables["sector"], m.ctx.variables["tries"],
+                  m.ctx.extras["protocols"].sessions["sectors"].roles["claimer"].state_name)
+            for rid, m in team.members.items()}
 
 
 @pytest.mark.parametrize("seed", [1, 3])
@@ -66,11 +74,25 @@ def test_every_robot_ends_up_owning_a_sector_of_its_own(seed: int) -> None:
     world, team = _team(seed)
     for _ in range(int(20 / world.dt)):  # 20 s: claims, conflicts, settling
         team.step()
-    owned = {rid: m.ctx.variables["sector"] for rid, m in team.members.items()}
-    states = {rid: m.ctx.extras["protocols"].sessions["sectors"].roles["claimer"].state_name
-              for rid, m in team.members.items()}
-    assert sorted(owned.values()) == [0, 1, 2, 3], owned
-    assert set(states.values()) == {"owner"}, states
+    claims = _claims(team)
+    assert sorted(sector for sector, _, _ in claims.values()) == [0, 1, 2, 3], claims
+    assert {state for _, _, state in claims.values()} == {"owner"}, claims
+
+
+def test_more_robots_than_sectors_leave_four_owners_and_helpers() -> None:
+    """Conflicts end: the four lowest ranks own the four sectors, each once; the
+    others lost every sector and stop claiming (they help)."""
+    world, team = _team(2, robots=8)
+    for _ in range(int(30 / world.dt)):
+        team.step()
+    claims = _claims(team)
+    owners = sorted(sector for sector, _, state in claims.values() if state == "owner")
+    assert owners == [0, 1, 2, 3], claims
+    assert all(tries == 4 for _, tries, state in claims.values() if state != "owner"), claims
+    world.take_events()
+    quiet = sum(" claim to " in e for _ in range(int(10 / world.dt))
+                for e in _stepped(world, team))
+    assert quiet <= 4 * 5 + 4  # settled: the owners' refreshes, every 2 s, and no more
 
 
 def test_an_item_seen_in_another_sector_reaches_its_owners_map() -> None:
@@ -89,6 +111,11 @@ def test_an_item_seen_in_another_sector_reaches_its_owners_map() -> None:
     owner, source = next(iter(sorted(told)))
     reporter = source.removeprefix("msg:").split("#")[0]
     assert reporter != owner and reporter in team.members
+
+
+def _stepped(world: SimWorld, team: Team[SimWorld]) -> list[str]:
+    team.step()
+    return world.take_events()
 
 
 def _run(seed: int) -> dict[str, object]:

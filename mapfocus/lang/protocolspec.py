@@ -67,7 +67,11 @@ Transitions (``transitions:`` of a state, then the role's ``any:``; the first th
                    another trigger: its guard
     =============  ============================================================
 
-    Times are numbers or ``$param``. Messages are taken in as they arrive;
+    Times are numbers or ``$param``. A robot's machines take in what is new
+    and apply their timers whenever a leaf that drives the protocol ticks --
+    or, for a protocol declared ``always: true``, at every tick of the robot,
+    whatever behaviour runs (a sector's owner must answer claims while it
+    carries an item). Messages are taken in as they arrive;
     of the timed triggers (after, silence, every, a lone when) at most one
     fires per step, the first in order. ``goto: S`` enters S (again, when it
     is the current state: its timers restart); without ``goto`` the role
@@ -242,6 +246,9 @@ PROTOCOL: Final = Map({
     "doc": Field(Str(), default=""),
     "conversation": Field(Str(), required=True, doc="the field naming the conversation"),
     "params": Field(MapOf(Float(min=0)), default={}, doc="times (s), by name"),
+    "always": Field(Bool(), default=False,
+                    doc="run at every tick, whatever behaviour runs (default: while a "
+                        "leaf that drives it is ticked)"),
     "roles": Field(MapOf(ROLE, min_len=1), required=True),
 }, name="protocol")
 
@@ -373,6 +380,8 @@ class ProtocolDef:
     params: dict[str, float]
     roles: dict[str, RoleSpec]
     doc: str = ""
+    #: Run at every tick of the robot, not only while a leaf that drives it ticks.
+    always: bool = False
     #: The fields of every message kind it names, by kind (filled by the check).
     message_fields: dict[str, tuple[str, ...]] = field(default_factory=dict)
     #: Their kinds, by message kind then field (filled by the check).
@@ -463,7 +472,8 @@ def _protocol(name: str, body: Node, path: str, mark: Mark, where: str,
                      _role, where, sink)
     doc = body.get("doc")
     return ProtocolDef(name, path, mark, conv or "", params, roles,
-                       str(doc.value) if isinstance(doc, ScalarNode) else "")
+                       str(doc.value) if isinstance(doc, ScalarNode) else "",
+                       always=_flag(body, "always", where, sink))
 
 
 _T = TypeVar("_T")

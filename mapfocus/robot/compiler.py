@@ -50,6 +50,7 @@ from mapfocus.model.focusedmap import FocusedMap
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.worldobject import WorldObject
 from mapfocus.robot.actions import RobotContext, build_action
+from mapfocus.robot.coop import RobotSessions
 
 __all__ = [
     "DECISION_KEY",
@@ -196,6 +197,9 @@ class RobotBrain:
     blackboard: py_trees.blackboard.Client
     cell: DecisionCell
     last: Decision | None = None
+    #: The protocols declared ``always: true``, with the parameters the CBs give them:
+    #: run at every tick, whatever behaviour the tree runs.
+    always: tuple[tuple[str, dict[str, float]], ...] = ()
 
     def decide(self) -> Decision:
         """Compute a decision from the focused map (does not tick)."""
@@ -220,6 +224,11 @@ class RobotBrain:
         self.view.context.behaviour = key.partition("@")[0] or None
 
     def tick(self) -> None:
+        if self.always:
+            sessions = RobotSessions.of(self.view.context)
+            for name, params in self.always:
+                sessions.session(name, params)
+                sessions.pump(name)
         self.tree.tick()
 
     def step(self) -> Decision:
@@ -295,7 +304,8 @@ def compile_robot(rules: RuleSet, ctx: RobotContext, *, lean: bool = True,
     # lean nodes skip py_trees' per-node bookkeeping when nobody watches.
     tree = lean_tree(root) if lean else py_trees.trees.BehaviourTree(root)
     selector = SelectorFSA(rules.selector, counter_factory=WorkCounter)
-    return RobotBrain(ctx.robot_id, selector, tree, view, bb, cell)
+    return RobotBrain(ctx.robot_id, selector, tree, view, bb, cell,
+                      always=_always_protocols(rules))
 
 
 _DECISION, _IDLE = "__decision_is__", "__idle__"
@@ -343,6 +353,18 @@ def _bind_exprs(params: Mapping[str, Any],
             v = {f: bind(x) if isinstance(x, ExprValue) else x for f, x in v.items()}
         out[k] = v
     return out
+
+
+def _always_protocols(rules: RuleSet) -> tuple[tuple[str, dict[str, float]], ...]:
+    """The protocols a robot runs at every tick, each with the parameters a CB
+    that uses it gives (validate checks that CBs sharing one agree)."""
+    given: dict[str, dict[str, float]] = {}
+    for d in rules.behaviours.defs.values():
+        use = d.protocol.get("use") if d.layer == "cb" else None
+        if isinstance(use, str):
+            given.setdefault(use, {k: float(v) for k, v in (d.protocol.get("with") or {}).items()})
+    return tuple((name, given.get(name, {})) for name, p in rules.behaviours.protocols.items()
+                 if p.always)
 
 
 def _kind_of(value: Any) -> str:
