@@ -329,3 +329,38 @@ def test_foraging_runs_to_the_same_trace_without_the_reference() -> None:
     assert result["trace_sha256"] == FORAGING_SHA
     assert result["delivered"] == 10 and result["violations"] == 0
 
+
+
+_WAITS_FOR_PING = """version: 1
+kind: behaviours
+messages:
+  ping: {fields: {c: id}}
+protocols:
+  P:
+    conversation: c
+    roles:
+      a:
+        initial: s
+        states:
+          s:
+            transitions:
+              - {message: ping, conversation: any}
+llb:
+%s
+"""
+
+
+def test_a_message_a_tree_sends_is_not_never_sent(tmp_path: Path) -> None:
+    """protocol-never-sent counts the behaviours' send actions too (no false alarm)."""
+    from mapfocus.diagnostics import Diagnostics
+    from mapfocus.lang.rules import check_rules
+
+    codes = {}
+    sends = "  Ping: {action: send, with: {message: ping, fields: {c: \"'x'\"}}}"
+    for name, llb in (("sent", sends), ("unsent", "  Stop: {action: stop}")):
+        path = tmp_path / f"{name}.yaml"
+        path.write_text(_WAITS_FOR_PING % llb)
+        sink = Diagnostics()
+        check_rules(path, sink)
+        codes[name] = [d.code for d in sink.items]
+    assert codes == {"sent": [], "unsent": ["protocol-never-sent"]}

@@ -106,7 +106,7 @@ Checks (``mapfocus validate``): unknown states, messages, fields, roles and
 parameters; every field of a sent message given, with its type; and the
 obvious deadlocks: a state other than the initial one with no way out
 (``protocol-no-exit``), a message waited for that no role of any protocol
-sends (``protocol-never-sent``); a partner state without ``silence:`` waits
+and no ``send`` action of a behaviour sends (``protocol-never-sent``); a partner state without ``silence:`` waits
 forever for a lost mate (a warning, ``protocol-no-silence``).
 
 >>> from mapfocus.lang.yamlsource import load_yaml_text
@@ -889,10 +889,12 @@ def _check_exits(p: ProtocolDef, role: RoleSpec, sink: Diagnostics) -> None:
                          "partner keeps the role here forever", key_path=where)
 
 
-def check_never_sent(protocols: Mapping[str, ProtocolDef], sink: Diagnostics) -> None:
+def check_never_sent(protocols: Mapping[str, ProtocolDef], sink: Diagnostics,
+                     sent_by_trees: Iterable[str] = ()) -> None:
     """A message a protocol waits for (a transition, bids or offers) that no
-    role of any protocol sends can never come: ``protocol-never-sent``."""
-    sent: set[str] = set()
+    role of any protocol sends, nor any behaviour's ``send`` action
+    (``sent_by_trees``), can never come: ``protocol-never-sent``."""
+    sent: set[str] = set(sent_by_trees)
     for p in protocols.values():
         for _r, _s, t in p.transitions():
             for a in t.actions:
@@ -919,8 +921,8 @@ def check_never_sent(protocols: Mapping[str, ProtocolDef], sink: Diagnostics) ->
 
 def _never(sink: Diagnostics, mark: Mark, kind: str, where: str, sent: set[str]) -> None:
     sink.error(mark, "protocol-never-sent",
-               f"'{kind}' is waited for, but no role of any protocol sends it: the role would "
-               "wait forever", hint=did_you_mean(kind, sent)
+               f"'{kind}' is waited for, but no role of any protocol and no send action "
+               "sends it: the role would wait forever", hint=did_you_mean(kind, sent)
                or (f"sent: {', '.join(sorted(sent))}" if sent else "nothing is sent"),
                key_path=where)
 

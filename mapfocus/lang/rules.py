@@ -350,7 +350,7 @@ def _check_semantics(rules: RuleSet, sink: Diagnostics, plugins: Plugins) -> Non
     for proto in protocols.values():
         check_protocol_structure(proto, sink)
         check_protocol(proto, rules.types, variables, functions, sink)
-    check_never_sent(protocols, sink)
+    check_never_sent(protocols, sink, _sent_by_trees(rules))
     for d in rules.behaviours.defs.values():
         if d.layer == "cb":
             for role in d.roles:
@@ -394,6 +394,36 @@ def _check_semantics(rules: RuleSet, sink: Diagnostics, plugins: Plugins) -> Non
             types=rules.types.object_types,
         )
         rules.selector = parse_selector(rules.selector_node, ctx, sink)
+
+
+def _sent_by_trees(rules: RuleSet) -> set[str]:
+    """The message kinds the behaviours' ``send`` actions name (LLBs and inline
+    actions), as written: what a protocol may wait for besides its own sends."""
+    found: set[str] = set()
+
+    def walk(node: Node | None) -> None:
+        if isinstance(node, MapNode):
+            action, with_ = node.get("action"), node.get("with")
+            if isinstance(action, ScalarNode) and action.value == "send" and \
+                    isinstance(with_, MapNode):
+                kind = with_.get("message")
+                if isinstance(kind, ScalarNode) and isinstance(kind.value, str):
+                    found.add(kind.value)
+            for _key, value in node.items():
+                walk(value)
+        elif isinstance(node, SeqNode):
+            for item in node.items:
+                walk(item)
+
+    for d in rules.behaviours.defs.values():
+        if d.action == "send" and d.with_ is not None:
+            walk(MapNode(d.with_.mark, ((ScalarNode(d.mark, "action"),
+                                         ScalarNode(d.mark, "send")),
+                                        (ScalarNode(d.mark, "with"), d.with_))))
+        walk(d.tree)
+        for role in d.roles.values():
+            walk(role.runs)
+    return found
 
 
 def _check_behaviour_comparisons(rules: RuleSet, expander: Expander,
