@@ -67,6 +67,28 @@ def _cmd_bench_sweep(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_bench_sim(args: argparse.Namespace) -> int:
+    from mapfocus.bench import sim as bench_sim
+
+    robots = args.robots or ((4, 10) if args.quick else bench_sim.ROBOTS)
+    durations = dict.fromkeys(robots, 3.0) if args.quick else None
+    result = bench_sim.run(robots=robots, durations=durations, seed=args.seed,
+                           floor_steps=20 if args.quick else 100)
+    print(json.dumps(result.to_json(), indent=2) if args.json else bench_sim.report(result))
+    return EXIT_OK
+
+
+def _robot_counts(text: str) -> tuple[int, ...]:
+    """``--robots 4,10``: positive team sizes, comma-separated."""
+    try:
+        counts = tuple(int(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected team sizes like 4,10, not {text!r}") from None
+    if not counts or min(counts) < 1:
+        raise argparse.ArgumentTypeError(f"team sizes must be >= 1, not {text!r}")
+    return counts
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from mapfocus.experiments.reproduce import reproduce
 
@@ -202,7 +224,9 @@ def _cmd_graph(args: argparse.Namespace) -> int:
 
     rules_file, label = _graph_source(args)
     rules = load_rules(rules_file)
-    if args.tree is not None:
+    if args.protocol is not None:
+        graph, kind = _protocol_graph(args, rules), "fsa"
+    elif args.tree is not None:
         from mapfocus.robot.compiler import robot_spec
 
         if rules.selector is None:
@@ -232,6 +256,26 @@ def _cmd_graph(args: argparse.Namespace) -> int:
     print(f"wrote {args.output} ({kind}: {graph.number_of_nodes()} nodes, "
           f"{graph.number_of_edges()} edges)")
     return EXIT_OK
+
+
+def _protocol_graph(args: argparse.Namespace, rules: Any) -> Any:
+    """The automaton of ``--protocol NAME[:ROLE]`` (the first role by default)."""
+    from mapfocus.diagnostics import did_you_mean
+    from mapfocus.viz import graphs
+
+    name, _, role = str(args.protocol).partition(":")
+    protocols = rules.behaviours.protocols
+    proto = protocols.get(name)
+    if proto is None:
+        _graph_error(args.file, "unknown-protocol", f"{args.file} declares no protocol '{name}'",
+                     did_you_mean(name, protocols) or (
+                         "its protocols: " + ", ".join(protocols) if protocols
+                         else "it declares none (and imports none)"))
+    role = role or next(iter(proto.roles))
+    if role not in proto.roles:
+        _graph_error(args.file, "unknown-role", f"protocol '{name}' has no role '{role}'",
+                     did_you_mean(role, proto.roles) or "its roles: " + ", ".join(proto.roles))
+    return graphs.protocol_graph(proto, role)
 
 
 def _cmd_primitives(args: argparse.Namespace) -> int:
@@ -550,6 +594,14 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--workers", type=int, default=None, help="default: one per core")
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=_cmd_bench_sweep)
+    b = bsub.add_parser("sim", help="whole simulation: speed, where the time goes, floors")
+    b.add_argument("--quick", action="store_true",
+                   help="4 and 10 robots, 3 simulated s each (a smoke run)")
+    b.add_argument("--robots", type=_robot_counts, default=None, metavar="N,N",
+                   help="team sizes (default 4,10,100,1000)")
+    b.add_argument("--json", action="store_true")
+    b.add_argument("--seed", type=int, default=1)
+    b.set_defaults(func=_cmd_bench_sim)
 
     p = sub.add_parser("run", help="run a scenario on the pymunk simulator")
     p.add_argument("scenario", metavar="SCENARIO", help="a scenario file (kind: scenario)")
@@ -594,6 +646,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="draw the compiled py_trees tree of a robot: for a scenario, NAME "
                         "is one of its robot types or robot ids (checked); for a rule "
                         "file, the label of the tree's root")
+    p.add_argument("--protocol", metavar="NAME[:ROLE]", default=None,
+                   help="draw one role of a protocol (protocols:) as an automaton; the "
+                        "first role by default")
     p.add_argument("--title", default=None)
     p.set_defaults(func=_cmd_graph)
 

@@ -364,3 +364,23 @@ def test_a_message_a_tree_sends_is_not_never_sent(tmp_path: Path) -> None:
         check_rules(path, sink)
         codes[name] = [d.code for d in sink.items]
     assert codes == {"sent": [], "unsent": ["protocol-never-sent"]}
+
+
+def test_a_protocol_role_is_drawn_as_an_automaton(tmp_path: Path) -> None:
+    from helpers import run_cli
+
+    from mapfocus.viz.graphs import protocol_graph
+
+    g = protocol_graph(RECRUIT, "volunteer")
+    assert g.graph["initial"] == "free" and set(g.nodes) == {"free", "waiting", "committed"}
+    assert ("waiting", "committed") in g.edges()
+    # the role's `any: input quit` is listed where no own transition shadows it
+    assert "input quit -> free" in g.nodes["committed"]["behaviours"]
+    for out in ("v.png", "v.dot"):
+        done = run_cli("graph", str(RECRUIT_FILE), "--protocol", "recruit:volunteer",
+                       "-o", str(tmp_path / out), cwd=ROOT)
+        assert done.returncode == 0, done.stderr
+    assert "committed" in (tmp_path / "v.dot").read_text()
+    bad = run_cli("graph", str(RECRUIT_FILE), "--protocol", "recruit:leader", "-o",
+                  str(tmp_path / "x.png"), cwd=ROOT)
+    assert bad.returncode == 1 and "unknown-role" in bad.stderr and "Traceback" not in bad.stderr

@@ -106,8 +106,9 @@ Checks (``mapfocus validate``): unknown states, messages, fields, roles and
 parameters; every field of a sent message given, with its type; and the
 obvious deadlocks: a state other than the initial one with no way out
 (``protocol-no-exit``), a message waited for that no role of any protocol
-and no ``send`` action of a behaviour sends (``protocol-never-sent``); a partner state without ``silence:`` waits
-forever for a lost mate (a warning, ``protocol-no-silence``).
+and no ``send`` action of a behaviour sends (``protocol-never-sent``); a
+partner state without ``silence:`` waits forever for a lost mate (a warning,
+``protocol-no-silence``).
 
 >>> from mapfocus.lang.yamlsource import load_yaml_text
 >>> sink = Diagnostics()

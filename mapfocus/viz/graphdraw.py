@@ -129,6 +129,8 @@ def _check_kind(graph: nx.Graph, kind: str) -> None:
 def _default_title(graph: nx.Graph, kind: str) -> str:
     if kind == "behaviours":
         return "Behaviours: HLBs, CBs and LLBs"
+    if kind == "fsa" and "protocol" in graph.graph:
+        return f"Protocol {graph.graph['protocol']}, role {graph.graph.get('role', '')}"
     if kind == "fsa":
         return "Selector automaton"
     root = graph.graph.get("root", "0")

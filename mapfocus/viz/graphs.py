@@ -42,6 +42,7 @@ import networkx as nx
 from mapfocus.diagnostics import Mark
 from mapfocus.lang import treespec as spec
 from mapfocus.lang.behaviourfiles import BehaviourDef, BehaviourSet
+from mapfocus.lang.protocolspec import ProtocolDef, Transition
 from mapfocus.lang.selector import SelectorSpec, State
 
 __all__ = [
@@ -50,6 +51,7 @@ __all__ = [
     "behaviour_graph",
     "fsa_graph",
     "graphml_safe",
+    "protocol_graph",
     "shorten",
     "to_dot",
     "to_json",
@@ -180,6 +182,66 @@ def fsa_graph(selector: SelectorSpec) -> nx.MultiDiGraph:
                            expression=str(getattr(t.when.condition, "text", t.when.label)),
                            order=order, **_where(t.mark))
     return g
+
+
+def protocol_graph(protocol: ProtocolDef, role: str) -> nx.MultiDiGraph:
+    """One role of a protocol as an automaton, drawn like the Selector's FSA.
+
+    A state node lists its transitions, in the order they are tried (the
+    role's ``any:`` ones last): ``behaviours`` holds each one's trigger and
+    where it goes (``after $call_timeout -> calling``), ``guards`` its guard.
+    An edge per transition that changes state (``goto``) has ``label`` (the
+    trigger) and ``order``; ``final`` marks a state that ``aborts`` the CB.
+
+    >>> from mapfocus.lang.rules import load_rules
+    >>> p = load_rules("behaviours/recruit.yaml").behaviours.protocols["recruit"]
+    >>> g = protocol_graph(p, "caller")
+    >>> g.graph["initial"], sorted(g.nodes)
+    ('idle', ['backoff', 'calling', 'confirmed', 'idle'])
+    >>> g.nodes["calling"]["behaviours"][0]
+    'after $answer_window (award) -> confirmed'
+    """
+    spec_ = protocol.roles[role]
+    g = nx.MultiDiGraph(kind="fsa", initial=spec_.initial, protocol=protocol.name, role=role)
+    for st in spec_.states.values():
+        ts = _effective(st.on, spec_.any)
+        g.add_node(st.name, label=st.name, initial=st.name == spec_.initial, final=st.aborts,
+                   behaviours=[_trigger(t) + (f" -> {t.goto}" if t.goto else "") for t in ts],
+                   guards=["" if t.guard is None else t.guard.text for t in ts],
+                   partner=st.partner, **_where(st.mark))
+    for st in spec_.states.values():
+        for order, t in enumerate(_effective(st.on, spec_.any)):
+            if t.goto is not None and t.goto in spec_.states and t.goto != st.name:
+                g.add_edge(st.name, t.goto, label=shorten(_trigger(t), 30),
+                           condition="" if t.guard is None else t.guard.text, order=order,
+                           **_where(t.mark))
+    return g
+
+
+def _effective(own: list[Transition], anywhere: list[Transition]) -> list[Transition]:
+    """A state's transitions, then the role's ``any:`` ones it does not shadow
+    (an input its own unguarded transition takes first)."""
+    taken = {t.name for t in own if t.trigger == "input" and t.guard is None}
+    return [*own, *(t for t in anywhere if not (t.trigger == "input" and t.name in taken))]
+
+
+def _trigger(t: Transition) -> str:
+    """A transition's trigger as written: ``message confirm``, ``after $x``, ..."""
+    def time(value: float | str | None) -> str:
+        return f"${value}" if isinstance(value, str) else f"{value:g}" if value is not None \
+            else ""
+
+    if t.trigger == "input":
+        text = f"input {t.name}"
+    elif t.trigger == "message":
+        text = "message " + "|".join(t.kinds) + ("" if t.sender == "any" else f" from {t.sender}")
+    elif t.trigger == "when":
+        text = "when"
+    else:
+        text = f"{t.trigger} {time(t.time)}"
+    if t.awards:
+        text += " (award)"
+    return text
 
 
 def _state_attrs(s: State, *, initial: bool) -> dict[str, Any]:
