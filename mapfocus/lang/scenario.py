@@ -158,6 +158,28 @@ class RadioSpec:
 
 
 @dataclass(frozen=True)
+class ControlSpec:
+    """How often a robot's mind runs, in simulated seconds: ``decide`` (its
+    Selector), ``tick`` (its behaviour tree) and ``focus`` (its Map Focuser
+    refocuses). None: deciding and ticking at every physics step (``dt``),
+    refocusing every 0.05 s. Each is a whole number of physics steps, at
+    least one (``mapfocus validate`` checks it: ``control-period``).
+
+    >>> ControlSpec(decide=0.1).steps(0.05)
+    (2, 1)
+    """
+
+    decide: float | None = None
+    tick: float | None = None
+    focus: float | None = None
+
+    def steps(self, dt: float) -> tuple[int, int]:
+        """Physics steps between two decisions, and between two ticks."""
+        return (1 if self.decide is None else max(1, round(self.decide / dt)),
+                1 if self.tick is None else max(1, round(self.tick / dt)))
+
+
+@dataclass(frozen=True)
 class RobotType:
     """One kind of robot: body, drive, sensors and the rule set it runs
     (``rules`` None: the scenario's). ``avoidance`` is the clearance (m) under
@@ -179,6 +201,7 @@ class RobotType:
     gripper: GripperSpec | None = field(default_factory=GripperSpec)
     range: RangeSpec = field(default_factory=RangeSpec)
     camera: CameraSpec | None = field(default_factory=CameraSpec)
+    control: ControlSpec = field(default_factory=ControlSpec)
 
     @property
     def capabilities(self) -> tuple[str, ...]:
@@ -520,6 +543,14 @@ _SENSORS = Map({"gps": Field(_GPS),
                 "range": Field(_RANGE),
                 "camera": Field(_or_none(_CAMERA, "camera"),
                                 doc="'none': the type sees nothing")}, name="sensors")
+_CONTROL = Map({
+    "decide": Field(OneOf(Null, _POSITIVE), default=None,
+                    doc="s between two decisions of the Selector; null: every physics step"),
+    "tick": Field(OneOf(Null, _POSITIVE), default=None,
+                  doc="s between two ticks of the behaviour tree; null: every physics step"),
+    "focus": Field(OneOf(Null, _POSITIVE), default=None,
+                   doc="s between two passes of the Map Focuser; null: 0.05"),
+}, name="control", doc="how often the robot decides, ticks and refocuses: whole physics steps")
 _ROBOT_TYPE = Map({
     "radius": Field(_POSITIVE, default=_RT.radius, doc="m"),
     "mass": Field(_POSITIVE, default=_RT.mass, doc="kg"),
@@ -530,6 +561,7 @@ _ROBOT_TYPE = Map({
     "rules": Field(Str(), doc="the rule file robots of this type run, relative to the "
                               "scenario file; omitted: the scenario's"),
     "sensors": Field(_SENSORS),
+    "control": Field(_CONTROL),
 }, name="robot type")
 _MEMBER = Map({
     "id": Field(_NAME, required=True, doc="unique; not 'home' nor an item id (i<k>)"),
@@ -695,6 +727,28 @@ class _Checker:
                       arena[:2] if arena is not None else None)
         self.rules()
         self.carry_rule()
+        self.control_periods()
+
+    def control_periods(self) -> None:
+        """Each robot type's control periods are whole numbers of physics steps."""
+        dt = self.v.get("dt", _SC.dt)
+        types = _get(self.v, "robot_types")
+        if not isinstance(dt, float | int) or not isinstance(types, dict):
+            return
+        for name, t in types.items():
+            control = t.get("control") if isinstance(t, dict) else None
+            if not isinstance(control, dict):
+                continue
+            for key, period in control.items():
+                if not isinstance(period, float | int) or isinstance(period, bool):
+                    continue
+                steps = period / dt
+                if steps < 1 - 1e-9 or abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
+                    self.error(("robot_types", name, "control", key), "control-period",
+                               f"control.{key} is {period:g} s, but a robot acts between "
+                               f"physics steps (dt = {dt:g} s): it must be a whole number of "
+                               "them, at least one",
+                               hint=f"e.g. {dt:g}, {2 * dt:g} or {4 * dt:g}")
 
     # -- arena and items ------------------------------------------------------
 
@@ -1049,7 +1103,8 @@ def _build(path: str, v: dict[str, Any]) -> Scenario:
             gps=GpsSpec(**sensors.get("gps", {})),
             gripper=None if gripper_v is None else GripperSpec(**gripper_v),
             range=RangeSpec(**sensors.get("range", {})),
-            camera=None if camera_v is None else CameraSpec(**camera))
+            camera=None if camera_v is None else CameraSpec(**camera),
+            control=ControlSpec(**t.get("control", {})))
     team_v = v.get("team", {})
     if team_v.get("members") is not None:
         members = tuple(RobotEntry(m["id"], m["type"],

@@ -56,6 +56,7 @@ from mapfocus.focus.config import FocusConfig
 from mapfocus.focus.focuser import MapFocuser
 from mapfocus.lang.plugins import Plugins
 from mapfocus.lang.rules import RuleSet
+from mapfocus.lang.scenario import ControlSpec
 from mapfocus.lang.selector import Decision
 from mapfocus.model.focusedmap import FocusedMap
 from mapfocus.model.modeler import SensorProcessor, WorldModeler
@@ -187,6 +188,9 @@ class TeamOptions:
     avoidance: Mapping[str, Avoidance] = field(default_factory=dict, hash=False)
     lean: bool = True
     compute_rate: float | None = None
+    #: By robot id: physics steps between two decisions and between two ticks,
+    #: and the focuser's period (robots left out: every step, ``focuser_period``).
+    control: Mapping[str, tuple[int, int, float]] = field(default_factory=dict, hash=False)
 
     @classmethod
     def for_scenario(cls, scenario: Scenario) -> TeamOptions:
@@ -194,13 +198,18 @@ class TeamOptions:
         the ablation's exempt types, each robot type's avoidance clearance,
         the computing rate."""
         avoidance = {}
+        control: dict[str, tuple[int, int, float]] = {}
         for entry in scenario.robots():
             kind = scenario.robot_types[entry.type]
             if kind.avoidance > 0:
                 avoidance[entry.id] = Avoidance(kind.radius, kind.avoidance)
+            c = kind.control
+            if c != ControlSpec():
+                control[entry.id] = (*c.steps(scenario.dt),
+                                     cls.focuser_period if c.focus is None else c.focus)
         return cls(focus_on=scenario.focus.enabled, strength=scenario.focus.strength,
                    exempt=frozenset(scenario.ablation.focus_exempt), avoidance=avoidance,
-                   compute_rate=scenario.compute.rate)
+                   compute_rate=scenario.compute.rate, control=control)
 
     def focus_for(self, rules: RuleSet) -> FocusConfig:
         """The focus a robot running ``rules`` gets."""
@@ -240,6 +249,11 @@ class Team(Generic[W]):
     compute_rate: float | None = None
     #: Each robot's decision in the making: (decision, time it is done).
     pending: dict[str, tuple[Decision, float]] = field(default_factory=dict)
+    #: By robot id: physics steps between two decisions and between two ticks
+    #: (:class:`~mapfocus.lang.scenario.ControlSpec`); robots left out: every step.
+    rates: dict[str, tuple[int, int]] = field(default_factory=dict)
+    #: Physics steps taken so far (what the rates count).
+    steps: int = 0
 
     @property
     def brains(self) -> dict[str, RobotBrain]:
@@ -263,7 +277,8 @@ class Team(Generic[W]):
             own = rules if isinstance(rules, RuleSet) else rules[rid]
             members[rid] = _member(own, world.robot(rid), k, seed=seed, options=opts,
                                    runtime_factory=runtime_factory, plugins=plugins)
-        return cls(world, members, compute_rate=opts.compute_rate)
+        rates = {rid: (c[0], c[1]) for rid, c in opts.control.items() if rid in members}
+        return cls(world, members, compute_rate=opts.compute_rate, rates=rates)
 
     def step(self) -> list[tuple[str, Decision]]:
         """Sense and focus up to now, decide and tick every robot, move the world;
@@ -272,16 +287,31 @@ class Team(Generic[W]):
         for m in self.members.values():
             m.runtime.run_until(t + 1e-9)
         decided: list[tuple[str, Decision]] = []
+        k = self.steps
         for rid, m in self.members.items():
-            decision = m.brain.step() if self.compute_rate is None else self._bounded(rid, m, t)
+            rate = self.rates.get(rid)
+            deciding, ticking = (True, True) if rate is None else (k % rate[0] == 0,
+                                                                   k % rate[1] == 0)
+            if self.compute_rate is not None:
+                decision = self._bounded(rid, m, t, deciding=deciding, ticking=ticking)
+            elif deciding and ticking:
+                decision = m.brain.step()
+            else:
+                decision = m.brain.decide() if deciding else None
+                if decision is not None:
+                    m.brain.commit(decision)
+                if ticking:
+                    m.brain.tick()
             if decision is not None:
                 decided.append((rid, decision))
                 if self.record:
                     self.decisions.append((t, rid, decision))
         self.world.step()
+        self.steps = k + 1
         return decided
 
-    def _bounded(self, rid: str, m: Member, t: float) -> Decision | None:
+    def _bounded(self, rid: str, m: Member, t: float, *, deciding: bool = True,
+                 ticking: bool = True) -> Decision | None:
         """Commit the decision in the making once its work is done, start the
         next one at once, and tick; the decision committed now, if any."""
         assert self.compute_rate is not None
@@ -291,7 +321,7 @@ class Team(Generic[W]):
             m.brain.commit(pending[0])
             committed, pending = pending[0], None
             del self.pending[rid]
-        if pending is None:
+        if pending is None and deciding:
             decision = m.brain.decide()
             done = t + decision.work / self.compute_rate
             if done <= t + 1e-9:  # no work: committed at once
@@ -299,7 +329,8 @@ class Team(Generic[W]):
                 committed = decision
             else:
                 self.pending[rid] = (decision, done)
-        m.brain.tick()
+        if ticking:
+            m.brain.tick()
         return committed
 
     def run(self, steps: int) -> None:
@@ -338,7 +369,8 @@ def _member(rules: RuleSet, robot: RobotAdapter, k: int, *, seed: int, options: 
     ctx = RobotContext(rid, adapter, focused, np.random.default_rng([seed, k]))
     # ctx.state includes the partner the handshake set: partner metrics see it.
     focuser = MapFocuser(modeler.view, options.focus_for(rules), ctx.state,
-                         period=options.focuser_period, name=f"focuser-{rid}",
+                         period=options.control[rid][2] if rid in options.control
+                         else options.focuser_period, name=f"focuser-{rid}",
                          focused_map=focused)
     runtime = runtime_factory(modeler, robot.sensors(), [focuser])
     return Member(modeler, focuser, runtime, ctx,
