@@ -105,8 +105,10 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from mapfocus.bench import focus as bench_focus
 
-    sizes: dict[str, int] = (
-        {"m_full": 20_000, "m_small": 2_000, "m_large": 50_000, "repeats": 5} if args.quick else {}
+    # --quick keeps every map size of the small-map workload, with a few passes.
+    sizes: dict[str, Any] = (
+        {"m_full": 20_000, "m_small": 2_000, "m_large": 50_000, "repeats": 5,
+         "small_passes": 3} if args.quick else {}
     )
     result = bench_focus.run(seed=args.seed, **sizes)
     if args.json:
@@ -579,7 +581,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("bench", help="benchmarks, side by side with their baselines")
     bsub = p.add_subparsers(dest="bench", required=True, metavar="BENCH")
-    b = bsub.add_parser("focus", help="Map Focuser: full pass, refocus, memory")
+    b = bsub.add_parser("focus", help="Map Focuser: full pass, refocus, memory, small maps")
     b.add_argument("--quick", action="store_true", help="small sizes (a smoke run)")
     b.add_argument("--json", action="store_true")
     b.add_argument("--seed", type=int, default=7)

@@ -19,9 +19,16 @@ def test_bench_focus_reports_all_figures(capsys: pytest.CaptureFixture[str]) -> 
         assert figures[key] > 0
     # the focused map at the end: items within 1.5 m plus the 100 EveryWhere messages
     assert figures["focused_size_large"] >= 100
+    # the small-map workload, every size even with --quick
+    rows = figures["small_maps"]
+    assert [r["n_objects"] for r in rows] == [20, 50, 100, 200]
+    for r in rows:
+        assert r["robots"] == 100 and r["masks_checked"] == 100 * 4
+        for key in ("refocus_us", "full_pass_us", "python_us", "batched_us"):
+            assert r[key] > 0
 
 
 def test_bench_report_judges_only_at_the_target_sizes() -> None:
-    r = bench_focus.run(m_full=2_000, m_small=1_000, m_large=3_000, repeats=2)
+    r = bench_focus.run(m_full=2_000, m_small=1_000, m_large=3_000, repeats=2, small_sizes=())
     text = bench_focus.report(r)
     assert "not judged" in text and "MISSED" not in text

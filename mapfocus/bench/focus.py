@@ -16,7 +16,12 @@ Measured, each as the median of repeats:
    and the 1M/10k ratio (the writer's cost of applying the K changes is
    reported separately: it is the World Modeler's, not the focuser's);
 3. memory per object of the world model (and of the Map Focuser's own state)
-   at ``M = 1M``, by tracemalloc.
+   at ``M = 1M``, by tracemalloc;
+4. the small-map workload a team runs (:mod:`mapfocus.bench.smallmaps`): 100
+   robots, each refocusing its own world model of 20-200 objects with the
+   shipped metrics, per robot-pass: the per-robot Map Focuser (incremental and
+   full), the plain-Python reference, and the floor of a batched design (one
+   numpy pass over every robot's objects), whose masks are asserted equal.
 """
 
 from __future__ import annotations
@@ -27,11 +32,12 @@ import statistics
 import time
 import tracemalloc
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
 
+from mapfocus.bench import smallmaps
 from mapfocus.focus.config import FocusConfig
 from mapfocus.focus.focuser import MapFocuser
 from mapfocus.focus.metrics import EverywhereMetric, Radius
@@ -78,6 +84,8 @@ class FocusBenchResult:
     memory_m: int
     world_model_bytes_per_object: float
     focuser_bytes_per_object: float
+    #: One row per map size of the small-map workload (empty if not run).
+    small_maps: list[smallmaps.SmallMapCase] = field(default_factory=list)
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -226,12 +234,16 @@ def bench_memory(m: int, *, seed: int) -> tuple[float, float]:
 
 def run(*, m_full: int = 100_000, m_small: int = 10_000, m_large: int = 1_000_000,
         k: int = 100, repeats: int = 30, seed: int = 7,
-        memory_m: int | None = None) -> FocusBenchResult:
-    """Run every measurement and return the figures."""
+        memory_m: int | None = None, small_sizes: tuple[int, ...] = smallmaps.SIZES,
+        small_robots: int = smallmaps.ROBOTS, small_passes: int = 40) -> FocusBenchResult:
+    """Run every measurement and return the figures (``small_sizes=()`` skips the
+    small-map workload)."""
     full, loop, floor = bench_full_pass(m_full, seed=seed, repeats=repeats)
     small, _, _ = bench_refocus(m_small, k=k, seed=seed, repeats=repeats)
     large, writer, fsize = bench_refocus(m_large, k=k, seed=seed, repeats=repeats)
     mem_model, mem_mirror = bench_memory(memory_m or m_large, seed=seed)
+    small_maps = smallmaps.run(sizes=small_sizes, robots=small_robots, passes=small_passes,
+                               seed=seed)
     return FocusBenchResult(
         m_full=m_full, full_pass_s=full, python_loop_s=loop, numpy_floor_s=floor,
         speedup_vs_python=loop / full, ratio_to_floor=full / floor, k_changed=k,
@@ -240,7 +252,7 @@ def run(*, m_full: int = 100_000, m_small: int = 10_000, m_large: int = 1_000_00
         refocus_us_per_change_small=small / k * 1e6, refocus_us_per_change_large=large / k * 1e6,
         writer_us_per_change_large=writer / k * 1e6, focused_size_large=fsize,
         memory_m=memory_m or m_large, world_model_bytes_per_object=mem_model,
-        focuser_bytes_per_object=mem_mirror,
+        focuser_bytes_per_object=mem_mirror, small_maps=small_maps,
     )
 
 
@@ -276,4 +288,6 @@ def report(r: FocusBenchResult) -> str:
         f"  world model               {r.world_model_bytes_per_object:9.0f} B/object",
         f"  Map Focuser state         {r.focuser_bytes_per_object:9.0f} B/object",
     ]
+    if r.small_maps:
+        lines.append(smallmaps.report(r.small_maps))
     return "\n".join(lines)
