@@ -65,6 +65,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
+from mapfocus.errors import MapFocusError
 from mapfocus.focus.config import FocusConfig
 from mapfocus.focus.focuser import MapFocuser
 from mapfocus.focus.metrics import (
@@ -119,7 +120,7 @@ IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
 
 
-class UnsupportedMetricError(Exception):
+class UnsupportedMetricError(MapFocusError):
     """A metric the batched prototype does not implement."""
 
 

@@ -98,8 +98,9 @@ States
 Roles
     ``offers: {message: K, keep: T}`` keeps, per sender, its newest message
     of kind K heard less than T seconds ago and newer than any conversation
-    joined from it: the options of ``protocol_answer`` (and of the
-    Selector's ``choose:`` game). ``bid: EXPR`` says how well I fit an offer
+    joined from it: what ``protocol_answer`` answers (the offer the
+    Selector's ``choose:`` game chose among its own options, or the one the
+    game among the mates in view gives me). ``bid: EXPR`` says how well I fit an offer
     (``msg`` is the offer); ``protocol_answer`` passes it as ``msg.bid``.
 
 Checks (``mapfocus validate``): unknown states, messages, fields, roles and
