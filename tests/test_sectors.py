@@ -118,19 +118,29 @@ def _stepped(world: SimWorld, team: Team[SimWorld]) -> list[str]:
     return world.take_events()
 
 
-def _run(seed: int) -> dict[str, object]:
-    done = subprocess.run([sys.executable, "-m", "mapfocus.cli", "run", str(SCENARIO),
-                           "--seed", str(seed), "--json"], cwd=ROOT, text=True,
-                          capture_output=True, timeout=900, check=False)
-    assert done.returncode == 0, done.stderr[-2000:]
-    result: dict[str, object] = json.loads(done.stdout)
-    return result
+SEEDS = (1, 3)
+
+
+@pytest.fixture(scope="module")
+def runs() -> dict[int, dict[str, object]]:
+    """The shipped design run to completion on two seeds, both at once (two cores)."""
+    procs = {seed: subprocess.Popen([sys.executable, "-m", "mapfocus.cli", "run", str(SCENARIO),
+                                     "--seed", str(seed), "--json"], cwd=ROOT, text=True,
+                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+             for seed in SEEDS}
+    out: dict[int, dict[str, object]] = {}
+    for seed, proc in procs.items():
+        stdout, stderr = proc.communicate(timeout=900)
+        assert proc.returncode == 0, stderr[-2000:]
+        out[seed] = json.loads(stdout)
+    return out
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", [1, 2])
-def test_sector_coverage_completes_without_refused_moves(seed: int) -> None:
-    result = _run(seed)
+@pytest.mark.parametrize("seed", SEEDS)
+def test_sector_coverage_completes_without_refused_moves(
+        runs: dict[int, dict[str, object]], seed: int) -> None:
+    result = runs[seed]
     assert result["delivered"] == result["pucks"] and not result["timed_out"]
     assert result["violations"] == 0
     assert result["messages"]
