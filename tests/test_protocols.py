@@ -16,10 +16,7 @@ from __future__ import annotations
 
 import ast
 import json
-import os
-import subprocess
-import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -309,26 +306,16 @@ def test_an_import_contract_keeps_the_reference_out_of_the_runtime() -> None:
     assert '"mapfocus.testing.handshake"' in text
 
 
-_UNIMPORTABLE = """
-import sys
-sys.modules["mapfocus.testing.handshake"] = None  # importing it now raises ImportError
-from mapfocus.cli import main
-code = main(["run", "scenarios/foraging.yaml", "--robots", "4", "--seed", "1", "--json"])
-assert "mapfocus.testing.handshake" not in [m for m in sys.modules if sys.modules[m]]
-sys.exit(code)
-"""
-
-
 @pytest.mark.slow
-def test_foraging_runs_to_the_same_trace_without_the_reference() -> None:
-    done = subprocess.run([sys.executable, "-c", _UNIMPORTABLE], cwd=ROOT, text=True,
-                          capture_output=True, timeout=600,
-                          env={**os.environ, "PYTHONHASHSEED": "0"})
-    assert done.returncode == 0, done.stderr[-2000:]
-    result = json.loads(done.stdout)
+def test_foraging_runs_to_the_same_trace_without_the_reference(
+        early_run: Callable[[str], tuple[int, str, str]]) -> None:
+    """The foraging example, with mapfocus.testing.handshake unimportable (the run
+    is started as the suite begins, tests/conftest.py): the same trace."""
+    code, out, err = early_run("foraging-without-reference")
+    assert code == 0, err[-2000:]
+    result = json.loads(out)
     assert result["trace_sha256"] == FORAGING_SHA
     assert result["delivered"] == 10 and result["violations"] == 0
-
 
 
 _WAITS_FOR_PING = """version: 1

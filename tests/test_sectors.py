@@ -9,8 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import subprocess
-import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -121,26 +120,14 @@ def _stepped(world: SimWorld, team: Team[SimWorld]) -> list[str]:
 SEEDS = (1, 3)
 
 
-@pytest.fixture(scope="module")
-def runs() -> dict[int, dict[str, object]]:
-    """The shipped design run to completion on two seeds, both at once (two cores)."""
-    procs = {seed: subprocess.Popen([sys.executable, "-m", "mapfocus.cli", "run", str(SCENARIO),
-                                     "--seed", str(seed), "--json"], cwd=ROOT, text=True,
-                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-             for seed in SEEDS}
-    out: dict[int, dict[str, object]] = {}
-    for seed, proc in procs.items():
-        stdout, stderr = proc.communicate(timeout=900)
-        assert proc.returncode == 0, stderr[-2000:]
-        out[seed] = json.loads(stdout)
-    return out
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", SEEDS)
 def test_sector_coverage_completes_without_refused_moves(
-        runs: dict[int, dict[str, object]], seed: int) -> None:
-    result = runs[seed]
+        early_run: Callable[[str], tuple[int, str, str]], seed: int) -> None:
+    """Run to completion (started as the suite begins, tests/conftest.py)."""
+    code, out, err = early_run(f"sectors-{seed}")
+    assert code == 0, err[-2000:]
+    result = json.loads(out)
     assert result["delivered"] == result["pucks"] and not result["timed_out"]
     assert result["violations"] == 0
     assert result["messages"]
