@@ -88,3 +88,11 @@ def early_run() -> Callable[[str], tuple[int, str, str]]:
         return done[name]
 
     return result
+
+
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    """Runs whose test never came (a stopped or filtered session) end with it."""
+    for proc in _started.values():
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
