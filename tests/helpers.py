@@ -34,6 +34,7 @@ import os
 import subprocess
 import sys
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 __all__ = ["UPDATE_GOLDEN", "golden_file", "parse_golden", "run_cli"]
@@ -90,6 +91,32 @@ def rule_file_diagnostics(corpus: Path, case: str) -> list[str]:
     check_rules(corpus / case, sink)
     prefix = f"{corpus}/"
     return [d.format().replace(prefix, "") for d in sink.sorted()]
+
+
+@dataclass(frozen=True)
+class RuleCorpus:
+    """A folder of wrong rule files (``tests/data/NAME``), one mistake each, and
+    their golden diagnostics (``expected.txt`` there)."""
+
+    folder: Path
+    cases: list[str]
+    golden: Callable[[], dict[str, list[str]]]
+
+    def diagnostics(self, case: str) -> list[str]:
+        return rule_file_diagnostics(self.folder, case)
+
+
+def rule_corpus(name: str, test_file: str) -> RuleCorpus:
+    """The corpus ``tests/data/NAME``, whose golden file ``test_file`` keeps."""
+    folder = Path(__file__).parent / "data" / name
+    cases = sorted(p.name for p in folder.glob("*.yaml"))
+    header = [
+        f"# Expected output of validating each file of tests/data/{name} on its own",
+        "# (Diagnostic.format(), paths relative to that folder); regenerate with",
+        f"# MAPFOCUS_UPDATE_GOLDEN=1 python -m pytest {test_file} -k golden",
+    ]
+    return RuleCorpus(folder, cases, golden_file(
+        folder / "expected.txt", header, cases, lambda case: rule_file_diagnostics(folder, case)))
 
 
 def run_cli(*args: str, cwd: Path, timeout: float = 60) -> subprocess.CompletedProcess[str]:

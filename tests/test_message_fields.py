@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from helpers import golden_file, rule_file_diagnostics
+from helpers import rule_corpus
 
 from mapfocus.errors import ConfigError
 from mapfocus.lang.rules import load_rules, load_rules_text
@@ -187,20 +187,11 @@ def test_message_fields_are_attributes_of_communication_objects() -> None:
 
 
 # -- the corpus: one mistake per file, its located diagnostics golden ---------------------------
-CORPUS = Path(__file__).parent / "data" / "messages"
-CASES = sorted(p.name for p in CORPUS.glob("*.yaml"))
-HEADER = [
-    "# Expected output of validating each file of tests/data/messages on its own",
-    "# (Diagnostic.format(), paths relative to that folder); regenerate with",
-    "# MAPFOCUS_UPDATE_GOLDEN=1 python -m pytest tests/test_message_fields.py -k golden",
-]
+_CORPUS = rule_corpus("messages", "tests/test_message_fields.py")
+CORPUS, CASES = _CORPUS.folder, _CORPUS.cases
 
 
-def _diagnostics(case: str) -> list[str]:
-    return rule_file_diagnostics(CORPUS, case)
-
-
-_golden = golden_file(CORPUS / "expected.txt", HEADER, CASES, _diagnostics)
+_diagnostics, _golden = _CORPUS.diagnostics, _CORPUS.golden
 
 
 @pytest.mark.parametrize("case", CASES)

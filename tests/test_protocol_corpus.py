@@ -15,20 +15,15 @@ import re
 from pathlib import Path
 
 import pytest
-from helpers import golden_file, rule_file_diagnostics
+from helpers import rule_corpus
 
 from mapfocus.cli import main
 from mapfocus.diagnostics import Diagnostics
 from mapfocus.lang.rules import check_rules
 
 ROOT = Path(__file__).resolve().parents[1]
-CORPUS = Path(__file__).parent / "data" / "protocols"
-CASES = sorted(p.name for p in CORPUS.glob("*.yaml"))
-HEADER = [
-    "# Expected output of validating each file of tests/data/protocols on its own",
-    "# (Diagnostic.format(), paths relative to that folder); regenerate with",
-    "# MAPFOCUS_UPDATE_GOLDEN=1 python -m pytest tests/test_protocol_corpus.py -k golden",
-]
+_CORPUS = rule_corpus("protocols", "tests/test_protocol_corpus.py")
+CORPUS, CASES = _CORPUS.folder, _CORPUS.cases
 #: The sources whose protocol diagnostics the corpus must cover.
 SOURCES = (ROOT / "mapfocus" / "lang" / "protocolspec.py",
            ROOT / "mapfocus" / "lang" / "behaviourfiles.py")
@@ -50,11 +45,7 @@ MORE_THAN_ONE = {
 _CODE = re.compile(r"(?:error|warning)\[([a-z-]+)\]")
 
 
-def _diagnostics(case: str) -> list[str]:
-    return rule_file_diagnostics(CORPUS, case)
-
-
-_golden = golden_file(CORPUS / "expected.txt", HEADER, CASES, _diagnostics)
+_diagnostics, _golden = _CORPUS.diagnostics, _CORPUS.golden
 
 
 def _codes(lines: list[str]) -> list[str]:

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from helpers import golden_file, rule_file_diagnostics
+from helpers import rule_corpus
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -38,13 +38,8 @@ from mapfocus.robot.team import Team
 from mapfocus.sim.kinematic import HomeArea, RobotSpec, ScriptedWorld
 
 ROOT = Path(__file__).resolve().parents[1]
-CORPUS = Path(__file__).parent / "data" / "variables"
-CASES = sorted(p.name for p in CORPUS.glob("*.yaml"))
-HEADER = [
-    "# Expected output of validating each file of tests/data/variables on its own",
-    "# (Diagnostic.format(), paths relative to that folder); regenerate with",
-    "# MAPFOCUS_UPDATE_GOLDEN=1 python -m pytest tests/test_variables.py -k golden",
-]
+_CORPUS = rule_corpus("variables", "tests/test_variables.py")
+CORPUS, CASES = _CORPUS.folder, _CORPUS.cases
 
 
 # -- selections in the condition language -------------------------------------------------------
@@ -172,11 +167,7 @@ def test_undeclared_variables_are_still_an_error_without_a_variables_section() -
 
 
 # -- the corpus ---------------------------------------------------------------------------------
-def _diagnostics(case: str) -> list[str]:
-    return rule_file_diagnostics(CORPUS, case)
-
-
-_golden = golden_file(CORPUS / "expected.txt", HEADER, CASES, _diagnostics)
+_diagnostics, _golden = _CORPUS.diagnostics, _CORPUS.golden
 
 
 @pytest.mark.parametrize("case", CASES)

@@ -455,11 +455,8 @@ def _protocol(name: str, body: Node, path: str, mark: Mark, where: str,
         sink.error(body.mark, "type", f"protocol '{name}' is a mapping", key_path=where)
         return None
     check_keys(body, PROTOCOL, sink, where)
-    conv = _word(body.get("conversation"), f"{where}.conversation", sink)
-    if body.get("conversation") is None:
-        sink.error(body.mark, "missing-key",
-                   f"protocol '{name}' needs 'conversation: FIELD' (the field every message "
-                   "of it carries)", key_path=f"{where}.conversation")
+    conv = _required_word(body, "conversation", f"protocol '{name}' needs 'conversation: "
+                          "FIELD' (the field every message of it carries)", where, sink)
     params: dict[str, float] = {}
     pnode = body.get("params")
     if pnode is not None:
@@ -506,10 +503,8 @@ def _role(name: str, body: Node, mark: Mark, where: str, sink: Diagnostics) -> R
         return None
     check_keys(body, ROLE, sink, where)
     init_node = body.get("initial")
-    initial = _word(init_node, f"{where}.initial", sink)
-    if init_node is None:
-        sink.error(body.mark, "missing-key", f"role '{name}' needs 'initial: STATE'",
-                   key_path=f"{where}.initial")
+    initial = _required_word(body, "initial", f"role '{name}' needs 'initial: STATE'", where,
+                             sink)
     states = _entries(body, "states", f"role '{name}' needs 'states:' (state name -> "
                       "transitions)", _state, where, sink)
     role = RoleSpec(name, mark, initial or "", _at(init_node, body), states,
@@ -671,10 +666,8 @@ def _send(body: Node, mark: Mark, where: str, sink: Diagnostics) -> Send | None:
                    key_path=where)
         return None
     check_keys(body, SEND, sink, where)
-    kind = _word(body.get("message"), f"{where}.message", sink)
-    if body.get("message") is None:
-        sink.error(body.mark, "missing-key", "say which message to send: 'message: KIND'",
-                   key_path=f"{where}.message")
+    kind = _required_word(body, "message", "say which message to send: 'message: KIND'", where,
+                          sink)
     to_node = body.get("to")
     to: str | Expr = "peer"
     if isinstance(to_node, ScalarNode) and to_node.value in RECIPIENT_WORDS:
@@ -707,10 +700,8 @@ def _award(body: Node, mark: Mark, where: str, sink: Diagnostics) -> Award | Non
                    key_path=where)
         return None
     check_keys(body, AWARD, sink, where)
-    winner = _word(body.get("winner"), f"{where}.winner", sink)
-    if body.get("winner") is None:
-        sink.error(body.mark, "missing-key", "say what the best bid gets: 'winner: KIND'",
-                   key_path=f"{where}.winner")
+    winner = _required_word(body, "winner", "say what the best bid gets: 'winner: KIND'", where,
+                            sink)
     others = _word(body.get("others"), f"{where}.others", sink)
     fields = _fields(body.get("fields"), f"{where}.fields", sink)
     return None if winner is None else Award(winner, others, fields, mark, where)
@@ -739,6 +730,16 @@ def _word(node: Node | None, where: str, sink: Diagnostics) -> str | None:
         return node.value
     sink.error(node.mark, "type", f"expected a name, got {_describe(node)}", key_path=where)
     return None
+
+
+def _required_word(body: MapNode, key: str, missing: str, where: str,
+                   sink: Diagnostics) -> str | None:
+    """The name under ``key``; ``missing`` (a ``missing-key`` error at ``body``)
+    when there is none."""
+    if body.get(key) is None:
+        sink.error(body.mark, "missing-key", missing, key_path=f"{where}.{key}")
+        return None
+    return _word(body.get(key), f"{where}.{key}", sink)
 
 
 def _kinds(node: Node | None, where: str, sink: Diagnostics) -> tuple[str, ...]:

@@ -296,18 +296,9 @@ def _merge_into(rules: RuleSet, imported: RuleSet, base: FocusConfig | None,
                 sink: Diagnostics) -> FocusConfig | None:
     """Fold an imported file into ``rules``; returns the merged focus settings."""
     _merge_types(rules.types, imported.types)
-    for name, d in imported.behaviours.defs.items():
-        other = rules.behaviours.defs.get(name)
-        if other is not None and other is not d:
-            sink.error(d.mark, "duplicate-behaviour",
-                       f"behaviour '{name}' is also defined at {other.mark}")
-        rules.behaviours.defs.setdefault(name, d)
-    for name, proto in imported.behaviours.protocols.items():
-        known = rules.behaviours.protocols.get(name)
-        if known is not None and known is not proto:
-            sink.error(proto.mark, "duplicate-protocol",
-                       f"protocol '{name}' is also declared at {known.mark}")
-        rules.behaviours.protocols.setdefault(name, proto)
+    _merge_named(rules.behaviours.defs, imported.behaviours.defs, "behaviour", "defined", sink)
+    _merge_named(rules.behaviours.protocols, imported.behaviours.protocols, "protocol",
+                 "declared", sink)
     rules.conditions.update(imported.conditions)
     merge_variables(rules.variables, imported.variables, sink)
     kept = {id(n) for n in rules.focus_nodes}  # by identity: a diamond import adds it once
@@ -318,6 +309,18 @@ def _merge_into(rules: RuleSet, imported: RuleSet, base: FocusConfig | None,
     if imported.kind != "rules":
         return base
     return imported.focus if base is None else _merge_focus(base, imported.focus)
+
+
+def _merge_named(into: dict[str, Any], other: Mapping[str, Any], what: str, verb: str,
+                 sink: Diagnostics) -> None:
+    """Add ``other``'s behaviours (or protocols) to ``into``; one of the same
+    name that is not the same object (a diamond import shares it) is an error."""
+    for name, item in other.items():
+        known = into.get(name)
+        if known is not None and known is not item:
+            sink.error(item.mark, f"duplicate-{what}",
+                       f"{what} '{name}' is also {verb} at {known.mark}")
+        into.setdefault(name, item)
 
 
 def check_semantics(rules: RuleSet, sink: Diagnostics, *, plugins: Plugins | None = None,
@@ -403,12 +406,11 @@ def _sent_by_trees(rules: RuleSet) -> set[str]:
 
     def walk(node: Node | None) -> None:
         if isinstance(node, MapNode):
-            action, with_ = node.get("action"), node.get("with")
-            if isinstance(action, ScalarNode) and action.value == "send" and \
-                    isinstance(with_, MapNode):
-                kind = with_.get("message")
-                if isinstance(kind, ScalarNode) and isinstance(kind.value, str):
-                    found.add(kind.value)
+            action = node.get("action")
+            kind = _sent_kind(action.value if isinstance(action, ScalarNode) else None,
+                              node.get("with"))
+            if kind is not None:
+                found.add(kind)
             for _key, value in node.items():
                 walk(value)
         elif isinstance(node, SeqNode):
@@ -416,14 +418,19 @@ def _sent_by_trees(rules: RuleSet) -> set[str]:
                 walk(item)
 
     for d in rules.behaviours.defs.values():
-        if d.action == "send" and d.with_ is not None:
-            walk(MapNode(d.with_.mark, ((ScalarNode(d.mark, "action"),
-                                         ScalarNode(d.mark, "send")),
-                                        (ScalarNode(d.mark, "with"), d.with_))))
+        kind = _sent_kind(d.action, d.with_)
+        if kind is not None:
+            found.add(kind)
         walk(d.tree)
         for role in d.roles.values():
             walk(role.runs)
     return found
+
+
+def _sent_kind(action: object, with_: Node | None) -> str | None:
+    """The message kind a ``send`` action with arguments ``with_`` names, as written."""
+    kind = with_.get("message") if action == "send" and isinstance(with_, MapNode) else None
+    return kind.value if isinstance(kind, ScalarNode) and isinstance(kind.value, str) else None
 
 
 def _check_behaviour_comparisons(rules: RuleSet, expander: Expander,

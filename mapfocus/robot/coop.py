@@ -259,7 +259,7 @@ class ProtocolInput(_ProtocolAction):
         machine = self.machine()
         if self.halt:
             self.ctx.adapter.drive(0.0, 0.0)
-        fired = machine.has_input(self.input) and self.deliver(machine, self.input)
+        fired = self.deliver(machine, self.input)
         if not self.until:
             return _SUCCESS if fired else _FAILURE
         return _SUCCESS if machine.state_name == self.until else _RUNNING

@@ -181,8 +181,8 @@ class RoleMachine:
     ``deliver``, which also flush what messages queued)."""
 
     __slots__ = ("_bids", "_count", "_every", "_joined", "_offers", "_outbox", "_refused",
-                 "_told", "conversation", "heard", "params", "peer", "robot_id", "session",
-                 "since", "spec", "state", "variables")
+                 "_timed", "_told", "_tried", "conversation", "heard", "params", "peer",
+                 "robot_id", "session", "since", "spec", "state", "variables")
 
     def __init__(self, spec: RoleSpec, robot_id: str, session: ProtocolSession) -> None:
         self.spec, self.robot_id, self.session = spec, robot_id, session
@@ -201,6 +201,13 @@ class RoleMachine:
         self._told: set[str] = set()               # robots sent to in this conversation
         self._every: dict[int, tuple[float, float]] = {}  # transition -> (last, wait)
         self._outbox: list[Message] = []
+        # Each state's transitions in the order they are tried (its own, then the
+        # role's any:), and the timed ones among them, made once: every robot's
+        # machines look them up at every tick.
+        self._tried: dict[str, tuple[Transition, ...]] = {
+            name: (*st.on, *spec.any) for name, st in spec.states.items()}
+        self._timed: dict[str, tuple[Transition, ...]] = {
+            name: tuple(t for t in ts if t.trigger in _TIMED) for name, ts in self._tried.items()}
 
     # -- reading ---------------------------------------------------------------------------
     @property
@@ -215,10 +222,6 @@ class RoleMachine:
     @property
     def bids(self) -> dict[str, float]:
         return dict(self._bids)
-
-    def has_input(self, name: str) -> bool:
-        return any(t.trigger == "input" and t.name == name
-                   for t in (*self.state.on, *self.spec.any))
 
     def open_offers(self, now: float) -> list[Message]:
         """Offers heard less than ``keep`` seconds ago and newer than any
@@ -238,7 +241,7 @@ class RoleMachine:
         """Fire the first transition on input ``name`` whose guard holds
         (``offer`` is its ``msg``, with ``extra`` fields such as ``bid``)."""
         out, self._outbox = self._outbox, []
-        for t in (*self.state.on, *self.spec.any):
+        for t in self._tried[self.state.name]:
             if t.trigger != "input" or t.name != name:
                 continue
             if t.guard is not None and not self._holds(t.guard, offer, extra):
@@ -269,7 +272,7 @@ class RoleMachine:
                 else:
                     self._refused.add(who)
             return
-        for t in (*self.state.on, *spec.any):
+        for t in self._tried[self.state.name]:
             if t.trigger == "message" and kind in t.kinds and self._matches(t, msg, current):
                 self._outbox += self._fire(t, now, msg)
                 return
@@ -277,8 +280,8 @@ class RoleMachine:
     def poll(self, now: float) -> list[Message]:
         """Messages due at ``now``: the first timed transition that is due fires."""
         out, self._outbox = self._outbox, []
-        for t in (*self.state.on, *self.spec.any):
-            if t.trigger in _TIMED and self._due(t, now):
+        for t in self._timed[self.state.name]:
+            if self._due(t, now):
                 out += self._fire(t, now)
                 break
         return out
