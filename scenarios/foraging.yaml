@@ -44,6 +44,10 @@ robot_types:
       gripper: {reach: 0.15}
       range: {count: 12, range: 1.0, period: 0.05, noise: 0.0}
       camera: {fov: 120, range: 3.0, period: 0.2, latency: 0.2}
+    # How often the mind runs (s): the Selector decides and the tree ticks at
+    # 10 Hz, the Map Focuser refocuses at 10 Hz too (the tree and the Selector
+    # are its only readers); physics steps at 1 / dt = 20 Hz.
+    control: {decide: 0.1, tick: 0.1, focus: 0.1}
 
 team:
   size: 4

@@ -20,11 +20,13 @@ ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "scenarios" / "foraging.yaml"
 
 
+SHIPPED_CONTROL = "    control: {decide: 0.1, tick: 0.1, focus: 0.1}\n"
+
+
 def _with_control(tmp_path: Path, control: str) -> Path:
-    text = SHIPPED.read_text().replace("    max_speed: 0.5                # m/s\n",
-                                       "    max_speed: 0.5                # m/s\n"
-                                       f"    control: {control}\n")
-    assert "control:" in text
+    shipped = SHIPPED.read_text()
+    assert SHIPPED_CONTROL in shipped
+    text = shipped.replace(SHIPPED_CONTROL, f"    control: {control}\n")
     path = tmp_path / "s.yaml"
     path.write_text(text.replace("../rules/foraging.yaml", str(ROOT / "rules" / "foraging.yaml")))
     return path
@@ -46,8 +48,9 @@ def test_whole_periods_validate_and_reach_the_team(tmp_path: Path) -> None:
     assert sc.robot_types["forager"].control == ControlSpec(0.1, 0.1, 0.2)
     opts = TeamOptions.for_scenario(sc)
     assert set(opts.control.values()) == {(2, 2, 0.2)}
-    with contextlib.chdir(ROOT):
-        assert TeamOptions.for_scenario(load_scenario(SHIPPED)).control == {}
+    with contextlib.chdir(ROOT):  # the shipped scenario's mind runs at 10 Hz
+        shipped = TeamOptions.for_scenario(load_scenario(SHIPPED))
+    assert set(shipped.control.values()) == {(2, 2, 0.1)}
 
 
 def test_a_robot_decides_and_ticks_at_its_declared_rate(tmp_path: Path) -> None:

@@ -42,7 +42,7 @@ RULES = load_rules(RECRUIT_FILE)
 RECRUIT: ProtocolDef = RULES.behaviours.protocols["recruit"]
 KINDS = {n: d.kind for n, d in RULES.variables.items()}
 #: The foraging trace of `mapfocus run scenarios/foraging.yaml --robots 4 --seed 1`.
-FORAGING_SHA = "3cf7287fa0f178a3004820afcda99fc6c6b34aaa64342318d62c82a1cf6fdb22"
+FORAGING_SHA = "335de51a43352a924568d6bad7e70eaa43494d4b4d9c82069b18c4e4b0dbe6f7"
 
 
 def params(t: Timing) -> dict[str, float]:

@@ -21,6 +21,7 @@ from mapfocus.errors import ConfigError
 from mapfocus.lang.scenario import (
     ArenaSpec,
     CameraSpec,
+    ControlSpec,
     FocusSpec,
     GpsSpec,
     GripperSpec,
@@ -78,7 +79,8 @@ def test_shipped_scenario_values() -> None:
         "forager", radius=spec["radius"], mass=spec["mass"], max_speed=spec["max_speed"],
         rules=None, gps=GpsSpec(**sensors["gps"]), gripper=GripperSpec(**sensors["gripper"]),
         range=RangeSpec(**sensors["range"]), camera=CameraSpec(**{  # degrees in the file
-            **sensors["camera"], "fov": math.radians(sensors["camera"]["fov"])}))}
+            **sensors["camera"], "fov": math.radians(sensors["camera"]["fov"])}),
+        control=ControlSpec(**spec["control"]))}
     assert sc.team == TeamSpec(size=doc["team"]["size"], mix=("forager",), members=None)
     assert [(r.id, r.type) for r in sc.robots()] == [
         ("r0", "forager"), ("r1", "forager"), ("r2", "forager"), ("r3", "forager")]
