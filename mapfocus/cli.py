@@ -73,7 +73,8 @@ def _cmd_bench_sim(args: argparse.Namespace) -> int:
     robots = args.robots or ((4, 10) if args.quick else bench_sim.ROBOTS)
     durations = dict.fromkeys(robots, 3.0) if args.quick else None
     result = bench_sim.run(robots=robots, durations=durations, seed=args.seed,
-                           floor_steps=20 if args.quick else 100)
+                           floor_steps=20 if args.quick else 100,
+                           reference=not args.no_reference)
     print(json.dumps(result.to_json(), indent=2) if args.json else bench_sim.report(result))
     return EXIT_OK
 
@@ -342,7 +343,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     try:
         with _Progress(limit, quiet=args.quiet) as progress:
             result = run_scenario(scenario, out_dir=args.out, time_limit=args.time_limit,
-                                  progress=progress)
+                                  progress=progress, engine=args.engine)
     except LayoutError as exc:
         if args.robots is None and args.items is None:
             raise  # the file's own counts do not fit: invalid input, as main() says
@@ -603,6 +604,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="team sizes (default 4,10,100,1000)")
     b.add_argument("--json", action="store_true")
     b.add_argument("--seed", type=int, default=1)
+    b.add_argument("--no-reference", action="store_true",
+                   help="skip the reference engine's side-by-side run of each case")
     b.set_defaults(func=_cmd_bench_sim)
 
     p = sub.add_parser("run", help="run a scenario on the pymunk simulator")
@@ -623,6 +626,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--animate", choices=("gif", "mp4"), default=None,
                    help="also write an animation (needs --out)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--engine", choices=("fast", "reference"), default="fast",
+                   help="the simulation engine: fast (default) or reference, the slow "
+                        "per-robot path the fast one is tested against (the same trace)")
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("metrics", help="list the registered locality metrics")

@@ -106,3 +106,16 @@ def test_cli_refuses_bad_team_sizes(capsys: pytest.CaptureFixture[str]) -> None:
         main(["bench", "sim", "--robots", "4,x"])
     assert exit_.value.code == 2
     assert "expected team sizes like 4,10" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("robots", [100, 1000])
+def test_the_shipped_scaled_scenarios_are_the_bench_cases(robots: int) -> None:
+    # `mapfocus run scenarios/foraging-N.yaml` and `bench sim`'s N-robot case
+    # must be one scenario, or their speeds could not be compared.
+    import dataclasses
+
+    shipped = load_scenario(f"scenarios/foraging-{robots}.yaml")
+    bench = sim.scaled(load_scenario(sim.SCENARIO), robots)
+    differ = [f.name for f in dataclasses.fields(bench)
+              if getattr(bench, f.name) != getattr(shipped, f.name)]
+    assert differ == ["name", "path"]

@@ -4,7 +4,9 @@ Hypothesis drives random sequences of world-model writes and robot-state
 changes (moves, turns, clock advances, partner and behaviour changes) and
 checks, after every step, that the incremental focuser, the full-pass
 focuser and the brute-force scalar oracle agree, for focus on at several
-strengths and for focus off.
+strengths and for focus off. Every test runs for the reference
+:class:`~mapfocus.focus.focuser.MapFocuser` and for the fast
+:class:`~mapfocus.focus.small.FastMapFocuser`.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -31,6 +34,7 @@ from mapfocus.focus.metrics import (
     Radius,
     Ttl,
 )
+from mapfocus.focus.small import FastMapFocuser
 from mapfocus.model.modeler import Delete, Upsert, WorldModeler
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import EVERYWHERE, Point
@@ -94,6 +98,11 @@ def _check(wm: WorldModeler, focusers: list[MapFocuser], cfg: FocusConfig,
         assert expected == set(snap)
 
 
+FOCUSERS = pytest.mark.parametrize("focuser", [MapFocuser, FastMapFocuser],
+                                   ids=["reference", "fast"])
+
+
+@FOCUSERS
 @settings(max_examples=200)
 @given(
     data=st.data(),
@@ -101,13 +110,14 @@ def _check(wm: WorldModeler, focusers: list[MapFocuser], cfg: FocusConfig,
     strength=st.sampled_from([1.0, 1.0, 0.7, 0.3, 0.0]),
     enabled=st.sampled_from([True, True, True, False]),
 )
-def test_focused_map_equals_brute_force(data: Any, steps: list[tuple[str, Any]],
-                                        strength: float, enabled: bool) -> None:
+def test_focused_map_equals_brute_force(focuser: type[MapFocuser], data: Any,
+                                        steps: list[tuple[str, Any]], strength: float,
+                                        enabled: bool) -> None:
     cfg = CONFIG.with_strength(strength)
     cfg = cfg if enabled else cfg.switched_off()
     wm = WorldModeler()
     state = RobotState("r1", Point(0.0, 0.0), heading=0.0, time=10.0)
-    focusers = [MapFocuser(wm.view, cfg, state, incremental=inc) for inc in (True, False)]
+    focusers = [focuser(wm.view, cfg, state, incremental=inc) for inc in (True, False)]
     for kind, arg in steps:
         if kind == "put":
             wm.apply([Upsert(data.draw(world_object(state.time))) for _ in range(arg)])
@@ -128,19 +138,21 @@ def test_focused_map_equals_brute_force(data: Any, steps: list[tuple[str, Any]],
         _check(wm, focusers, cfg, state)
 
 
+@FOCUSERS
 @given(
     objs=st.lists(st.builds(lambda i, p: WorldObject(f"e{i}", "communication", p),
                             st.integers(0, 50), st.one_of(point, st.just(EVERYWHERE))),
                   max_size=20),
     metric=st.sampled_from(["everywhere", "radius", "ttl"]),
 )
-def test_everywhere_objects_local_exactly_by_their_metric(objs: list[WorldObject],
+def test_everywhere_objects_local_exactly_by_their_metric(focuser: type[MapFocuser],
+                                                           objs: list[WorldObject],
                                                            metric: str) -> None:
     m = {"everywhere": EverywhereMetric(), "radius": Radius(1e9), "ttl": Ttl(1.0)}[metric]
     wm = WorldModeler()
     wm.apply([Upsert(o) for o in objs])
     state = RobotState("r1", Point(0, 0), time=0.5)
-    f = MapFocuser(wm.view, FocusConfig({"communication": m}), state)
+    f = focuser(wm.view, FocusConfig({"communication": m}), state)
     f.refocus()
     snap = wm.view.snapshot()
     ew = {oid for oid, o in snap.items() if o.location is EVERYWHERE}

@@ -47,9 +47,15 @@ Floors, in the same run, on deep copies of the case's physics as the run
 left it (the same bodies, in the same places, at the same speeds): raw
 ``pymunk.Space.step``; the project's :meth:`~mapfocus.sim.physics.Physics.step`;
 ``SimWorld.step`` with no minds. And the leaf work per robot-tick times the
-tick rate (one tick per physics step): what leaves alone cost per
-robot-second. Each floor is also shown as the real-time factor it would
-bound the case to.
+tick rate (the ticks the run took: the scenario's declared control rate):
+what leaves alone cost per robot-second. Each floor is also shown as the
+real-time factor it would bound the case to.
+
+Engines: each case runs on the fast engine (the default; instrumented as
+above) and again, uninstrumented, on the reference engine (``--engine
+reference``, the per-robot path the fast one is tested against): the
+report puts their real-time factors side by side, with their ratio, and
+says whether both gave one trace digest (they must).
 
 Peak memory is the process's (``ru_maxrss``): cases run in order of size,
 so each one's figure is the peak so far; the resident set at the end of the
@@ -57,6 +63,8 @@ case is shown beside it.
 
 >>> r = run(robots=(2,), focus=(True,), durations={2: 0.5}, floor_steps=5)
 >>> c = r.cases[0]
+>>> c.trace_sha256 == c.reference_sha256
+True
 >>> c.robots, c.steps, round(sum(c.shares.values()), 6)
 (2, 10, 1.0)
 """
@@ -151,6 +159,8 @@ class _Clocks:
     def __init__(self, outside: float = 0.0, inside: float = 0.0) -> None:
         self.seconds: dict[str, float] = dict.fromkeys(CATEGORIES, 0.0)
         self.calls = 0
+        #: Wrapped calls per category (ticks: the tree ticks the run took).
+        self.counts: dict[str, int] = dict.fromkeys(CATEGORIES, 0)
         # The wrapper's own cost per call: outside the timed window (charged
         # to the caller) and inside it (charged to the callee's category).
         self.outside, self.inside = outside, inside
@@ -159,7 +169,7 @@ class _Clocks:
         self.wrapped: list[tuple[object, str]] = []
 
     def wrap(self, category: str, method: Callable[..., Any]) -> Callable[..., Any]:
-        seconds, stack, pc = self.seconds, self._stack, time.perf_counter
+        seconds, stack, pc, counts = self.seconds, self._stack, time.perf_counter, self.counts
         clock = self
 
         def timed(*args: Any, **kwargs: Any) -> Any:
@@ -172,6 +182,7 @@ class _Clocks:
                 seconds[category] += elapsed - stack.pop() - clock.inside
                 stack[-1] += elapsed + clock.outside
                 clock.calls += 1
+                counts[category] += 1
         return timed
 
     @property
@@ -267,10 +278,31 @@ class CaseResult:
     #: Physics and leaf work inside the run, us per step and per robot-tick.
     physics_in_run_us: float
     leaf_us_per_tick: float
+    #: Tree ticks and Selector decisions the run took, all robots (the
+    #: scenario's control rates: at most one each per robot-step).
+    ticks: int
+    decisions: int
     wrapped_calls: int
     wrapper_s: float
     trace_sha256: str
     delivered_items: int
+    #: The same case on the reference engine (``--engine reference``), not
+    #: instrumented: its wall seconds and trace digest (None: not run).
+    reference_wall_s: float | None = None
+    reference_sim_s: float | None = None
+    reference_sha256: str | None = None
+
+    @property
+    def reference_factor(self) -> float:
+        """The reference engine's real-time factor (nan: not run)."""
+        if self.reference_wall_s is None or self.reference_sim_s is None:
+            return math.nan
+        return self.reference_sim_s / self.reference_wall_s
+
+    @property
+    def speedup(self) -> float:
+        """Fast engine over reference engine, in real-time factor (nan: not run)."""
+        return self.real_time_factor / self.reference_factor
 
     @property
     def real_time_factor(self) -> float:
@@ -299,9 +331,14 @@ class CaseResult:
         return _ratio(self.physics_layer_us, self.raw_pymunk_us)
 
     @property
+    def ticks_per_robot_s(self) -> float:
+        """Tree ticks per robot per simulated second (the declared tick rate)."""
+        return self.ticks / (self.robots * self.sim_s)
+
+    @property
     def leaf_us_per_robot_s(self) -> float:
         """Leaf work per tick times the tick rate."""
-        return self.leaf_us_per_tick * self.steps_per_s
+        return self.leaf_us_per_tick * self.ticks_per_robot_s
 
     def bound(self, us_per_step: float) -> float:
         """The real-time factor a cost of ``us_per_step`` per step alone allows."""
@@ -313,7 +350,7 @@ class CaseResult:
         return {"raw_pymunk": self.bound(self.raw_pymunk_us),
                 "physics_layer": self.bound(self.physics_layer_us),
                 "world_step": self.bound(self.world_step_us),
-                "leaves": self.bound(self.leaf_us_per_tick * self.robots)}
+                "leaves": _ratio(1e6, self.leaf_us_per_robot_s * self.robots)}
 
 
 def _ratio(a: float, b: float) -> float:
@@ -336,7 +373,8 @@ class SimBenchResult:
         for case, row in zip(self.cases, data["cases"], strict=True):
             for name in ("real_time_factor", "robot_s_per_s", "us_per_robot_s",
                          "messages_per_robot_s", "steps_per_s", "layer_vs_raw",
-                         "leaf_us_per_robot_s"):
+                         "leaf_us_per_robot_s", "ticks_per_robot_s", "reference_factor",
+                         "speedup"):
                 row[name] = _finite(getattr(case, name))
             row["bounds"] = {k: _finite(v) for k, v in case.bounds.items()}
         return data
@@ -349,10 +387,13 @@ def _finite(value: float) -> float | None:
 # -- running -------------------------------------------------------------------------
 def run(*, robots: Sequence[int] = ROBOTS, focus: Sequence[bool] = (True, False),
         durations: Mapping[int, float] | None = None, seed: int = 1,
-        scenario: str | Path = SCENARIO, floor_steps: int = 100) -> SimBenchResult:
+        scenario: str | Path = SCENARIO, floor_steps: int = 100,
+        reference: bool = True) -> SimBenchResult:
     """Run every case (``robots`` x ``focus``) for its duration (``durations``
-    by team size, else :func:`default_duration`) and measure its floors over
-    ``floor_steps`` steps."""
+    by team size, else :func:`default_duration`) on the fast engine, and
+    measure its floors over ``floor_steps`` steps; with ``reference``, run it
+    again on the reference engine (uninstrumented), for the side-by-side
+    ratio and the proof that both give one trace."""
     base = load_scenario(scenario)
     base = dataclasses.replace(base, seed=seed)
     calibrated = _Clocks.calibrate()
@@ -366,18 +407,37 @@ def run(*, robots: Sequence[int] = ROBOTS, focus: Sequence[bool] = (True, False)
         duration = (durations or {}).get(n, default_duration(n))
         for on in focus:
             sc = scaled(base, n).with_overrides(focus=on)
-            result.cases.append(_case(sc, duration, calibrated, floor_steps))
+            case = _case(sc, duration, calibrated, floor_steps)
+            if reference:
+                case.reference_wall_s, case.reference_sim_s, case.reference_sha256 = \
+                    _reference(sc, duration)
+            result.cases.append(case)
     return result
+
+
+def _build(sc: Scenario, engine: str) -> tuple[SimWorld, Team[SimWorld], _Loop, _Trace]:
+    world = SimWorld(sc, engine=engine)
+    team = Team.build(load_team_rules(sc), world, seed=sc.seed,
+                      options=TeamOptions.for_scenario(sc, engine=engine))
+    trace = _Trace(None)
+    trace.write(_header(sc, world))
+    return world, team, _Loop(team, world, trace), trace
+
+
+def _reference(sc: Scenario, duration: float) -> tuple[float, float, str]:
+    """The case on the reference engine, as ``mapfocus run --engine reference``
+    runs it: wall seconds, simulated seconds and the trace digest."""
+    world, _team, loop, trace = _build(sc, "reference")
+    step = loop.step
+    t0 = time.perf_counter()
+    while not world.complete and world.now < duration - sc.dt * 1e-6:
+        step()
+    return time.perf_counter() - t0, round(world.now, 9), trace.digest.hexdigest()
 
 
 def _case(sc: Scenario, duration: float, calibrated: _Clocks, floor_steps: int) -> CaseResult:
     t0 = time.perf_counter()
-    world = SimWorld(sc)
-    team = Team.build(load_team_rules(sc), world, seed=sc.seed,
-                      options=TeamOptions.for_scenario(sc))
-    trace = _Trace(None)
-    trace.write(_header(sc, world))
-    loop = _Loop(team, world, trace)
+    world, team, loop, trace = _build(sc, "fast")
     clock = _Clocks(calibrated.outside, calibrated.inside)
     _instrument(team, world, loop, clock)
     setup = time.perf_counter() - t0
@@ -393,7 +453,7 @@ def _case(sc: Scenario, duration: float, calibrated: _Clocks, floor_steps: int) 
     rss = _rss_mb()
     _unwrap(clock)
     floors = _floors(world, floor_steps)
-    leaf_ticks = world.tick * len(team.members)
+    ticks = clock.counts["ticking"]
     return CaseResult(
         robots=len(team.members), focus=sc.focus.enabled, arena_side=sc.arena.width,
         items=len(world.item_states()) + len(world.delivered), radio_range=sc.radio.range,
@@ -404,7 +464,8 @@ def _case(sc: Scenario, duration: float, calibrated: _Clocks, floor_steps: int) 
         peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, rss_mb=rss,
         raw_pymunk_us=floors[0], physics_layer_us=floors[1], world_step_us=floors[2],
         floor_steps=floor_steps, physics_in_run_us=seconds["physics"] / max(world.tick, 1) * 1e6,
-        leaf_us_per_tick=seconds["leaves"] / max(leaf_ticks, 1) * 1e6,
+        leaf_us_per_tick=seconds["leaves"] / max(ticks, 1) * 1e6, ticks=ticks,
+        decisions=clock.counts["deciding"],
         wrapped_calls=clock.calls, wrapper_s=overhead, trace_sha256=trace.digest.hexdigest(),
         delivered_items=len(world.delivered))
 
@@ -447,6 +508,12 @@ def _shown(path: Path) -> str:
 
 
 # -- the report ----------------------------------------------------------------------
+def _same(c: CaseResult) -> str:
+    if c.reference_sha256 is None:
+        return "-"
+    return "yes" if c.reference_sha256 == c.trace_sha256 else "NO"
+
+
 def report(r: SimBenchResult) -> str:
     """The cases side by side: speed, where the time goes, floors and bounds."""
     cases = r.cases
@@ -471,6 +538,14 @@ def report(r: SimBenchResult) -> str:
         row("real-time factor (sim s / wall s)", [f"{c.real_time_factor:.3g}x" for c in cases]),
         row("robot-seconds per second", [f"{c.robot_s_per_s:.3g}" for c in cases]),
         row("wall us per robot-second", [f"{c.us_per_robot_s:,.0f}" for c in cases]),
+        row("reference engine: real-time factor", [f"{num(c.reference_factor, '.3g')}x"
+                                                   for c in cases]),
+        row("fast / reference (real-time factor)", [f"{num(c.speedup, '.3g')}x"
+                                                    for c in cases]),
+        row("same trace on both engines", [_same(c) for c in cases]),
+        row("ticks / decisions per robot-second",
+            [f"{c.ticks_per_robot_s:.3g}/{c.decisions / (c.robots * c.sim_s):.3g}"
+             for c in cases]),
         "  share of wall time:",
     ]
     for cat in CATEGORIES:

@@ -3,7 +3,7 @@
 What users run is not one robot with a million objects but a team: each
 robot's Map Focuser refocuses 20 times a second over a world model of a few
 dozen objects (issue 12). This module measures that workload, per robot-pass,
-three ways on the same data:
+four ways on the same data:
 
 (a) today's per-robot path: one :class:`~mapfocus.focus.focuser.MapFocuser`
     per robot over its own :class:`~mapfocus.model.modeler.WorldModeler`, as
@@ -17,7 +17,11 @@ three ways on the same data:
     index, per-row metric parameters) giving every robot's IsLocal mask and
     the rows whose locality flipped. It is a prototype inside the benchmark
     only, and every pass asserts that it gives the same focused maps as (a)
-    and (b).
+    and (b);
+(d) the fast per-robot focuser, :class:`~mapfocus.focus.small.FastMapFocuser`
+    (plain Python for small tables, skipping what cannot change), whose
+    :meth:`~mapfocus.focus.focuser.MapFocuser.refocus` is checked, at every
+    pass, to give the same focused map, in the same order, as (a)'s.
 
 The workload (:func:`build`): ``robots`` robots, each with ``n`` objects in a
 10 x 10 m arena centred on it -- one home, ``max(2, n // 20)`` communications
@@ -78,6 +82,7 @@ from mapfocus.focus.metrics import (
     Radius,
     Ttl,
 )
+from mapfocus.focus.small import FastMapFocuser
 from mapfocus.lang.rules import load_rules
 from mapfocus.model.modeler import Insert, Upsert, WorldModeler
 from mapfocus.model.robotstate import RobotState
@@ -304,6 +309,7 @@ class Workload:
     batched: Batched
     writer_s: float = 0.0
     checked: int = field(default=0)
+    fast: list[MapFocuser] = field(default_factory=list)
 
     def advance(self) -> None:
         """One period: every robot moves and re-sights ``CHANGES`` objects (not timed
@@ -339,6 +345,10 @@ class Workload:
         for f, s in zip(self.incremental, self.states, strict=True):
             f.refocus(s)
 
+    def fast_all(self) -> None:
+        for f, s in zip(self.fast, self.states, strict=True):
+            f.refocus(s)
+
     def full_all(self) -> None:
         for f, s in zip(self.full, self.states, strict=True):
             f.full_pass(s)
@@ -355,6 +365,9 @@ class Workload:
             inc = self.incremental[k].focused_map.ids()
             full = self.full[k].focused_map.ids()
             ref = set(self.reference[k])
+            if self.fast and list(self.fast[k].focused_map) != list(
+                    self.incremental[k].focused_map):
+                raise AssertionError(f"robot {k}: the fast focused map differs from (a)'s")
             if not inc == full == ref == batched[k]:
                 raise AssertionError(
                     f"robot {k}: focused maps differ: incremental-only "
@@ -412,6 +425,7 @@ def build(n: int, *, robots: int = ROBOTS, seed: int = 7,
         w.modelers.append(wm)
         w.incremental.append(MapFocuser(wm.view, cfg, state, name=f"focuser-{rid}"))
         w.full.append(MapFocuser(wm.view, cfg, state, incremental=False))
+        w.fast.append(FastMapFocuser(wm.view, cfg, state, name=f"fast-{rid}"))
         w.snapshots.append({o.id: o for o in objs})
         w.reference.append({})
         w.movable.append([o.id for o in objs if o.type in ("item", "robot")])
@@ -420,6 +434,7 @@ def build(n: int, *, robots: int = ROBOTS, seed: int = 7,
         batched.set_state(k, state)
     w.refocus_all()
     w.full_all()
+    w.fast_all()
     w.reference_all()
     w.check(batched.masks()[0])
     return w
@@ -439,11 +454,14 @@ class SmallMapCase:
     python_us: float  # (b) mapfocus.testing.algorithm1
     batched_us: float  # (c) the batched prototype's floor
     writer_us: float  # World Modeler applying the changes (not in the above)
+    fast_us: float  # (d) FastMapFocuser.refocus
     refocus_vs_python: float
     full_vs_python: float
     refocus_vs_batched: float
     full_vs_batched: float
     masks_checked: int
+    fast_vs_python: float = 0.0
+    refocus_vs_fast: float = 0.0
 
 
 @contextmanager
@@ -459,7 +477,8 @@ def _no_gc() -> Iterator[None]:
 
 def _case(n: int, *, robots: int, passes: int, seed: int) -> SmallMapCase:
     w = build(n, robots=robots, seed=seed)
-    times: dict[str, list[float]] = {"inc": [], "full": [], "py": [], "soa": [], "wr": []}
+    times: dict[str, list[float]] = {"inc": [], "full": [], "py": [], "soa": [], "wr": [],
+                                     "fast": []}
     per = 1e6 / robots
     with _no_gc():
         for _ in range(passes):
@@ -474,6 +493,8 @@ def _case(n: int, *, robots: int, passes: int, seed: int) -> SmallMapCase:
             t3 = time.perf_counter()
             mask, _ = w.batched.masks()
             t4 = time.perf_counter()
+            w.fast_all()
+            times["fast"].append(time.perf_counter() - t4)
             times["inc"].append(t1 - t0)
             times["full"].append(t2 - t1)
             times["py"].append(t3 - t2)
@@ -484,10 +505,11 @@ def _case(n: int, *, robots: int, passes: int, seed: int) -> SmallMapCase:
     return SmallMapCase(
         n_objects=n, robots=robots, passes=passes, changes_per_pass=CHANGES,
         focused_mean=focused, refocus_us=med["inc"], full_pass_us=med["full"],
-        python_us=med["py"], batched_us=med["soa"], writer_us=med["wr"],
+        python_us=med["py"], batched_us=med["soa"], writer_us=med["wr"], fast_us=med["fast"],
         refocus_vs_python=med["inc"] / med["py"], full_vs_python=med["full"] / med["py"],
         refocus_vs_batched=med["inc"] / med["soa"], full_vs_batched=med["full"] / med["soa"],
-        masks_checked=w.checked)
+        masks_checked=w.checked, fast_vs_python=med["fast"] / med["py"],
+        refocus_vs_fast=med["inc"] / med["fast"])
 
 
 def run(*, sizes: Sequence[int] = SIZES, robots: int = ROBOTS, passes: int = 40,
@@ -507,18 +529,20 @@ def report(cases: Sequence[SmallMapCase]) -> str:
         f"  a {STEP} m move and {c0.changes_per_pass} re-sighted objects per robot between "
         f"passes; wall us per robot-pass (median)",
         "       N  focused  (a) refocus  (a) full  (b) python  (c) batched"
-        "   a-inc/b  a-full/b  a-inc/c  a-full/c   writer",
+        "   a-inc/b  a-full/b  a-inc/c  a-full/c   writer   (d) fast   d/b  a-inc/d",
     ]
     for c in cases:
         lines.append(
             f"  {c.n_objects:6d}  {c.focused_mean:7.1f}  {c.refocus_us:11.1f}"
             f"  {c.full_pass_us:8.1f}  {c.python_us:10.1f}  {c.batched_us:11.2f}"
             f"  {c.refocus_vs_python:8.2f}x {c.full_vs_python:8.2f}x"
-            f" {c.refocus_vs_batched:7.0f}x {c.full_vs_batched:8.0f}x  {c.writer_us:6.1f}")
+            f" {c.refocus_vs_batched:7.0f}x {c.full_vs_batched:8.0f}x  {c.writer_us:6.1f}"
+            f"  {c.fast_us:9.1f} {c.fast_vs_python:5.2f}x {c.refocus_vs_fast:7.1f}x")
     lines.append(
         "  (c) covers radius, ttl, everywhere/always, all, any(held_item, ...); not "
         "addressed_to_me, concerns_*, fov, behaviour_in, not, function metrics (so no "
-        "intentions in the data), nor events or array upkeep. Masks of (a), (b), (c) "
-        f"asserted equal at every pass ({sum(c.masks_checked for c in cases)} robot-passes).")
+        "intentions in the data), nor events or array upkeep. Masks of (a), (b), (c), "
+        "and (d)'s focused map in order, asserted equal at every pass "
+        f"({sum(c.masks_checked for c in cases)} robot-passes).")
     return "\n".join(lines)
 

@@ -9,6 +9,10 @@ What is here
     * :mod:`mapfocus.focus.focuser` -- the Map Focuser (section 3.2 and
       Algorithm 1 of the paper): an active entity that keeps filtering the
       world model into the focused map, fully or incrementally.
+    * :mod:`mapfocus.focus.small` -- the fast Map Focuser for the small world
+      models robots hold (:class:`~mapfocus.focus.small.FastMapFocuser`): the
+      same focused map and events as the reference, in plain Python, skipping
+      what cannot change.
 
 What it may import
     :mod:`mapfocus.errors`, :mod:`mapfocus.diagnostics`,

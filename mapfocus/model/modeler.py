@@ -153,13 +153,17 @@ class WorldModeler:
         ('item', Point(1, 2, 0), 'msg:r1#1')
         """
         batch = list(ops)
+        model = self._model
+        if not batch:  # a scan that saw nothing new: no message to look into, nothing to check
+            with model.lock:
+                return model.version
         if self.types is not None:
             batch = self._told(batch, self.types)
-        model = self._model
         with model.lock:
             self._check(batch)
+            apply_one = self._apply_one
             for op in batch:
-                self._apply_one(op)
+                apply_one(op)
             return model.version
 
     def process(self, sensor: SensorProcessor, reading: Any, t: float) -> int:
@@ -169,6 +173,9 @@ class WorldModeler:
 
     def _apply_one(self, op: Op) -> None:
         model = self._model
+        if op.__class__ is Upsert:  # what sensors write, looked at first (a subclass goes on)
+            model._upsert(op.obj)
+            return
         if isinstance(op, Insert):
             model._insert(op.obj)
         elif isinstance(op, Update):
@@ -205,21 +212,26 @@ class WorldModeler:
         return out
 
     def _check(self, batch: Sequence[Op]) -> None:
+        # Nothing is written while the batch is checked, so the model's dict
+        # and the registry's method are looked up once, not per operation.
         present: dict[str, bool] = {}
+        known = self._model._objects
+        problems_of = None if self.types is None else self.types.problems
         for op in batch:
             if isinstance(op, Delete):
                 oid = op.object_id
-                exists = present.get(oid, self._model._contains(oid))
+                exists = present.get(oid, oid in known)
                 if not exists and not op.missing_ok:
                     raise ObjectNotFoundError(oid)
                 present[oid] = False
                 continue
-            if self.types is not None:
-                problems = self.types.problems(op.obj)
+            obj = op.obj
+            if problems_of is not None:
+                problems = problems_of(obj)
                 if problems:
-                    raise UnknownTypeError(f"object '{op.obj.id}': " + "; ".join(problems))
-            oid = op.obj.id
-            exists = present.get(oid, self._model._contains(oid))
+                    raise UnknownTypeError(f"object '{obj.id}': " + "; ".join(problems))
+            oid = obj.id
+            exists = present.get(oid, oid in known)
             if isinstance(op, Update) and not exists:
                 raise ObjectNotFoundError(oid)
             if isinstance(op, Insert) and exists:

@@ -38,6 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 from mapfocus.model.modeler import Delete, Op, Upsert
 from mapfocus.model.space import Point, angle_diff, bearing, distance2d
@@ -196,10 +197,18 @@ class Camera:
         if not forget:
             return ops
         seen = {s.id for s in reading.seen}
-        for oid in sorted(world):  # sorted: the same ops in the same order, every run
-            obj = world[oid]
-            if obj.type in forget and oid not in seen and isinstance(obj.location, Point) \
-                    and self._view(reading.pose, reading.heading, obj.location):
+        # The candidates first (pure tests), then the view test on them in id
+        # order: the same view calls in the same order as testing every id in
+        # sorted order, without sorting (and looking up) the whole model.
+        candidates: list[tuple[str, Point]] = []
+        for oid, obj in zip(world, world.serial(), strict=True):
+            where = obj.location
+            if obj.type in forget and oid not in seen and isinstance(where, Point):
+                candidates.append((oid, where))
+        candidates.sort()  # by id alone (ids are unique): the same ops in the same order
+        view, pose, heading = self._view, reading.pose, reading.heading
+        for oid, where in candidates:
+            if view(pose, heading, where):
                 ops.append(Delete(oid, missing_ok=True))
         return ops
 
@@ -228,6 +237,16 @@ class RangeScanners:
         self.owner, self.radius = owner, radius
         self.period, self.latency = period, latency
         self._look = look
+        self._ids: tuple[str, tuple[str, ...]] = (owner, ())  # (owner, id of ray k)
+
+    def _ray_ids(self, rays: int) -> tuple[str, ...]:
+        """``<owner>:range<k>`` for ``k < rays``, made once (a scan comes 20 times a second)."""
+        owner, ids = self._ids
+        if owner != self.owner or len(ids) < rays:
+            owner = self.owner
+            ids = tuple(f"{owner}:range{k}" for k in range(rays))
+            self._ids = (owner, ids)
+        return ids
 
     def read(self, t: float) -> Scan | Sequence[Sighting] | None:
         return self._look(t)
@@ -237,18 +256,25 @@ class RangeScanners:
         if not isinstance(reading, Scan):
             return [_upsert(s, t, "sensor:range") for s in reading]
         ops: list[Op] = []
+        ids = self._ray_ids(len(reading.rays))
+        radius, x, y = self.radius, reading.pose.x, reading.pose.y
+        isinf, cos, sin = math.isinf, math.cos, math.sin
         for k, (angle, d) in enumerate(reading.rays):
-            oid = f"{self.owner}:range{k}"
-            if math.isinf(d):
+            oid = ids[k]
+            if isinf(d):
                 if oid in world:
                     ops.append(Delete(oid, missing_ok=True))
                 continue
-            reach = self.radius + d
-            where = Point(reading.pose.x + reach * math.cos(angle),
-                          reading.pose.y + reach * math.sin(angle))
-            ops.append(Upsert(WorldObject(oid, "obstacle", where, {"radius": 0.0},
+            reach = radius + d
+            where = Point(x + reach * cos(angle), y + reach * sin(angle))
+            ops.append(Upsert(WorldObject(oid, "obstacle", where, _OBSTACLE,
                                           timestamp=t, source="sensor:range")))
         return ops
+
+
+#: Every hit's attributes: one read-only mapping shared by all (a WorldObject
+#: keeps a read-only mapping as it is, so no dict is copied per hit).
+_OBSTACLE: Mapping[str, object] = MappingProxyType({"radius": 0.0})
 
 
 def _upsert(s: Sighting, t: float, source: str) -> Upsert:

@@ -39,7 +39,6 @@ import threading
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
-from functools import cached_property
 from itertools import chain
 from types import MappingProxyType
 from typing import Any, Literal, NoReturn, TypeAlias
@@ -102,7 +101,7 @@ class Batch:
     built only if a metric asks for attributes.
     """
 
-    __slots__ = ("__dict__", "_objects", "n", "timestamp", "x", "y", "z")
+    __slots__ = ("__dict__", "_made", "_objects", "n", "timestamp", "x", "y", "z")
 
     def __init__(
         self,
@@ -114,6 +113,7 @@ class Batch:
     ) -> None:
         self.x, self.y, self.z, self.timestamp = x, y, z, timestamp
         self._objects = objects
+        self._made: Sequence[WorldObject | None] | None = None
         self.n = len(x)
 
     @classmethod
@@ -127,9 +127,14 @@ class Batch:
         ts = np.array([o.timestamp for o in objs], dtype=np.float64)
         return cls(xyz[0], xyz[1], xyz[2], ts, lambda: objs)
 
-    @cached_property
+    @property
     def objects(self) -> Sequence[WorldObject | None]:
-        return self._objects()
+        """The rows' objects, made on first use and kept (a plain slot rather
+        than a ``cached_property``, whose lock costs more than the list)."""
+        made = self._made
+        if made is None:
+            made = self._made = self._objects()
+        return made
 
     def attr(self, name: str) -> list[Any]:
         """Values of attribute ``name`` (None where unset or the row is empty)."""
@@ -150,14 +155,26 @@ class Snapshot(Mapping[str, WorldObject]):
 
     __slots__ = ("_objects", "version")
 
+    _objects: Mapping[str, WorldObject]
+    version: int
+
     def __init__(self, objects: Mapping[str, WorldObject], version: int) -> None:
-        self._objects: Mapping[str, WorldObject] = MappingProxyType(
-            objects if isinstance(objects, dict) else dict(objects)
-        )
-        self.version = version
+        # Set past the read-only __setattr__ (its hasattr test costs more than
+        # the rest of a snapshot, which is taken at every sensor acquisition).
+        object.__setattr__(self, "_objects", MappingProxyType(
+            objects if isinstance(objects, dict) else dict(objects)))
+        object.__setattr__(self, "version", version)
 
     def __getitem__(self, key: str) -> WorldObject:
         return self._objects[key]
+
+    # Mapping's own __contains__ and get go through __getitem__ and KeyError;
+    # these ask the mapping directly, with the same answers (sensors ask often).
+    def __contains__(self, key: object) -> bool:
+        return key in self._objects
+
+    def get(self, key: str, default: Any = None) -> Any:
+        return self._objects.get(key, default)
 
     def __iter__(self) -> Iterator[str]:
         return iter(self._objects)
@@ -288,6 +305,15 @@ class TypeTable:
         self._free: list[int] = []
         self._cell_of: list[Cell | None] = []
         self._grid: dict[Cell, set[int]] = {}
+        self._freeze_columns()
+
+    def _freeze_columns(self) -> None:
+        """Read-only views of the whole columns, made once per allocation: a
+        slice of one is the read-only view a reader gets, for the cost of the
+        slice (a focus pass asks for several per table)."""
+        self._ro_x, self._ro_y, self._ro_z, self._ro_ts = (
+            _frozen(self._x), _frozen(self._y), _frozen(self._z), _frozen(self._ts))
+        self._ro_alive, self._ro_ver = _frozen(self._alive), _frozen(self._ver)
 
     # -- reading (under the model's lock) -----------------------------------
     def __len__(self) -> int:
@@ -304,19 +330,40 @@ class TypeTable:
     def versions(self) -> npt.NDArray[np.int64]:
         """Read-only: the model version at which each row ``[0, n)`` was last written
         (a reader compares it with what it saw, without touching the objects)."""
-        return _frozen(self._ver[: self.n])
+        return self._ro_ver[: self.n]
 
     def alive(self) -> BoolArray:
         """Read-only mask of the rows ``[0, n)`` that hold an object."""
-        return _frozen(self._alive[: self.n])
+        return self._ro_alive[: self.n]
+
+    def objects(self) -> list[WorldObject | None]:
+        """The objects of rows ``[0, n)`` (None for an empty row), as a new list.
+
+        Objects are immutable and every write puts a new one in its row, so a
+        plain-Python reader (:class:`~mapfocus.focus.small.FastMapFocuser`)
+        finds the rows written since it last looked by comparing identities,
+        without numpy.
+        """
+        return self._objs[: self.n]
+
+    def row_values(
+        self, row: int
+    ) -> tuple[WorldObject | None, float, float, float, float, Cell | None, int]:
+        """Row ``row`` as a plain-Python reader needs it: its object; the
+        ``x, y, z, timestamp`` the columns hold, as Python floats (exactly the
+        values a vectorised metric computes with, NaN for EVERYWHERE and empty
+        rows); its grid cell (None: EVERYWHERE or empty); and the model version
+        of its last write (as :meth:`versions`)."""
+        return (self._objs[row], float(self._x[row]), float(self._y[row]), float(self._z[row]),
+                float(self._ts[row]), self._cell_of[row], int(self._ver[row]))
 
     def batch(self, rows: IntArray | None = None) -> Batch:
         """Columns of all rows ``[0, n)``, or of ``rows``, as a :class:`Batch`."""
         objs = self._objs
         if rows is None:
             n = self.n
-            return Batch(_frozen(self._x[:n]), _frozen(self._y[:n]), _frozen(self._z[:n]),
-                         _frozen(self._ts[:n]), lambda: objs[:n])
+            return Batch(self._ro_x[:n], self._ro_y[:n], self._ro_z[:n], self._ro_ts[:n],
+                         lambda: objs[:n])
         return Batch(self._x[rows], self._y[rows], self._z[rows], self._ts[rows],
                      lambda: [objs[r] for r in rows.tolist()])
 
@@ -354,6 +401,7 @@ class TypeTable:
         ver = np.zeros(cap, dtype=np.int64)
         ver[: len(self._ver)] = self._ver
         self._ver = ver
+        self._freeze_columns()
 
     def _put(self, obj: WorldObject, row: int | None, version: int = 0) -> int:
         """Write ``obj`` into ``row`` (None: a new row) at model ``version``."""
@@ -379,7 +427,8 @@ class TypeTable:
         self._x[row], self._y[row], self._z[row], self._ts[row] = x, y, z, obj.timestamp
         self._objs[row] = obj
         self._ver[row] = version
-        self._refile(row, cell)
+        if self._cell_of[row] != cell:  # most writes stay in their cell
+            self._refile(row, cell)
         return row
 
     def _remove(self, row: int) -> None:
@@ -456,6 +505,22 @@ class WorldModel(VersionedStore):
         table, row = self._rows.pop(object_id)
         table._remove(row)
 
+    def _upsert(self, obj: WorldObject) -> None:
+        """:meth:`_update` if ``obj``'s id is there, else :meth:`_insert`; the
+        update of an object that keeps its type (what a sensor writes at every
+        reading) done here in one call, with the same writes in the same order."""
+        oid = obj.id
+        if oid not in self._objects:
+            self._insert(obj)
+            return
+        table, row = self._rows[oid]
+        if table.type != obj.type:
+            self._update(obj)
+            return
+        self._writable()[oid] = obj
+        self._record("update", obj)
+        table._put(obj, row, self._version)
+
 
 class ColumnarView:
     """The world model's tables, for a reader holding the model's lock."""
@@ -475,6 +540,16 @@ class ColumnarView:
     def get(self, object_id: str) -> WorldObject | None:
         return self._model.get(object_id)
 
+    def __enter__(self) -> ColumnarView:
+        # ``with columns:`` holds the model still as WorldModelView.reading()
+        # does, without a generator per pass (a reader that keeps one
+        # ColumnarView: the fast focuser, many passes a second).
+        self._model.lock.acquire()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._model.lock.release()
+
 
 class WorldModelView:
     """The read-only face of a world model, given to every module but the writer."""
@@ -488,7 +563,7 @@ class WorldModelView:
     @property
     def version(self) -> int:
         """Number of writes so far; strictly increases with every change."""
-        return self._model.version
+        return self._model._version  # the store's own field: read at every acquisition
 
     def snapshot(self) -> Snapshot:
         """The SerialCopy of the current model (O(1), copy-on-write)."""
@@ -514,6 +589,11 @@ class WorldModelView:
         """
         with self._model.lock:
             yield ColumnarView(self._model)
+
+    def columns(self) -> ColumnarView:
+        """A :class:`ColumnarView` to keep: read it only inside ``with columns:``,
+        which holds the model still exactly as :meth:`reading` does."""
+        return ColumnarView(self._model)
 
     def __len__(self) -> int:
         return len(self._model)

@@ -54,6 +54,7 @@ import numpy as np
 
 from mapfocus.focus.config import FocusConfig
 from mapfocus.focus.focuser import MapFocuser
+from mapfocus.focus.small import FastMapFocuser
 from mapfocus.lang.plugins import Plugins
 from mapfocus.lang.rules import RuleSet
 from mapfocus.lang.scenario import ControlSpec
@@ -66,6 +67,7 @@ from mapfocus.robot.adapter import RobotAdapter
 from mapfocus.robot.avoidance import AvoidingAdapter
 from mapfocus.robot.compiler import RobotBrain, compile_robot
 from mapfocus.runtime import PeriodicEntity
+from mapfocus.runtime.fast import FastRuntime
 from mapfocus.runtime.simulated import SimulatedRuntime
 from mapfocus.runtime.threaded import ThreadedRuntime
 
@@ -73,6 +75,7 @@ if TYPE_CHECKING:
     from mapfocus.lang.scenario import Scenario
 
 __all__ = [
+    "ENGINES",
     "Avoidance",
     "Member",
     "MemberRuntime",
@@ -80,6 +83,8 @@ __all__ = [
     "Team",
     "TeamOptions",
     "WallClockRuntime",
+    "check_engine",
+    "fast_runtime",
     "simulated_runtime",
     "threaded_runtime",
 ]
@@ -107,8 +112,16 @@ RuntimeFactory: TypeAlias = Callable[
 
 def simulated_runtime(modeler: WorldModeler, sensors: Sequence[SensorProcessor],
                       entities: Sequence[PeriodicEntity]) -> SimulatedRuntime:
-    """The deterministic runtime on simulated time (no event trace kept)."""
+    """The deterministic runtime on simulated time (no event trace kept): the
+    reference engine's."""
     return SimulatedRuntime(modeler, sensors, entities, record=False)
+
+
+def fast_runtime(modeler: WorldModeler, sensors: Sequence[SensorProcessor],
+                 entities: Sequence[PeriodicEntity]) -> FastRuntime:
+    """:func:`simulated_runtime`'s events in its order, for less: the fast engine's
+    (:class:`~mapfocus.runtime.fast.FastRuntime`)."""
+    return FastRuntime(modeler, sensors, entities, record=False)
 
 
 class WallClockRuntime:
@@ -148,6 +161,20 @@ def threaded_runtime(modeler: WorldModeler, sensors: Sequence[SensorProcessor],
     return WallClockRuntime(modeler, sensors, entities)
 
 
+# -- engines -------------------------------------------------------------------------------
+#: The two engines of the same semantics: ``fast`` (the default) and ``reference``, the
+#: per-robot path as it stood before the speed work (issue 12), kept to prove that the
+#: fast one changes nothing (tests/test_engines.py) and documented as slow.
+ENGINES: tuple[str, ...] = ("fast", "reference")
+
+
+def check_engine(engine: str) -> str:
+    """``engine`` if it is one of :data:`ENGINES`; else a ValueError naming them."""
+    if engine not in ENGINES:
+        raise ValueError(f"unknown engine {engine!r}: choose one of {', '.join(ENGINES)}")
+    return engine
+
+
 # -- options -------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Avoidance:
@@ -177,6 +204,10 @@ class TeamOptions:
     takes ``decision.work / compute_rate`` seconds: the robot goes on
     running its committed behaviour until the new decision is done (bounded
     on-board computing); None: decisions are instantaneous.
+
+    Engine: ``engine`` picks each robot's Map Focuser and (unless
+    :meth:`Team.build` is given a ``runtime_factory``) its runtime: ``fast``
+    or ``reference`` (:data:`ENGINES`), the same semantics at different costs.
     """
 
     focus: FocusConfig | None = None
@@ -191,12 +222,16 @@ class TeamOptions:
     #: By robot id: physics steps between two decisions and between two ticks,
     #: and the focuser's period (robots left out: every step, ``focuser_period``).
     control: Mapping[str, tuple[int, int, float]] = field(default_factory=dict, hash=False)
+    engine: str = "fast"
+
+    def __post_init__(self) -> None:
+        check_engine(self.engine)
 
     @classmethod
-    def for_scenario(cls, scenario: Scenario) -> TeamOptions:
+    def for_scenario(cls, scenario: Scenario, *, engine: str = "fast") -> TeamOptions:
         """The options a scenario file sets: its focus switch and strength,
-        the ablation's exempt types, each robot type's avoidance clearance,
-        the computing rate."""
+        the ablation's exempt types, each robot type's avoidance clearance and
+        control rates, the computing rate; and the ``engine`` to run them on."""
         avoidance = {}
         control: dict[str, tuple[int, int, float]] = {}
         for entry in scenario.robots():
@@ -209,7 +244,7 @@ class TeamOptions:
                                      cls.focuser_period if c.focus is None else c.focus)
         return cls(focus_on=scenario.focus.enabled, strength=scenario.focus.strength,
                    exempt=frozenset(scenario.ablation.focus_exempt), avoidance=avoidance,
-                   compute_rate=scenario.compute.rate, control=control)
+                   compute_rate=scenario.compute.rate, control=control, engine=engine)
 
     def focus_for(self, rules: RuleSet) -> FocusConfig:
         """The focus a robot running ``rules`` gets."""
@@ -262,14 +297,17 @@ class Team(Generic[W]):
     @classmethod
     def build(cls, rules: RuleSet | Mapping[str, RuleSet], world: W, *,
               seed: int, options: TeamOptions | None = None,
-              runtime_factory: RuntimeFactory = simulated_runtime,
+              runtime_factory: RuntimeFactory | None = None,
               plugins: Plugins | None = None) -> Team[W]:
         """Compile ``rules`` (one set for all, or a set per robot id) for every
         robot of ``world`` (in id order), set up as ``options`` say, each with
-        a runtime from ``runtime_factory``. ``seed`` seeds every robot's own
+        a runtime from ``runtime_factory`` (None: the simulated runtime of
+        the options' engine). ``seed`` seeds every robot's own
         generator (with its rank). ``plugins`` builds the leaves: the bundle
         the rules were loaded with (see :func:`~mapfocus.robot.compiler.compile_robot`)."""
         opts = options or TeamOptions()
+        if runtime_factory is None:
+            runtime_factory = _RUNTIMES[opts.engine]
         members: dict[str, Member] = {}
         ids = sorted(opts.robots) if opts.robots is not None else sorted(
             r.robot_id for r in world.robots)
@@ -368,10 +406,15 @@ def _member(rules: RuleSet, robot: RobotAdapter, k: int, *, seed: int, options: 
                                                           gap=avoid.gap)
     ctx = RobotContext(rid, adapter, focused, np.random.default_rng([seed, k]))
     # ctx.state includes the partner the handshake set: partner metrics see it.
-    focuser = MapFocuser(modeler.view, options.focus_for(rules), ctx.state,
+    focuser = _FOCUSERS[options.engine](modeler.view, options.focus_for(rules), ctx.state,
                          period=options.control[rid][2] if rid in options.control
                          else options.focuser_period, name=f"focuser-{rid}",
                          focused_map=focused)
     runtime = runtime_factory(modeler, robot.sensors(), [focuser])
     return Member(modeler, focuser, runtime, ctx,
                   compile_robot(rules, ctx, lean=options.lean, plugins=plugins))
+
+
+#: Each engine's Map Focuser and simulated runtime (the same constructors).
+_FOCUSERS: dict[str, type[MapFocuser]] = {"fast": FastMapFocuser, "reference": MapFocuser}
+_RUNTIMES: dict[str, RuntimeFactory] = {"fast": fast_runtime, "reference": simulated_runtime}

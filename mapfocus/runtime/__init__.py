@@ -11,6 +11,11 @@ give that parallelism to the *same* objects:
 * :class:`~mapfocus.runtime.threaded.ThreadedRuntime` runs them on the wall
   clock, one thread each: for real robots.
 
+:class:`~mapfocus.runtime.fast.FastRuntime` is the simulated runtime's fast
+twin (the fast engine's): the same events in the same order, the same trace,
+for a fraction of the scheduling cost; ``SimulatedRuntime`` stays the
+reference it is tested against.
+
 Both drive :class:`~mapfocus.model.modeler.SensorProcessor` s, which write the
 world model through the :class:`~mapfocus.model.modeler.WorldModeler`, and
 :class:`PeriodicEntity` s (the Map Focuser, the Selector), which only read it.
@@ -29,12 +34,14 @@ What it must never import
 from __future__ import annotations
 
 from mapfocus.runtime.base import PeriodicEntity, RuntimeFaultError, ScheduleError
+from mapfocus.runtime.fast import FastRuntime
 from mapfocus.runtime.simulated import Event, EventKind, SimulatedRuntime
 from mapfocus.runtime.threaded import ThreadedRuntime
 
 __all__ = [
     "Event",
     "EventKind",
+    "FastRuntime",
     "PeriodicEntity",
     "RuntimeFaultError",
     "ScheduleError",

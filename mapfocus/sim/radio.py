@@ -17,6 +17,9 @@ draws come from one seeded generator, in robot-id and receiver-id order.
 'send r0#1 hello to *'
 >>> radio.due(2), [(r, m.key) for r, m in radio.due(3)]     # 0.1 s = 2 steps later
 ([], [('r1', 'r0#1')])
+
+:class:`FastRadio` is the same radio with a broadcast's range test done in
+numpy for all receivers at once (the simulator's fast engine).
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ import numpy as np
 from mapfocus.lang.scenario import RadioSpec
 from mapfocus.model.messages import Message
 
-__all__ = ["Radio"]
+__all__ = ["FastRadio", "Radio"]
 
 
 class Radio:
@@ -111,4 +114,94 @@ class Radio:
                 events.append(f"lose {msg.key} -> {r} (loss)")
             else:
                 self._in_flight.setdefault(tick + self.latency_ticks, []).append((r, msg))
+        return events
+
+
+class FastRadio(Radio):
+    """:class:`Radio`, with a broadcast's receivers tested against the range in numpy.
+
+    The reference sorts the robots and computes ``math.hypot`` for every
+    receiver of every message, in Python. Here the sorted ids and their
+    positions are made once per :meth:`transmit` (once per step), and a
+    broadcast's squared distances are computed for all receivers at once;
+    a receiver clearly inside or clearly outside (by a margin of a billionth
+    of the range, far above rounding) is decided by them, one near the
+    boundary by the reference's own ``math.hypot`` test. What follows is
+    the reference's: the same events in receiver order (a ``lose ...
+    (range)`` for each receiver out of range: the trace names them all), the
+    same loss draws for the receivers in range, in order, the same
+    deliveries.
+
+    >>> spec = RadioSpec(latency=0.1, range=3.0)
+    >>> where = {"r0": (0.0, 0.0), "r1": (2.0, 0.0), "r2": (3.0, 0.0), "r3": (4.0, 0.0)}
+    >>> runs = []
+    >>> for cls in (Radio, FastRadio):
+    ...     radio = cls(spec, dt=0.05, rng=np.random.default_rng(0))
+    ...     radio.submit(Message("hello", "r0", None, sent_at=0.0, seq=1))
+    ...     runs.append((radio.transmit(1, where), [(r, m.key) for r, m in radio.due(3)]))
+    >>> runs[0] == runs[1], runs[1][0][1:]
+    (True, ['lose r0#1 -> r3 (range)'])
+    """
+
+    def __init__(self, spec: RadioSpec, *, dt: float, rng: np.random.Generator) -> None:
+        super().__init__(spec, dt=dt, rng=rng)
+        self._seen: dict[str, tuple[float, float]] | None = None
+        self._ids: list[str] = []
+        self._rank: dict[str, int] = {}
+        self._x = np.zeros(0)
+        self._y = np.zeros(0)
+
+    def transmit(self, tick: int, positions: dict[str, tuple[float, float]], *,
+                 on_send: Callable[[Message], None] | None = None) -> list[str]:
+        self._seen = None  # positions are indexed afresh at each call (see _index)
+        return super().transmit(tick, positions, on_send=on_send)
+
+    def _index(self, positions: dict[str, tuple[float, float]]) -> None:
+        """Sorted ids and positions of this call's mapping (made at its first broadcast)."""
+        if positions is self._seen:
+            return
+        self._seen = positions
+        self._ids = sorted(positions)
+        self._rank = {r: k for k, r in enumerate(self._ids)}
+        xy = np.array([positions[r] for r in self._ids], dtype=np.float64).reshape(-1, 2)
+        self._x, self._y = xy[:, 0], xy[:, 1]
+
+    def _send(self, msg: Message, tick: int,
+              positions: dict[str, tuple[float, float]]) -> list[str]:
+        reach = self.spec.range
+        if not msg.broadcast or reach is None or msg.sender not in positions:
+            return super()._send(msg, tick, positions)
+        self._index(positions)
+        events = [f"send {msg.key} {msg.kind} to *"]
+        self.sent += 1
+        sx, sy = positions[msg.sender]
+        dx, dy = self._x - sx, self._y - sy          # the reference's rx - sx, ry - sy
+        d2 = dx * dx + dy * dy
+        out = d2 > (reach * (1 + 1e-9)) ** 2
+        unsure = np.flatnonzero(~out & (d2 >= (reach * (1 - 1e-9)) ** 2)).tolist()
+        far: list[bool | None] = list(out.tolist())
+        for k in unsure:  # near the boundary: the reference's own test
+            far[k] = math.hypot(float(dx[k]), float(dy[k])) > reach
+        far[self._rank[msg.sender]] = None  # not a receiver
+        ids, loss, key = self._ids, self.spec.loss, msg.key
+        arrive: list[tuple[str, Message]] = []
+        if loss <= 0:  # no draws: the range decides alone
+            lost = [r for r, f in zip(ids, far, strict=True) if f]
+            self.lost += len(lost)
+            events += [f"lose {key} -> {r} (range)" for r in lost]
+            arrive = [(r, msg) for r, f in zip(ids, far, strict=True) if f is False]
+        else:
+            for r, f in zip(ids, far, strict=True):
+                if f is None:
+                    continue
+                if f:
+                    self.lost += 1
+                    events.append(f"lose {key} -> {r} (range)")
+                elif self.rng.random() < loss:
+                    self.lost += 1
+                    events.append(f"lose {key} -> {r} (loss)")
+                else:
+                    arrive.append((r, msg))
+        if arrive:
+            self._in_flight.setdefault(tick + self.latency_ticks, []).extend(arrive)
         return events

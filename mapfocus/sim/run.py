@@ -50,7 +50,7 @@ from typing import IO, Any
 from mapfocus.lang.rules import RuleSet, load_rules
 from mapfocus.lang.scenario import Scenario
 from mapfocus.lang.selector import Decision
-from mapfocus.robot.team import Team, TeamOptions
+from mapfocus.robot.team import Team, TeamOptions, check_engine
 from mapfocus.sim.trace import TraceDigest, trace_line
 from mapfocus.sim.world import SimWorld
 
@@ -153,16 +153,19 @@ def load_team_rules(scenario: Scenario) -> dict[str, RuleSet]:
 def run_scenario(scenario: Scenario, *, out_dir: str | Path | None = None,
                  time_limit: float | None = None, snapshot_robot: str | None = None,
                  snapshot_at: float = SNAPSHOT_AT,
-                 progress: Callable[[float, int], None] | None = None) -> RunResult:
+                 progress: Callable[[float, int], None] | None = None,
+                 engine: str = "fast") -> RunResult:
     """Run ``scenario`` to completion or its time limit (``time_limit``
     overrides the scenario's); write ``trace.jsonl`` and ``focus.json`` (one
     robot's world model and focused map at ``snapshot_at`` s, or at the end
     if sooner) to ``out_dir`` if given. ``progress(sim_time, delivered)``
-    is called about once per simulated second."""
+    is called about once per simulated second. ``engine`` is ``fast`` or
+    ``reference`` (:data:`~mapfocus.robot.team.ENGINES`): the same trace, the
+    reference slower (it is what the fast one is tested against)."""
     limit = scenario.time_limit if time_limit is None else time_limit
-    world = SimWorld(scenario)
+    world = SimWorld(scenario, engine=check_engine(engine))
     team = Team.build(load_team_rules(scenario), world, seed=scenario.seed,
-                      options=TeamOptions.for_scenario(scenario))
+                      options=TeamOptions.for_scenario(scenario, engine=engine))
     watched = snapshot_robot or min(team.members)
     if watched not in team.members:
         raise ValueError(f"no robot {watched!r} in the team (robots: {sorted(team.members)})")

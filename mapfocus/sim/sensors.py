@@ -14,7 +14,9 @@ acquisition (:func:`sensors_for`):
 * camera (:func:`camera_frame`) -- items, the home area and robots within
   range and field of view; positions are measured relative to the robot and
   placed with its GPS fix (so GPS noise shows in the map). An item the model
-  puts in view that the frame does not show is forgotten.
+  puts in view that the frame does not show is forgotten. The fast engine's
+  camera (:func:`camera_frame_fast`) gives the same frame from the bodies
+  the physics' grid puts within range.
 * range scanners (:func:`range_scan`) -- ``count`` rays evenly around the
   perimeter that measure the distance to other robots only (not walls, not
   items); each hit becomes an ``obstacle`` object at the hit point
@@ -54,11 +56,13 @@ from mapfocus.model.perception import (
 from mapfocus.model.space import EVERYWHERE, Point, angle_diff
 from mapfocus.model.worldmodel import Snapshot
 from mapfocus.model.worldobject import WorldObject
+from mapfocus.sim.physics import FastPhysics
 
 if TYPE_CHECKING:
     from mapfocus.sim.world import SimRobot, SimWorld
 
-__all__ = ["ENDS", "INTENTIONS", "RadioSensor", "camera_frame", "range_scan", "sensors_for"]
+__all__ = ["ENDS", "INTENTIONS", "RadioSensor", "camera_frame", "camera_frame_fast", "range_scan",
+           "sensors_for"]
 
 
 def sensors_for(robot: SimRobot) -> tuple[SensorProcessor, ...]:
@@ -70,7 +74,8 @@ def sensors_for(robot: SimRobot) -> tuple[SensorProcessor, ...]:
     radio = RadioSensor(robot, robot.world.dt)
     if kind.camera is None:
         return (ring, radio)
-    camera = Camera(kind.camera, lambda t: camera_frame(robot), view=_view(robot))
+    frame = camera_frame if robot.world.engine == "reference" else camera_frame_fast
+    camera = Camera(kind.camera, lambda t: frame(robot), view=_view(robot))
     return (camera, ring, radio)
 
 
@@ -125,6 +130,50 @@ def camera_frame(robot: SimRobot) -> Frame:
     for other, (x, y, h, held) in world.robot_states().items():
         if other != me and _in_cone(x - tx, y - ty, heading, reach, half):
             seen.append(Sighting("robot", other, at(x, y), {"heading": h, "holding": held,
+                                                            **_teammate(world, other)}))
+    (x0, y0, x1, y1) = world.home_box
+    cx, cy, half_side = (x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 2
+    inside = x0 <= tx <= x1 and y0 <= ty <= y1
+    if inside or _in_cone(cx - tx, cy - ty, heading, reach + half_side * math.sqrt(2), half):
+        seen.append(Sighting("home", HOME_ID, at(cx, cy), {"radius": half_side}))
+    return Frame(fix, heading, tuple(seen))
+
+
+def camera_frame_fast(robot: SimRobot) -> Frame:
+    """:func:`camera_frame`, the same frame, from the candidates of the grid only.
+
+    The reference reads every item and every robot of the world for every
+    frame (quadratic in the team); here the physics' grid
+    (:meth:`~mapfocus.sim.physics.FastPhysics.near`) names the bodies that
+    may be within the camera's range, each kind in the reference's order
+    (items as the physics holds them, robots by id), and the reference's
+    own test (:func:`_in_cone`) on the same doubles decides. A body the grid
+    leaves out is beyond the range, so the reference would not have shown it.
+    """
+    world, me = robot.world, robot.robot_id
+    physics = world.physics
+    tx, ty = world.true_position(me)
+    fix, heading = robot.fix, robot.heading
+    reach, half = _camera(robot).range, _half_fov(robot)
+    seen: list[Sighting] = []
+
+    def at(x: float, y: float) -> Point:  # measured relative, placed by the fix
+        return Point(fix.x + (x - tx), fix.y + (y - ty))
+
+    assert isinstance(physics, FastPhysics), "the fast camera needs the fast physics"
+    items, robots = physics.near(tx, ty, reach)
+    for item in items:
+        x, y = physics.item_position(item)
+        if _in_cone(x - tx, y - ty, heading, reach, half):
+            seen.append(Sighting("item", item, at(x, y), {"held_by": world.holder(item)}))
+    for other in robots:
+        if other == me:
+            continue
+        x, y = physics.robot_position(other)
+        if _in_cone(x - tx, y - ty, heading, reach, half):
+            mate = world.robot(other)
+            seen.append(Sighting("robot", other, at(x, y), {"heading": mate.heading,
+                                                            "holding": mate.held,
                                                             **_teammate(world, other)}))
     (x0, y0, x1, y1) = world.home_box
     cx, cy, half_side = (x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 2

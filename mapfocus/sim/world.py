@@ -32,6 +32,19 @@ GPS and range noise, keyed by the robot's rank in id order); every loop runs
 in id order; the trace's digest is over exact float reprs
 (:mod:`mapfocus.sim.trace`).
 
+Two engines, the same world bit for bit (``engine=``, :data:`ENGINES`):
+``"reference"`` is the plain per-body code (:class:`~mapfocus.sim.physics.Physics`,
+:func:`cast_rays`, :func:`~mapfocus.sim.sensors.camera_frame`): slow (cffi
+calls per body and property, every camera frame reading every body, rays
+against every robot), kept as the reference the fast engine is tested
+against (tests/test_fast_world.py). ``"fast"``, the default, reads
+every body once per step in a batch (:class:`~mapfocus.sim.physics.FastPhysics`),
+finds the bodies a camera, a gripper or a ray may reach on a uniform grid
+and applies the reference's exact test to those only
+(:func:`cast_rays_fast`, :func:`~mapfocus.sim.sensors.camera_frame_fast`),
+and hands the radio its range culling (:class:`~mapfocus.sim.radio.FastRadio`):
+the same states, events, frames and scans, in the same order.
+
 >>> from mapfocus.lang.scenario import RobotType, Scenario, TeamSpec, ItemsSpec
 >>> sc = Scenario("demo", robot_types={"bot": RobotType("bot")},
 ...               team=TeamSpec(size=2), items=ItemsSpec(count=3), seed=7)
@@ -49,6 +62,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -61,15 +75,18 @@ from mapfocus.model.perception import teammate_attributes
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import Point
 from mapfocus.model.world import Delivery
-from mapfocus.sim.physics import Physics
-from mapfocus.sim.radio import Radio
+from mapfocus.sim.physics import FastPhysics, Physics
+from mapfocus.sim.radio import FastRadio, Radio
 from mapfocus.sim.sensors import sensors_for
 from mapfocus.sim.support import SupportLedger, carry_rule_kinds
 
-__all__ = ["Delivery", "LayoutError", "SimRobot", "SimWorld"]
+__all__ = ["ENGINES", "Delivery", "LayoutError", "SimRobot", "SimWorld", "cast_rays",
+           "cast_rays_fast"]
 
 #: Generator streams of a scenario's seed, besides the layout's (``LAYOUT_STREAM``, 0).
 _RADIO, _GPS, _RANGE = 1, 2, 3
+#: The simulation engines: the same world, computed per body or in batches.
+ENGINES: tuple[str, ...] = ("fast", "reference")
 
 
 class SimWorld:
@@ -77,14 +94,26 @@ class SimWorld:
 
     name = "sim-world"
 
-    def __init__(self, scenario: Scenario) -> None:
+    def __init__(self, scenario: Scenario, *, engine: str = "fast") -> None:
+        if engine not in ENGINES:
+            raise ValueError(f"unknown engine {engine!r}: the choices are "
+                             + ", ".join(repr(e) for e in ENGINES))
+        #: ``"fast"`` or ``"reference"`` (see the module docstring).
+        self.engine = engine
         sc = self.scenario = scenario
         self.dt = self.period = sc.dt
         w, h = sc.arena.width, sc.arena.height
         self.home_box = home_box(sc.arena)
-        self.physics = Physics(width=w, height=h, dt=sc.dt,
-                               wall_thickness=sc.arena.wall_thickness)
-        self.radio = Radio(sc.radio, dt=sc.dt, rng=np.random.default_rng([sc.seed, _RADIO]))
+        rng = np.random.default_rng([sc.seed, _RADIO])
+        if engine == "fast":
+            self.physics: Physics = FastPhysics(width=w, height=h, dt=sc.dt,
+                                                wall_thickness=sc.arena.wall_thickness,
+                                                cell=_grid_cell(sc))
+            self.radio: Radio = FastRadio(sc.radio, dt=sc.dt, rng=rng)
+        else:
+            self.physics = Physics(width=w, height=h, dt=sc.dt,
+                                   wall_thickness=sc.arena.wall_thickness)
+            self.radio = Radio(sc.radio, dt=sc.dt, rng=rng)
         task = sc.task
         self.ledger = SupportLedger(**carry_rule_kinds(task))
         self.delivered: list[Delivery] = []
@@ -92,6 +121,7 @@ class SimWorld:
         self._tick = 0
         self._events: list[str] = []
         self._scan: tuple[int, dict[str, tuple[list[float], list[float]]]] = (-1, {})
+        self._rays: _RayPlan | None = None  # the fast rays' fixed part (cast_rays_fast)
         entries = sc.robots()
         layout = plan(sc)
         items, starts = layout.items, layout.starts
@@ -142,6 +172,10 @@ class SimWorld:
         return {i: (*self.physics.item_position(i), self._holder.get(i))
                 for i in self.physics.item_ids()}
 
+    def holder(self, item_id: str) -> str | None:
+        """The robot holding ``item_id``, if one does."""
+        return self._holder.get(item_id)
+
     def robot_states(self) -> dict[str, tuple[float, float, float, str | None]]:
         """Every robot: ``(x, y, heading, held item)``, by id."""
         return {rid: (*self.physics.robot_position(rid), r.heading, r.held)
@@ -172,7 +206,7 @@ class SimWorld:
         rays are cast together, once per step)."""
         tick, scans = self._scan
         if tick != self._tick:
-            scans = _cast_rays(self)
+            scans = cast_rays(self) if self.engine == "reference" else cast_rays_fast(self)
             self._scan = (self._tick, scans)
         distances, angles = scans[robot_id]
         noise = self._robots[robot_id].kind.range.noise
@@ -253,8 +287,13 @@ class SimWorld:
             return False
         x, y = self.physics.robot_position(robot.robot_id)
         reach = robot.kind.radius + gripper.reach
-        near = sorted((math.dist((x, y), self.physics.item_position(i)), i)
-                      for i in self.physics.item_ids() if i not in self._holder)
+        physics = self.physics
+        # The fast engine tests the items its grid puts near, the reference
+        # every item: the same test on a superset of the same candidates.
+        candidates = (physics.near(x, y, reach)[0] if isinstance(physics, FastPhysics)
+                      else physics.item_ids())
+        near = sorted((math.dist((x, y), physics.item_position(i)), i)
+                      for i in candidates if i not in self._holder)
         near = [c for c in near if c[0] <= reach]
         if not near:
             return False
@@ -292,8 +331,14 @@ class SimWorld:
     # -- the trace -----------------------------------------------------------------
     def snapshot(self) -> dict[str, Any]:
         """Ground truth now, as plain data (what a trace step records)."""
-        robots = [[rid, x, y, h, held] for rid, (x, y, h, held) in self.robot_states().items()]
-        items = [[i, x, y, holder] for i, (x, y, holder) in self.item_states().items()]
+        if self.engine == "fast":  # the same rows, without the dicts of tuples between
+            ph, holder = self.physics, self._holder
+            robots = [[rid, *ph.robot_position(rid), r.heading, r.held]
+                      for rid, r in self._robots.items()]
+            items = [[i, *ph.item_position(i), holder.get(i)] for i in ph.item_ids()]
+        else:
+            robots = [[rid, x, y, h, held] for rid, (x, y, h, held) in self.robot_states().items()]
+            items = [[i, x, y, holder] for i, (x, y, holder) in self.item_states().items()]
         return {"tick": self._tick, "t": self.now, "robots": robots, "items": items,
                 "delivered": len(self.delivered)}
 
@@ -386,9 +431,22 @@ class SimRobot:
         return new
 
 
+def _grid_cell(sc: Scenario) -> float:
+    """The fast engine's grid cell (m): the longest camera or gripper reach of the team."""
+    reaches = [1.0]
+    for entry in sc.robots():
+        kind = sc.robot_types[entry.type]
+        if kind.camera is not None:
+            reaches.append(kind.camera.range)
+        if kind.gripper is not None:
+            reaches.append(kind.radius + kind.gripper.reach)
+    return max(reaches)
+
+
 # -- range scanners, all robots at once -------------------------------------------------
-def _cast_rays(world: SimWorld) -> dict[str, tuple[list[float], list[float]]]:
-    """Every robot's rays against every other robot's disc, in numpy."""
+def cast_rays(world: SimWorld) -> dict[str, tuple[list[float], list[float]]]:
+    """Every robot's rays against every other robot's disc, in numpy (the
+    reference: (robots, rays, robots, 2) arrays, quadratic in the team)."""
     robots = world.robots
     centres = np.array([world.true_position(r.robot_id) for r in robots], dtype=float)
     radii = np.array([r.kind.radius for r in robots], dtype=float)
@@ -414,3 +472,127 @@ def _cast_rays(world: SimWorld) -> dict[str, tuple[list[float], list[float]]]:
             out[robots[k].robot_id] = (best[row].tolist(), angles[row].tolist())
     return out
 
+
+
+def cast_rays_fast(world: SimWorld, *, all_pairs: int | None = None
+                   ) -> dict[str, tuple[list[float], list[float]]]:
+    """:func:`cast_rays`, bit for bit, against the discs a ray may reach only.
+
+    Up to ``all_pairs`` robots (:data:`_ALL_PAIRS` by default) it *is*
+    :func:`cast_rays`: for a few robots the reference's arrays are small and
+    its few numpy calls cost least. Above, the culled cast:
+
+    A ray of robot ``i`` (from its rim, at most ``range`` long) can only hit
+    a disc ``j`` whose centre is within ``r_i + range_i + r_j`` of ``i``'s:
+    the pairs come from a uniform grid of that cell (numpy, the 3 x 3 cells
+    around each robot), so the arrays are (pairs, rays) instead of (robots,
+    rays, robots). The rays' directions and origins are computed as the
+    reference computes them (the same arrays, the same numpy calls, so
+    ``cos``/``sin`` take the same paths); each (ray, disc) pair gets the
+    reference's formula term by term (``einsum`` over two terms is the plain
+    sum of products, checked by the test); the nearest hit is a minimum,
+    which does not depend on the order (but for a tie of ``0.0`` with
+    ``-0.0``, a hit at distance zero with ``b`` exactly ``-0.0``: never met,
+    and it would show as the sign of a zero only). A disc the grid leaves
+    out is farther than the ray reaches, so it would not have changed the
+    answer.
+    """
+    robots = world.robots
+    physics = world.physics
+    assert isinstance(physics, FastPhysics), "the fast rays need the fast physics"
+    if len(robots) <= (_ALL_PAIRS if all_pairs is None else all_pairs):
+        return cast_rays(world)
+    ids, centres = physics.robot_slots()
+    out: dict[str, tuple[list[float], list[float]]] = {}
+    plan = _ray_plan(world, ids)
+    n, radii = len(robots), plan.radii
+    pi, pj = _pairs(centres, plan.cell)
+    for count, rows, idx, ranges in plan.groups:
+        heading = np.array([robots[k].heading for k in rows])
+        angles = heading[:, None] + 2 * math.pi * np.arange(count)[None, :] / count  # (n, K)
+        d = np.stack([np.cos(angles), np.sin(angles)], axis=-1)                    # (n, K, 2)
+        origin = centres[idx][:, None, :] + radii[idx][:, None, None] * d          # (n, K, 2)
+        group = np.full(n, -1, dtype=np.intp)
+        group[idx] = np.arange(len(rows))
+        mine = group[pi] >= 0
+        gi, gj = group[pi[mine]], pj[mine]
+        oc = centres[gj][:, None, :] - origin[gi]                                   # (P, K, 2)
+        dg = d[gi]
+        b = dg[..., 0] * oc[..., 0] + dg[..., 1] * oc[..., 1]
+        cc = oc[..., 0] * oc[..., 0] + oc[..., 1] * oc[..., 1]
+        disc = b * b - (cc - (radii[gj] ** 2)[:, None])
+        root = np.sqrt(np.where(disc >= 0, disc, np.nan))
+        t = np.where(b - root >= 0, b - root, b + root)                             # (P, K)
+        t = np.where((disc >= 0) & (t >= 0), t, np.inf)
+        best = np.full((len(rows), count), np.inf)
+        np.minimum.at(best, gi, t)
+        best = np.where(best <= ranges[:, None], best, np.inf)
+        best_rows, angle_rows = best.tolist(), angles.tolist()
+        for row, k in enumerate(rows):
+            out[robots[k].robot_id] = (best_rows[row], angle_rows[row])
+    return out
+
+
+@dataclass(frozen=True)
+class _RayPlan:
+    """What the fast rays need of the team that does not change: made once."""
+
+    ids: tuple[str, ...]
+    radii: np.ndarray
+    #: The pairs' grid cell: the longest reach of a ray to a disc's centre, and a hair.
+    cell: float
+    #: Per ray count: (count, robot ranks, the same as an array, their ranges).
+    groups: tuple[tuple[int, list[int], np.ndarray, np.ndarray], ...]
+
+
+def _ray_plan(world: SimWorld, ids: list[str]) -> _RayPlan:
+    """The team's :class:`_RayPlan`, made at the first cast and kept on the world."""
+    plan: _RayPlan | None = getattr(world, "_rays", None)
+    if plan is not None and list(plan.ids) == ids:
+        return plan
+    robots = world.robots
+    assert ids == [r.robot_id for r in robots], "robots are added to the physics in id order"
+    radii = np.array([r.kind.radius for r in robots], dtype=float)
+    reach = max(r.kind.radius + r.kind.range.range for r in robots) + float(radii.max())
+    groups = []
+    for count in sorted({r.kind.range.count for r in robots}):
+        rows = [k for k, r in enumerate(robots) if r.kind.range.count == count]
+        groups.append((count, rows, np.array(rows),
+                       np.array([robots[k].kind.range.range for k in rows])))
+    plan = _RayPlan(tuple(ids), radii, reach * (1 + 1e-9) + 1e-9, tuple(groups))
+    world._rays = plan
+    return plan
+
+
+#: Up to this many robots :func:`cast_rays_fast` is :func:`cast_rays` (measured: below
+#: about 20 robots the reference's few numpy calls on small arrays cost least).
+_ALL_PAIRS = 16
+
+
+def _pairs(centres: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray]:
+    """Every ordered pair ``(i, j)``, ``i != j``, of the points in the same or
+    neighbouring cells of side ``cell``: all pairs closer than ``cell`` (and
+    some farther), in numpy.
+
+    >>> pi, pj = _pairs(np.array([[0.0, 0.0], [0.5, 0.0], [5.0, 5.0]]), 1.0)
+    >>> sorted(zip(pi.tolist(), pj.tolist()))
+    [(0, 1), (1, 0)]
+    """
+    n = len(centres)
+    cells = np.floor(centres / cell).astype(np.int64)
+    stride = 1 << 20
+    keys = cells[:, 0] * stride + cells[:, 1]
+    order = np.argsort(keys, kind="stable")
+    sorted_keys = keys[order]
+    # The 9 neighbouring cells' keys of every point, found at once.
+    around = np.array([di * stride + dj for di in (-1, 0, 1) for dj in (-1, 0, 1)],
+                      dtype=np.int64)
+    want = (around[:, None] + keys[None, :]).ravel()
+    lo = np.searchsorted(sorted_keys, want, side="left")
+    counts = np.searchsorted(sorted_keys, want, side="right") - lo
+    total = int(counts.sum())
+    first = np.repeat(np.tile(np.arange(n), len(around)), counts)
+    offset = np.arange(total) - np.repeat(np.cumsum(counts) - counts, counts)
+    second = order[np.repeat(lo, counts) + offset]
+    other = first != second
+    return first[other], second[other]
