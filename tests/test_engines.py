@@ -97,3 +97,16 @@ def test_an_unknown_engine_is_refused_with_the_choices() -> None:
         check_engine("turbo")
     with pytest.raises(ValueError, match="unknown engine 'turbo'"):
         TeamOptions(engine="turbo")
+
+
+def test_a_run_freezes_its_heap_only_while_it_runs() -> None:
+    import gc
+
+    from mapfocus.sim.run import frozen_heap
+
+    before = gc.get_freeze_count()
+    with frozen_heap():
+        assert gc.get_freeze_count() > before
+    assert gc.get_freeze_count() == 0
+    run_scenario(SCENARIO.with_overrides(robots=2, items=1), time_limit=1.0)
+    assert gc.get_freeze_count() == 0  # a sweep worker keeps no run's objects frozen

@@ -11,6 +11,8 @@ from pathlib import Path
 import pytest
 
 from mapfocus.focus.config import FocusConfig
+from mapfocus.focus.focuser import MapFocuser
+from mapfocus.focus.small import FastMapFocuser
 from mapfocus.lang.rules import load_rules
 from mapfocus.model.modeler import SensorProcessor, WorldModeler
 from mapfocus.robot.team import (
@@ -21,6 +23,7 @@ from mapfocus.robot.team import (
     threaded_runtime,
 )
 from mapfocus.runtime import PeriodicEntity, RuntimeFaultError
+from mapfocus.runtime.fast import FastRuntime
 from mapfocus.runtime.simulated import SimulatedRuntime
 from mapfocus.runtime.threaded import ThreadedRuntime
 from mapfocus.sim.kinematic import RobotSpec, ScriptedWorld
@@ -39,10 +42,14 @@ def _mapfocus_threads() -> list[str]:
     return [t.name for t in threading.enumerate() if t.name.startswith("mapfocus-")]
 
 
-def test_by_default_every_robot_runs_on_the_simulated_runtime() -> None:
+def test_by_default_every_robot_runs_on_the_fast_engine_s_simulated_runtime() -> None:
     team = Team.build(RULES, _world(), seed=1)
-    assert all(isinstance(m.runtime, SimulatedRuntime) for m in team.members.values())
+    assert all(type(m.runtime) is FastRuntime for m in team.members.values())
+    assert all(type(m.focuser) is FastMapFocuser for m in team.members.values())
     team.close()  # nothing to stop
+    team = Team.build(RULES, _world(), seed=1, options=TeamOptions(engine="reference"))
+    assert all(type(m.runtime) is SimulatedRuntime for m in team.members.values())
+    assert all(type(m.focuser) is MapFocuser for m in team.members.values())
 
 
 def test_a_team_runs_on_the_threaded_runtime_paced_by_the_wall_clock() -> None:

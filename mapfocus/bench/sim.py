@@ -55,7 +55,9 @@ Engines: each case runs on the fast engine (the default; instrumented as
 above) and again, uninstrumented, on the reference engine (``--engine
 reference``, the per-robot path the fast one is tested against): the
 report puts their real-time factors side by side, with their ratio, and
-says whether both gave one trace digest (they must).
+says whether both gave one trace digest (they must), up to 100 robots
+(:data:`REFERENCE_MAX`; the reference's all-pairs ray cast at 1000 robots
+needs arrays of about 200 MB each).
 
 Peak memory is the process's (``ru_maxrss``): cases run in order of size,
 so each one's figure is the peak so far; the resident set at the end of the
@@ -89,11 +91,12 @@ from mapfocus.robot.team import Team, TeamOptions
 
 # run_scenario's own trace records and serialisation: the case's digest is
 # then comparable with a plain run's (the benchmark's proof of no change).
-from mapfocus.sim.run import _header, _Loop, _Trace, load_team_rules
+from mapfocus.sim.run import _header, _Loop, _Trace, frozen_heap, load_team_rules
 from mapfocus.sim.world import SimWorld
 
 __all__ = [
     "CATEGORIES",
+    "REFERENCE_MAX",
     "ROBOTS",
     "SCALED_RADIO_RANGE",
     "SCENARIO",
@@ -113,6 +116,8 @@ SCALED_RADIO_RANGE = 10.0
 #: Where the wall time goes, in the report's order (see the module docstring).
 CATEGORIES: tuple[str, ...] = ("physics", "world", "sensing", "modeling", "focusing",
                                "scheduling", "deciding", "ticking", "leaves", "team", "tracing")
+#: The largest team the reference engine runs in the bench (see :func:`run`).
+REFERENCE_MAX = 100
 #: The leaf hooks a tick calls (update always; the others where a class has its own).
 _HOOKS = ("update", "initialise", "terminate")
 
@@ -138,13 +143,17 @@ def scaled(scenario: Scenario, robots: int) -> Scenario:
 
 
 def default_duration(robots: int) -> float:
-    """Simulated seconds of a case: 30 s up to 33 robots, then 1000 / N (10 s
-    at 100 robots, 1 s at 1000), so that the full run stays bearable today.
+    """Simulated seconds of a case: 30 s up to 33 robots; above, the time
+    limits of the issue's acceptance runs of the shipped scaled scenarios
+    (``mapfocus run scenarios/foraging-100.yaml --time-limit 120``, and 60 s
+    at 1000), so that their real-time factors compare with the bench's.
 
     >>> [default_duration(n) for n in ROBOTS]
-    [30.0, 30.0, 10.0, 1.0]
+    [30.0, 30.0, 120.0, 60.0]
     """
-    return float(min(30.0, max(1.0, 1000.0 / robots)))
+    if robots <= 33:
+        return 30.0
+    return 120.0 if robots <= 333 else 60.0
 
 
 # -- the clock -----------------------------------------------------------------------
@@ -388,12 +397,14 @@ def _finite(value: float) -> float | None:
 def run(*, robots: Sequence[int] = ROBOTS, focus: Sequence[bool] = (True, False),
         durations: Mapping[int, float] | None = None, seed: int = 1,
         scenario: str | Path = SCENARIO, floor_steps: int = 100,
-        reference: bool = True) -> SimBenchResult:
+        reference: bool = True, reference_max: int = REFERENCE_MAX) -> SimBenchResult:
     """Run every case (``robots`` x ``focus``) for its duration (``durations``
     by team size, else :func:`default_duration`) on the fast engine, and
     measure its floors over ``floor_steps`` steps; with ``reference``, run it
     again on the reference engine (uninstrumented), for the side-by-side
-    ratio and the proof that both give one trace."""
+    ratio and the proof that both give one trace (up to ``reference_max``
+    robots: above it the reference's all-pairs ray cast alone needs about a
+    gigabyte, and hours)."""
     base = load_scenario(scenario)
     base = dataclasses.replace(base, seed=seed)
     calibrated = _Clocks.calibrate()
@@ -408,7 +419,7 @@ def run(*, robots: Sequence[int] = ROBOTS, focus: Sequence[bool] = (True, False)
         for on in focus:
             sc = scaled(base, n).with_overrides(focus=on)
             case = _case(sc, duration, calibrated, floor_steps)
-            if reference:
+            if reference and n <= reference_max:
                 case.reference_wall_s, case.reference_sim_s, case.reference_sha256 = \
                     _reference(sc, duration)
             result.cases.append(case)
@@ -429,10 +440,12 @@ def _reference(sc: Scenario, duration: float) -> tuple[float, float, str]:
     runs it: wall seconds, simulated seconds and the trace digest."""
     world, _team, loop, trace = _build(sc, "reference")
     step = loop.step
-    t0 = time.perf_counter()
-    while not world.complete and world.now < duration - sc.dt * 1e-6:
-        step()
-    return time.perf_counter() - t0, round(world.now, 9), trace.digest.hexdigest()
+    with frozen_heap():
+        t0 = time.perf_counter()
+        while not world.complete and world.now < duration - sc.dt * 1e-6:
+            step()
+        wall = time.perf_counter() - t0
+    return wall, round(world.now, 9), trace.digest.hexdigest()
 
 
 def _case(sc: Scenario, duration: float, calibrated: _Clocks, floor_steps: int) -> CaseResult:
@@ -442,11 +455,12 @@ def _case(sc: Scenario, duration: float, calibrated: _Clocks, floor_steps: int) 
     _instrument(team, world, loop, clock)
     setup = time.perf_counter() - t0
     step = loop.step
-    t0 = time.perf_counter()
-    # run_scenario's loop condition, with the duration as the time limit.
-    while not world.complete and world.now < duration - sc.dt * 1e-6:
-        step()
-    wall = time.perf_counter() - t0
+    with frozen_heap():  # as run_scenario runs it
+        t0 = time.perf_counter()
+        # run_scenario's loop condition, with the duration as the time limit.
+        while not world.complete and world.now < duration - sc.dt * 1e-6:
+            step()
+        wall = time.perf_counter() - t0
     overhead = clock.calls * clock.per_call
     seconds = {k: max(0.0, v) for k, v in clock.seconds.items()}
     total = sum(seconds.values()) or 1.0

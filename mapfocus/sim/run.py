@@ -39,10 +39,11 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import gc
 import json
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
@@ -54,8 +55,8 @@ from mapfocus.robot.team import Team, TeamOptions, check_engine
 from mapfocus.sim.trace import TraceDigest, trace_line
 from mapfocus.sim.world import SimWorld
 
-__all__ = ["SNAPSHOT_AT", "RunResult", "focus_snapshot", "format_summary", "load_team_rules",
-           "run_scenario"]
+__all__ = ["SNAPSHOT_AT", "RunResult", "focus_snapshot", "format_summary", "frozen_heap",
+           "load_team_rules", "run_scenario"]
 
 #: Seconds of simulated time at which the focus snapshot (Fig. 5) is taken by default.
 SNAPSHOT_AT = 60.0
@@ -172,8 +173,8 @@ def run_scenario(scenario: Scenario, *, out_dir: str | Path | None = None,
     out = Path(out_dir) if out_dir is not None else None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-    wall0 = time.perf_counter()
-    with _open(out, "trace.jsonl") as sink:
+    with frozen_heap(), _open(out, "trace.jsonl") as sink:
+        wall0 = time.perf_counter()
         trace = _Trace(sink)
         trace.write(_header(scenario, world))
         loop = _Loop(team, world, trace)
@@ -195,6 +196,27 @@ def run_scenario(scenario: Scenario, *, out_dir: str | Path | None = None,
         (out / "focus.json").write_text(json.dumps(snap, indent=1, sort_keys=True) + "\n")
         result.files = [str(out / "trace.jsonl"), str(out / "focus.json")]
     return result
+
+
+@contextlib.contextmanager
+def frozen_heap() -> Iterator[None]:
+    """Keep the cyclic garbage collector off what exists now (the world, the
+    team, its compiled trees) until the block ends.
+
+    A team of a thousand robots holds millions of objects that live as long
+    as the run; every full collection walked them all (about 100 ms each, a
+    large share of a 1000-robot run). Frozen (:func:`gc.freeze`), they are
+    left out of collections; garbage made during the run is still collected,
+    and the heap is unfrozen at the end, so a process that runs many
+    scenarios (a sweep worker) does not keep their garbage. Collection
+    changes no result: it only frees memory.
+    """
+    gc.collect()
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
 
 
 class _Loop:
@@ -262,7 +284,8 @@ def _plain(v: Any) -> Any:
 
 
 def _header(sc: Scenario, world: SimWorld) -> dict[str, Any]:
-    robots = [{"id": r.robot_id, "type": next(e.type for e in sc.robots() if e.id == r.robot_id),
+    types = {e.id: e.type for e in sc.robots()}  # once: a thousand robots are read here
+    robots = [{"id": r.robot_id, "type": types[r.robot_id],
                "radius": r.kind.radius, "range": r.kind.range.range,
                # no camera (camera: none): nothing to draw
                "camera_range": r.kind.camera.range if r.kind.camera else 0.0,
