@@ -235,13 +235,16 @@ def _differential(robots: int, seed: int, steps: int, *, frames_every: int = 1,
     return events
 
 
-@pytest.mark.parametrize(("robots", "seed", "steps", "loss"),
-                         [(2, 1, 700, 0.0), (2, 3, 400, 0.3), (10, 1, 300, 0.0),
-                          (10, 3, 200, 0.3)])
+@pytest.mark.parametrize(("robots", "seed", "steps", "loss", "all_pairs"),
+                         [(2, 1, 700, 0.0, 0), (2, 3, 400, 0.3, None), (10, 1, 300, 0.0, None),
+                          (10, 3, 200, 0.3, 0)])
 def test_fast_world_steps_as_the_reference(robots: int, seed: int, steps: int, loss: float,
+                                           all_pairs: int | None,
                                            monkeypatch: pytest.MonkeyPatch) -> None:
-    # The culled rays at every size (small teams would take the reference's own cast).
-    monkeypatch.setattr(sim_world, "_ALL_PAIRS", 0)
+    # Each size with both fast casts: the culled numpy rays (all_pairs 0) and the
+    # small team's plain-Python rays (the default for these sizes).
+    if all_pairs is not None:
+        monkeypatch.setattr(sim_world, "_ALL_PAIRS", all_pairs)
     events = _differential(robots, seed, steps, loss=loss)
     for kind in ("grip ", "release ", "send ", "refuse move "):
         assert any(e.startswith(kind) for e in events), kind
@@ -300,7 +303,34 @@ def test_the_culled_rays_are_the_reference_rays(discs: list[tuple[float, float, 
                                  true_position=ph.robot_position)
     reference = repr(sorted(cast_rays(world).items()))
     assert repr(sorted(cast_rays_fast(world, all_pairs=0).items())) == reference  # culled
+    assert repr(sorted(cast_rays_fast(world, all_pairs=10**6).items())) == reference  # few
     assert repr(sorted(cast_rays_fast(world).items())) == reference
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(0.0, 0.5), st.floats(0.0, 0.5), st.floats(0.0, 3.0), st.floats(-4.0, 4.0),
+       st.floats(-1e-5, 1e-5), st.integers(1, 16), st.integers(0, 15), st.booleans())
+def test_the_rays_toward_a_disc_keep_every_hit(ri: float, rj: float, gap: float, heading: float,
+                                               nudge: float, count: int, k: int,
+                                               graze: bool) -> None:
+    """Every ray the reference's formula finds a hit for is among
+    ``_rays_toward``'s, most of all the grazing ones: ray ``k`` aimed at the
+    edge of the other disc (``asin(rj / D)`` off its centre), give or take a
+    hair, or at the centre."""
+    k %= count
+    step = 2 * math.pi / count
+    dist = ri + rj + gap
+    angle = float((np.array([[heading]]) + 2 * math.pi * np.arange(count)[None, :] / count)[0, k])
+    off = math.asin(min(1.0, rj / dist)) if graze and dist > 0 else 0.0
+    phi = angle + off + nudge
+    ux, uy = dist * math.cos(phi), dist * math.sin(phi)
+    dx, dy = math.cos(angle), math.sin(angle)
+    ocx, ocy = ux - ri * dx, uy - ri * dy
+    b = dx * ocx + dy * ocy
+    disc = b * b - ((ocx * ocx + ocy * ocy) - rj * rj)
+    hit = disc >= 0 and (b - math.sqrt(disc) >= 0 or b + math.sqrt(disc) >= 0)
+    if hit:
+        assert k in sim_world._rays_toward(ux, uy, ri, rj, heading, step, count)
 
 
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -373,6 +403,9 @@ def test_the_grid_misses_nobody_within_reach(points: list[tuple[float, float]],
     for k, (x, y) in enumerate(points):
         if math.hypot(x - query[0], y - query[1]) <= reach:
             assert (f"i{k}" in items) if k % 2 else (f"r{k}" in robots)
+    rows = ph.near_rows(query[0], query[1], reach)  # the same bodies, with their positions
+    assert rows == ([(i, *ph.item_position(i)) for i in items],
+                    [(r, *ph.robot_position(r)) for r in robots])
     ph.add_item("late", query, radius=0.1, mass=1.0)  # after the grid was made
     assert "late" in ph.near(query[0], query[1], reach)[0]
 
@@ -428,6 +461,8 @@ def test_the_fast_physics_steps_as_the_reference() -> None:
                         + [(i, ph.item_position(i), tuple(b.position), tuple(b.velocity),
                             b.angular_velocity, b.angle) for i, (b, _) in ph._items.items()])
         assert state(ref) == state(fast)
+        assert isinstance(fast, FastPhysics)  # its items in one pass: the same rows
+        assert repr(fast.item_rows()) == repr([(i, *ref.item_position(i)) for i in ref.item_ids()])
     assert walls > 0, "no robot was held at a wall: the clamp went untested"
 
 

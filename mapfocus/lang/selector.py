@@ -143,7 +143,7 @@ class Choice:
     utility: Callable[[Any, Any, Any], Any] | None = None  # fn(ctx, option, player)
 
     def play(self, view: Any) -> tuple[str | None, int]:
-        from mapfocus.lang.conditions import MapView
+        from mapfocus.lang.conditions.evaluation import OneObjectView
         from mapfocus.lang.game import solve
         from mapfocus.model.space import Point, distance2d
 
@@ -154,7 +154,7 @@ class Choice:
         options: dict[str, Point] = {}
         for obj in view.objects(self.type):
             work += 1
-            if self.where is not None and not self.where.test(MapView([obj], state)):
+            if self.where is not None and not self.where.test(OneObjectView(obj, state)):
                 continue
             where = obj.location if self.attribute == "location" else \
                 obj.attributes.get(self.attribute)
@@ -181,7 +181,7 @@ class Choice:
         """The mates I see that may play, in the view's order: located, not me,
         not a caller (a sender of an option), holding nothing, and passing the
         ``players:`` filter if there is one; with the filter evaluations counted."""
-        from mapfocus.lang.conditions import MapView
+        from mapfocus.lang.conditions.evaluation import OneObjectView
         from mapfocus.model.space import Point
 
         state, mates, work = view.state, [], 0
@@ -191,7 +191,7 @@ class Choice:
                 continue
             if self.players is not None:
                 work += 1
-                if not self.players.test(MapView([robot], state)):
+                if not self.players.test(OneObjectView(robot, state)):
                     continue
             mates.append(robot)
         return mates, work
@@ -199,8 +199,7 @@ class Choice:
     def _play_expression(self, view: Any) -> tuple[str | None, int]:
         """The game with a utility expression: the same players and tie-breaks,
         options need no point, ``utility(p, o)`` is the expression's value."""
-        from mapfocus.lang.conditions import MapView
-        from mapfocus.lang.conditions.evaluation import Ctx
+        from mapfocus.lang.conditions.evaluation import Ctx, OneObjectView
         from mapfocus.lang.game import solve
         from mapfocus.model.worldobject import WorldObject
 
@@ -209,7 +208,7 @@ class Choice:
         options = {}
         for obj in view.objects(self.type):
             work += 1
-            if self.where is None or self.where.test(MapView([obj], state)):
+            if self.where is None or self.where.test(OneObjectView(obj, state)):
                 options[obj.id] = obj
         if not options:
             return None, work

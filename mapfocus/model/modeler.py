@@ -218,6 +218,14 @@ class WorldModeler:
         known = self._model._objects
         problems_of = None if self.types is None else self.types.problems
         for op in batch:
+            if op.__class__ is Upsert:  # what sensors write: no existence to check
+                obj = op.obj
+                if problems_of is not None:
+                    problems = problems_of(obj)
+                    if problems:
+                        raise UnknownTypeError(f"object '{obj.id}': " + "; ".join(problems))
+                present[obj.id] = True
+                continue
             if isinstance(op, Delete):
                 oid = op.object_id
                 exists = present.get(oid, oid in known)

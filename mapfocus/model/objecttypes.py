@@ -81,6 +81,21 @@ def value_matches(kind: AttrKind, value: Any) -> bool:
     return False
 
 
+#: Per kind, the classes whose every instance :func:`value_matches` accepts
+#: whatever the value (``None`` too); a value of another class goes to
+#: :func:`value_matches` itself. ``point`` depends on the value (finite
+#: coordinates), ``any`` is accepted before the lookup.
+_ALWAYS: dict[str, frozenset[type]] = {
+    "str": frozenset({str, type(None)}),
+    "id": frozenset({str, type(None)}),
+    "bool": frozenset({bool, type(None)}),
+    "int": frozenset({int, type(None)}),
+    "float": frozenset({float, int, type(None)}),
+    "point": frozenset({type(None)}),
+    "any": frozenset(),
+}
+
+
 @dataclass(frozen=True)
 class AttributeSpec:
     """One declared attribute: its value kind and documentation."""
@@ -200,10 +215,15 @@ class TypeRegistry(Registry[ObjectType]):
             out.append(f"objects of type '{obj.type}' are located at a point, not EVERYWHERE")
         if otype.placement == "everywhere" and obj.location is not EVERYWHERE:
             out.append(f"objects of type '{obj.type}' are located EVERYWHERE")
+        specs, always = otype.attributes, _ALWAYS
         for name, value in obj.attributes.items():
-            spec = otype.attributes.get(name)
+            spec = specs.get(name)
             if spec is None:
                 out.append(f"type '{obj.type}' has no attribute '{name}'")
+            elif value.__class__ in always.get(spec.kind, ()):
+                # A float for a float, a string for an id, ...: what value_matches
+                # would accept without looking (a check per upsert, thousands a second).
+                continue
             elif not value_matches(spec.kind, value):
                 out.append(
                     f"attribute '{name}' of type '{obj.type}' expects {spec.kind}, "

@@ -38,6 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from operator import itemgetter
 from types import MappingProxyType
 
 from mapfocus.model.modeler import Delete, Op, Upsert
@@ -256,13 +257,20 @@ class RangeScanners:
         if not isinstance(reading, Scan):
             return [_upsert(s, t, "sensor:range") for s in reading]
         ops: list[Op] = []
-        ids = self._ray_ids(len(reading.rays))
-        radius, x, y = self.radius, reading.pose.x, reading.pose.y
+        rays = reading.rays
+        ids = self._ray_ids(len(rays))
         isinf, cos, sin = math.isinf, math.cos, math.sin
-        for k, (angle, d) in enumerate(reading.rays):
+        present = world.keys()  # the same answers as ``in world``, asked in C
+        # The usual scan: no ray hit and no ray's object to delete. The loop
+        # below would give no operation; found in C (map, all, isdisjoint).
+        if all(map(isinf, map(_DISTANCE, rays))) and \
+                present.isdisjoint(ids if len(ids) == len(rays) else ids[:len(rays)]):
+            return ops
+        radius, x, y = self.radius, reading.pose.x, reading.pose.y
+        for k, (angle, d) in enumerate(rays):
             oid = ids[k]
             if isinf(d):
-                if oid in world:
+                if oid in present:
                     ops.append(Delete(oid, missing_ok=True))
                 continue
             reach = radius + d
@@ -271,6 +279,9 @@ class RangeScanners:
                                           timestamp=t, source="sensor:range")))
         return ops
 
+
+#: A ray's distance: ``(angle, distance)[1]``.
+_DISTANCE = itemgetter(1)
 
 #: Every hit's attributes: one read-only mapping shared by all (a WorldObject
 #: keeps a read-only mapping as it is, so no dict is copied per hit).

@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, KeysView, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from itertools import chain
@@ -181,6 +181,16 @@ class Snapshot(Mapping[str, WorldObject]):
 
     def __len__(self) -> int:
         return len(self._objects)
+
+    def keys(self) -> KeysView[str]:
+        """The ids, as the underlying mapping's own keys view: the same set as
+        ``Mapping.keys`` gives, whose ``in`` runs in C instead of through
+        :meth:`__contains__` (a range scan asks once per ray, 20 times a second).
+
+        >>> 'a' in Snapshot({'a': WorldObject('a', 't')}, 1).keys()
+        True
+        """
+        return self._objects.keys()
 
     def serial(self) -> tuple[WorldObject, ...]:
         """The objects as a sequence that can be scanned by index."""

@@ -129,10 +129,19 @@ class RobotContext:
         if cached is not None and cached[0] == now and self.state_override is None:
             return cached[1]
         state = self.state_override() if self.state_override else self.adapter.state()
-        if state.partner != self._partner:
-            state = state.with_partner(self._partner)
-        if state.behaviour != self._behaviour:
-            state = state.running(self._behaviour)
+        partner, behaviour = self._partner, self._behaviour
+        if state.partner != partner or state.behaviour != behaviour:
+            if type(state) is RobotState:
+                # Fast path: one constructor call, not two dataclasses.replace
+                # (each re-reads every field by name): the same fields, so the
+                # same (equal, immutable) state as the two-step path below.
+                state = RobotState(state.robot_id, state.pose, state.heading, state.time,
+                                   state.held_item, partner, behaviour)
+            else:  # a subclass keeps its own type and fields: the general path
+                if state.partner != partner:
+                    state = state.with_partner(partner)
+                if state.behaviour != behaviour:
+                    state = state.running(behaviour)
         self._cached = (now, state)
         return state
 

@@ -23,7 +23,7 @@ trees coexist in one process (py_trees keeps one global store).
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import py_trees
@@ -69,13 +69,23 @@ DECISION_KEY = "decision"
 
 class RobotView:
     """What conditions read: the robot's focused map, its state, parameters and
-    blackboard variables (a :class:`mapfocus.lang.conditions.ConditionView`)."""
+    blackboard variables (a :class:`mapfocus.lang.conditions.ConditionView`).
 
-    __slots__ = ("_ctx", "_params")
+    :meth:`objects` keeps, per type, the tuple it last gave with the focused
+    map and that type's version
+    (:meth:`~mapfocus.model.focusedmap.FocusedMap.type_version`) it was read
+    at, and gives it again while both are unchanged: ``of_type`` can only
+    differ across versions where ``type_version`` differs, so the objects
+    (and their order) are the same, without a new tuple per condition per tick.
+    """
+
+    __slots__ = ("_ctx", "_kept", "_params")
 
     def __init__(self, ctx: RobotContext, params: Mapping[str, Any] | None = None) -> None:
         self._ctx = ctx
         self._params = dict(params or {})
+        # type -> (focused map, its type_version, the objects read then).
+        self._kept: dict[str, tuple[FocusedMap, int, tuple[WorldObject, ...]]] = {}
 
     @property
     def context(self) -> RobotContext:
@@ -86,7 +96,14 @@ class RobotView:
         return self._ctx.state()
 
     def objects(self, type_name: str) -> tuple[WorldObject, ...]:
-        return tuple(self._ctx.focused_map.of_type(type_name))
+        fm = self._ctx.focused_map
+        version = fm.type_version(type_name)
+        kept = self._kept.get(type_name)
+        if kept is not None and kept[0] is fm and kept[1] == version:
+            return kept[2]
+        objs = tuple(fm.of_type(type_name))
+        self._kept[type_name] = (fm, version, objs)
+        return objs
 
     def param(self, name: str) -> Any:
         return self._params.get(name)
@@ -200,6 +217,9 @@ class RobotBrain:
     #: The protocols declared ``always: true``, with the parameters the CBs give them:
     #: run at every tick, whatever behaviour the tree runs.
     always: tuple[tuple[str, dict[str, float]], ...] = ()
+    # The blackboard's storage key of the decision (namespace and remapping
+    # resolved), found on the first commit: see commit_key.
+    _decision_name: str | None = field(default=None, init=False, repr=False)
 
     def decide(self) -> Decision:
         """Compute a decision from the focused map (does not tick)."""
@@ -219,7 +239,20 @@ class RobotBrain:
         The robot's state then carries the behaviour (without the role; None
         when idle): the ``behaviour_in`` metric and ``me.behaviour`` read it.
         """
-        self.blackboard.set(DECISION_KEY, key)
+        # Fast path: a decision mostly repeats the last one, and py_trees' set
+        # (permission check, name resolution) costs more than the rest of the
+        # commit. When the storage already holds this very string and no
+        # activity stream records writes, the write would change nothing
+        # observable, so it is skipped: the blackboard ends in the same state.
+        board = py_trees.blackboard.Blackboard
+        name = self._decision_name
+        current = board.storage.get(name) if name is not None else None
+        if board.activity_stream is not None or type(current) is not str or current != key:
+            self.blackboard.set(DECISION_KEY, key)
+            if name is None:
+                client = self.blackboard
+                name = self._decision_name = client.remappings[
+                    board.absolute_name(client.namespace, DECISION_KEY)]
         self.cell.key = key
         self.view.context.behaviour = key.partition("@")[0] or None
 

@@ -468,8 +468,14 @@ class RunProtocol(_ProtocolAction):
         self.overrides = {k: float(v) for k, v in (params or {}).items()}
 
     def update(self) -> Status:
-        RobotSessions.of(self.ctx).session(self.protocol, self.overrides)
-        return _FAILURE if self.machine().state.aborts else _RUNNING
+        # machine() inlined (this guard ticks with every tick of a CB): one
+        # look-up of the robot's sessions, not two; the same session, pump and role.
+        sessions = RobotSessions.of(self.ctx)
+        sessions.session(self.protocol, self.overrides)
+        machine = sessions.pump(self.protocol).roles.get(self.role)
+        if machine is None:
+            raise MapFocusError(f"protocol '{self.protocol}' has no role '{self.role}'")
+        return _FAILURE if machine.state.aborts else _RUNNING
 
 
 COOP_ACTIONS: tuple[type[Action], ...] = (ProtocolInput, ProtocolWait, ProtocolAnswer,

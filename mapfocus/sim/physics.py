@@ -454,6 +454,14 @@ class FastPhysics(Physics):
         slot = self._item_slot[item_id]
         return (self._xs[slot], self._ys[slot])
 
+    def item_rows(self) -> list[tuple[str, float, float]]:
+        """``(id, x, y)`` of every item, in :meth:`item_ids`' order: what
+        :meth:`item_position` gives for each, in one pass (the trace asks every
+        step). The slots are added and removed with the items, so their order
+        is the items' order."""
+        xs, ys = self._xs, self._ys
+        return [(i, xs[s], ys[s]) for i, s in self._item_slot.items()]
+
     def near(self, x: float, y: float, reach: float) -> tuple[list[str], list[str]]:
         """Items and robots (ids, each in the order they were added) that may be
         within ``reach`` of ``(x, y)``: every one that is, maybe some that are
@@ -463,6 +471,36 @@ class FastPhysics(Physics):
         query after it); a body moved since is always a candidate. The reach
         is widened by a hair so that rounding at a cell's edge loses nothing.
         """
+        names, is_item, live = self._names, self._is_item, self._item_slot
+        items: list[str] = []
+        robots: list[str] = []
+        for slot in self._near_slots(x, y, reach):
+            name = names[slot]
+            if not is_item[slot]:
+                robots.append(name)
+            elif live.get(name) == slot:
+                items.append(name)
+        return items, robots
+
+    def near_rows(self, x: float, y: float, reach: float
+                  ) -> tuple[list[tuple[str, float, float]], list[tuple[str, float, float]]]:
+        """:meth:`near`'s items and robots, each with its position (what
+        :meth:`item_position` and :meth:`robot_position` give): the camera
+        reads every candidate's position, so they come in the same pass."""
+        names, is_item, live, xs, ys = self._names, self._is_item, self._item_slot, \
+            self._xs, self._ys
+        items: list[tuple[str, float, float]] = []
+        robots: list[tuple[str, float, float]] = []
+        for slot in self._near_slots(x, y, reach):  # near's loop, with the positions
+            name = names[slot]
+            if not is_item[slot]:
+                robots.append((name, xs[slot], ys[slot]))
+            elif live.get(name) == slot:
+                items.append((name, xs[slot], ys[slot]))
+        return items, robots
+
+    def _near_slots(self, x: float, y: float, reach: float) -> list[int]:
+        """The slots of :meth:`near`'s candidates, in increasing order."""
         cells, order, moved = self._grid if self._grid is not None else self._build_grid()
         c, reach = self.cell, reach * (1 + 1e-9) + 1e-9
         i0, i1 = math.floor((x - reach) / c), math.floor((x + reach) / c)
@@ -473,16 +511,7 @@ class FastPhysics(Physics):
                 span = cells.get(i * _GRID_STRIDE + j)
                 if span is not None:
                     found.update(order[span[0]:span[1]])
-        names, is_item, live = self._names, self._is_item, self._item_slot
-        items: list[str] = []
-        robots: list[str] = []
-        for slot in sorted(found):
-            name = names[slot]
-            if not is_item[slot]:
-                robots.append(name)
-            elif live.get(name) == slot:
-                items.append(name)
-        return items, robots
+        return sorted(found)
 
     def _build_grid(self) -> tuple[dict[int, tuple[int, int]], list[int], int]:
         """Every slot by cell, in one numpy pass (cells keyed ``i * stride + j``)."""

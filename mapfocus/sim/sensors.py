@@ -149,6 +149,10 @@ def camera_frame_fast(robot: SimRobot) -> Frame:
     (items as the physics holds them, robots by id), and the reference's
     own test (:func:`_in_cone`) on the same doubles decides. A body the grid
     leaves out is beyond the range, so the reference would not have shown it.
+    The candidates come with their positions (:meth:`FastPhysics.near_rows`,
+    the doubles :meth:`~FastPhysics.item_position` gives), and for the items,
+    the many, :func:`_in_cone` is written out in the loop: the same
+    operations in the same order (``angle_diff`` too), NaN refused as there.
     """
     world, me = robot.world, robot.robot_id
     physics = world.physics
@@ -161,15 +165,25 @@ def camera_frame_fast(robot: SimRobot) -> Frame:
         return Point(fix.x + (x - tx), fix.y + (y - ty))
 
     assert isinstance(physics, FastPhysics), "the fast camera needs the fast physics"
-    items, robots = physics.near(tx, ty, reach)
-    for item in items:
-        x, y = physics.item_position(item)
-        if _in_cone(x - tx, y - ty, heading, reach, half):
-            seen.append(Sighting("item", item, at(x, y), {"held_by": world.holder(item)}))
-    for other in robots:
+    items, robots = physics.near_rows(tx, ty, reach)
+    # _in_cone's test, written out (a call per candidate costs more than the
+    # test): the same operations on the same doubles, the distance cut first.
+    hypot, atan2, pi, tau, fmod = math.hypot, math.atan2, math.pi, 2.0 * math.pi, math.fmod
+    wide = half >= pi
+    holder = world.holder
+    for item, x, y in items:
+        dx, dy = x - tx, y - ty
+        d = hypot(dx, dy)
+        if d > reach:
+            continue
+        if not (d == 0.0 or wide):
+            a = fmod(abs(atan2(dy, dx) - heading), tau)  # angle_diff, written out
+            if not (tau - a if a > pi else a) <= half:  # not '>': NaN is out, as there
+                continue
+        seen.append(Sighting("item", item, at(x, y), {"held_by": holder(item)}))
+    for other, x, y in robots:
         if other == me:
             continue
-        x, y = physics.robot_position(other)
         if _in_cone(x - tx, y - ty, heading, reach, half):
             mate = world.robot(other)
             seen.append(Sighting("robot", other, at(x, y), {"heading": mate.heading,
@@ -237,8 +251,9 @@ class RadioSensor:
         self._held: deque[tuple[float, str]] = deque()  # (sent at, object id), oldest first
 
     def read(self, t: float) -> tuple[Message, ...] | None:
-        inbox = self.robot.inbox
-        new = tuple(inbox[self._cursor:])
+        inbox, cursor = self.robot.inbox, self._cursor
+        # Nothing new (most steps): no slice, no tuple; the same answer.
+        new = tuple(inbox[cursor:]) if len(inbox) > cursor else ()
         self._cursor = len(inbox)
         if not new and not (self._held and self._held[0][0] < t - self.keep):
             return None

@@ -335,7 +335,8 @@ class SimWorld:
             ph, holder = self.physics, self._holder
             robots = [[rid, *ph.robot_position(rid), r.heading, r.held]
                       for rid, r in self._robots.items()]
-            items = [[i, *ph.item_position(i), holder.get(i)] for i in ph.item_ids()]
+            assert isinstance(ph, FastPhysics), "the fast engine has the fast physics"
+            items = [[i, x, y, holder.get(i)] for i, x, y in ph.item_rows()]
         else:
             robots = [[rid, x, y, h, held] for rid, (x, y, h, held) in self.robot_states().items()]
             items = [[i, x, y, holder] for i, (x, y, holder) in self.item_states().items()]
@@ -478,9 +479,10 @@ def cast_rays_fast(world: SimWorld, *, all_pairs: int | None = None
                    ) -> dict[str, tuple[list[float], list[float]]]:
     """:func:`cast_rays`, bit for bit, against the discs a ray may reach only.
 
-    Up to ``all_pairs`` robots (:data:`_ALL_PAIRS` by default) it *is*
-    :func:`cast_rays`: for a few robots the reference's arrays are small and
-    its few numpy calls cost least. Above, the culled cast:
+    Up to ``all_pairs`` robots (:data:`_ALL_PAIRS` by default) the rays go
+    through :func:`_cast_rays_few` (the same culling, the formula in plain
+    Python floats on the few close pairs: a small team's numpy calls cost
+    more than its arithmetic). Above, the culled cast in numpy:
 
     A ray of robot ``i`` (from its rim, at most ``range`` long) can only hit
     a disc ``j`` whose centre is within ``r_i + range_i + r_j`` of ``i``'s:
@@ -500,11 +502,11 @@ def cast_rays_fast(world: SimWorld, *, all_pairs: int | None = None
     robots = world.robots
     physics = world.physics
     assert isinstance(physics, FastPhysics), "the fast rays need the fast physics"
-    if len(robots) <= (_ALL_PAIRS if all_pairs is None else all_pairs):
-        return cast_rays(world)
     ids, centres = physics.robot_slots()
-    out: dict[str, tuple[list[float], list[float]]] = {}
     plan = _ray_plan(world, ids)
+    if len(robots) <= (_ALL_PAIRS if all_pairs is None else all_pairs):
+        return _cast_rays_few(world, plan, centres)
+    out: dict[str, tuple[list[float], list[float]]] = {}
     n, radii = len(robots), plan.radii
     pi, pj = _pairs(centres, plan.cell)
     for count, rows, idx, ranges in plan.groups:
@@ -533,6 +535,124 @@ def cast_rays_fast(world: SimWorld, *, all_pairs: int | None = None
     return out
 
 
+def _cast_rays_few(world: SimWorld, plan: _RayPlan, centres: np.ndarray
+                   ) -> dict[str, tuple[list[float], list[float]]]:
+    """:func:`cast_rays`, bit for bit, for a small team: numpy for the
+    directions, plain Python floats for the few (ray, disc) pairs that may hit.
+
+    The reference spends its time in some 25 numpy calls on (robots, rays,
+    robots) arrays of a few thousand doubles, nearly all of them rays that
+    reach no disc. Here the rays' angles, ``cos`` and ``sin`` are the
+    reference's own arrays (the same expressions on the same (n, K) arrays,
+    so numpy takes the same paths: the directions are the same doubles);
+    one (n, n) distance test keeps the pairs ``(i, j)`` whose centres are
+    within the longest ray's reach of a disc (:attr:`_RayPlan.cell`: a disc
+    farther away cannot be hit, so leaving it out changes no minimum), and
+    each of those pairs gets the reference's formula term by term, in the
+    reference's order of operations on IEEE doubles (Python's float
+    arithmetic and ``math.sqrt`` round as numpy's elementwise operations
+    do; ``radii ** 2`` is numpy's square, ``r * r``): the origin
+    ``c + r * d``, ``b = dx * ocx + dy * ocy`` (what ``einsum`` gives for
+    two terms, as for the culled numpy cast), the discriminant, the nearer
+    root ahead of the origin, the minimum over the discs, the range cut.
+    The same caveat as the culled cast: a tie of ``0.0`` with ``-0.0``
+    (never met) could show as the sign of a zero.
+    """
+    robots = world.robots
+    radii = plan.radii.tolist()
+    xy = centres.tolist()
+    diff = centres[:, None, :] - centres[None, :, :]
+    close = np.einsum("ijd,ijd->ij", diff, diff) <= plan.cell * plan.cell
+    np.fill_diagonal(close, False)  # not myself
+    near: list[list[int]] = [[] for _ in robots]
+    for i, j in zip(*close.nonzero(), strict=True):
+        near[int(i)].append(int(j))
+    sqrt, inf = math.sqrt, math.inf
+    out: dict[str, tuple[list[float], list[float]]] = {}
+    for (count, rows, _idx, ranges), turns in zip(plan.groups, plan.turns, strict=True):
+        heading = np.array([robots[k].heading for k in rows])
+        angles = heading[:, None] + turns  # (n, K): the reference's sum, its turns made once
+        angle_rows = angles.tolist()
+        cos_rows: list[list[float]] = []
+        sin_rows: list[list[float]] = []
+        if any(near[k] for k in rows):  # the directions only when some disc is close
+            cos_rows, sin_rows = np.cos(angles).tolist(), np.sin(angles).tolist()
+        reach = ranges.tolist()
+        for row, k in enumerate(rows):
+            others = near[k]
+            if not others:
+                out[robots[k].robot_id] = ([inf] * count, angle_rows[row])
+                continue
+            best = [inf] * count
+            cx, cy = xy[k]
+            ri, cosk, sink = radii[k], cos_rows[row], sin_rows[row]
+            h, step = angle_rows[row][0], 2 * math.pi / count
+            for j in others:
+                jx, jy = xy[j]
+                rj = radii[j]
+                for ray in _rays_toward(jx - cx, jy - cy, ri, rj, h, step, count):
+                    dx, dy = cosk[ray], sink[ray]
+                    ox, oy = cx + ri * dx, cy + ri * dy
+                    ocx, ocy = jx - ox, jy - oy
+                    b = dx * ocx + dy * ocy
+                    disc = b * b - ((ocx * ocx + ocy * ocy) - rj * rj)
+                    if not disc >= 0:
+                        continue
+                    root = sqrt(disc)
+                    t = b - root
+                    if not t >= 0:
+                        t = b + root
+                        if not t >= 0:
+                            continue
+                    if t < best[ray]:
+                        best[ray] = t
+            cut = reach[row]
+            best = [d if d <= cut else inf for d in best]
+            out[robots[k].robot_id] = (best, angle_rows[row])
+    return out
+
+
+#: The slack (m, rad) of :func:`_rays_toward`'s test: far above the rounding of
+#: the ray formula on metre-sized doubles (about 1e-15 m), so a ray it leaves out
+#: misses by more than rounding could make up.
+_SLACK = 1e-6
+
+
+def _rays_toward(ux: float, uy: float, ri: float, rj: float, heading: float, step: float,
+                 count: int) -> range | list[int]:
+    """The rays (``heading + k * step``, ``k < count``) of a disc of radius
+    ``ri`` that may hit a disc of radius ``rj`` at offset ``(ux, uy)``: a
+    superset, in increasing ``k``, of those the ray formula finds a hit for.
+
+    A ray starts on the rim of its disc along a line through the centre, so
+    it meets the other disc only if that line passes within ``rj`` of the
+    other centre (angle ``phi``, distance ``D``), i.e. within ``asin(rj / D)``
+    of ``phi``; and, when the discs are apart (``D > ri + rj``), only ahead
+    (behind, the origin is outside the disc and both roots are negative).
+    Discs that touch or overlap get every ray. Everything is widened by
+    :data:`_SLACK`, so a ray left out misses by far more than the rounding.
+
+    >>> list(_rays_toward(1.0, 0.0, 0.1, 0.1, 0.0, math.pi / 2, 4))  # ahead only
+    [0]
+    >>> _rays_toward(0.15, 0.0, 0.1, 0.1, 0.0, math.pi / 2, 4)  # overlapping: all
+    range(0, 4)
+    """
+    dist = math.hypot(ux, uy)
+    if dist <= ri + rj + _SLACK or not abs(heading) <= 1e3:
+        # Touching discs; or a heading so far from [-pi, pi] (never: headings
+        # come from atan2) that the angle arithmetic below would round coarsely.
+        return range(count)
+    half = math.asin(min(1.0, (rj + _SLACK) / dist)) + _SLACK
+    rel = (math.atan2(uy, ux) - heading) / step
+    width = half / step + _SLACK
+    lo, hi = math.ceil(rel - width), math.floor(rel + width)
+    if hi - lo + 1 >= count:
+        return range(count)
+    if lo >= 0 and hi < count:  # no wrap past ray 0: the rays as they are
+        return range(lo, hi + 1)
+    return sorted({k % count for k in range(lo, hi + 1)})
+
+
 @dataclass(frozen=True)
 class _RayPlan:
     """What the fast rays need of the team that does not change: made once."""
@@ -543,6 +663,9 @@ class _RayPlan:
     cell: float
     #: Per ray count: (count, robot ranks, the same as an array, their ranges).
     groups: tuple[tuple[int, list[int], np.ndarray, np.ndarray], ...]
+    #: Per group, the rays' turns from the heading: the reference's
+    #: ``2 * math.pi * np.arange(count)[None, :] / count``, made once.
+    turns: tuple[np.ndarray, ...] = ()
 
 
 def _ray_plan(world: SimWorld, ids: list[str]) -> _RayPlan:
@@ -559,14 +682,16 @@ def _ray_plan(world: SimWorld, ids: list[str]) -> _RayPlan:
         rows = [k for k, r in enumerate(robots) if r.kind.range.count == count]
         groups.append((count, rows, np.array(rows),
                        np.array([robots[k].kind.range.range for k in rows])))
-    plan = _RayPlan(tuple(ids), radii, reach * (1 + 1e-9) + 1e-9, tuple(groups))
+    turns = tuple(2 * math.pi * np.arange(count)[None, :] / count for count, *_ in groups)
+    plan = _RayPlan(tuple(ids), radii, reach * (1 + 1e-9) + 1e-9, tuple(groups), turns)
     world._rays = plan
     return plan
 
 
-#: Up to this many robots :func:`cast_rays_fast` is :func:`cast_rays` (measured: below
-#: about 20 robots the reference's few numpy calls on small arrays cost least).
-_ALL_PAIRS = 16
+#: Up to this many robots :func:`cast_rays_fast` takes :func:`_cast_rays_few` (measured
+#: on the scaled foraging scene: 4 robots 32 us a step against the reference's 92, 10
+#: robots 74 against 151; the culled numpy cast costs less from about 48 robots on).
+_ALL_PAIRS = 40
 
 
 def _pairs(centres: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray]:

@@ -78,7 +78,13 @@ class Condition:
 
     def test(self, view: ConditionView, counter: WorkCounter | None = None) -> bool:
         """The expression as a strict bool: none (or a non-bool) is False."""
-        return truth(self.evaluate(view, counter))
+        # evaluate() inlined, and truth() called only for what is neither true,
+        # false nor none (numpy's bool): a guard is tested every tick, and the
+        # two calls saved are a good share of a small condition's cost.
+        if counter is not None:
+            counter.conditions += 1
+        v = self._fn(Ctx(view, counter, self.reads_state), None, None)
+        return v is True or (v is not False and v is not None and truth(v))
 
 
 def compile_condition(

@@ -24,7 +24,7 @@ from mapfocus.lang.conditions.values import as_num_nn
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.worldobject import WorldObject
 
-__all__ = ["ConditionView", "Ctx", "Fn", "MapView", "WorkCounter"]
+__all__ = ["ConditionView", "Ctx", "Fn", "MapView", "OneObjectView", "WorkCounter"]
 
 _NO_VALUES: Mapping[str, Any] = MappingProxyType({})
 
@@ -47,8 +47,12 @@ class Ctx:
         if with_state:
             state = self.state = view.state
             pose = state.pose
-            self.mx, self.my = as_num_nn(pose.x), as_num_nn(pose.y)
-            self.time = as_num_nn(state.time)
+            # as_num_nn returns a float as it is: test the common case inline
+            # (one evaluation per leaf per tick) and call it only otherwise.
+            x, y, t = pose.x, pose.y, state.time
+            self.mx = x if type(x) is float else as_num_nn(x)
+            self.my = y if type(y) is float else as_num_nn(y)
+            self.time = t if type(t) is float else as_num_nn(t)
 
 
 #: A compiled closure: ``fn(ctx, object, outer_object)``, the candidate objects
@@ -124,3 +128,39 @@ class MapView:
         return None  # only a protocol's view holds a message
 
 
+class OneObjectView:
+    """:class:`MapView` of one object, no parameters and no variables, made
+    without MapView's sorting and dictionaries: what the Selector's game
+    tests each option and each player with (``where``, ``players``), many
+    times per decision.
+
+    It reads exactly as ``MapView([obj], state)`` does: ``objects`` gives
+    ``(obj,)`` for the object's type and ``()`` for any other, and every
+    parameter, variable and message field reads as None.
+
+    >>> from mapfocus.model.space import Point
+    >>> v = OneObjectView(WorldObject("a", "item", Point(0, 0)), RobotState("r1"))
+    >>> [o.id for o in v.objects("item")], v.objects("robot"), v.param("p"), v.state.robot_id
+    (['a'], (), None, 'r1')
+    """
+
+    __slots__ = ("_objs", "_state", "_type")
+
+    def __init__(self, obj: WorldObject, state: RobotState) -> None:
+        self._objs, self._type, self._state = (obj,), obj.type, state
+
+    @property
+    def state(self) -> RobotState:
+        return self._state
+
+    def objects(self, type_name: str) -> Sequence[WorldObject]:
+        return self._objs if type_name == self._type else ()
+
+    def param(self, name: str) -> Any:
+        return None
+
+    def variable(self, name: str) -> Any:
+        return None
+
+    def message(self, name: str) -> Any:
+        return None
