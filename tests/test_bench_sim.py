@@ -118,4 +118,12 @@ def test_the_shipped_scaled_scenarios_are_the_bench_cases(robots: int) -> None:
     bench = sim.scaled(load_scenario(sim.SCENARIO), robots)
     differ = [f.name for f in dataclasses.fields(bench)
               if getattr(bench, f.name) != getattr(shipped, f.name)]
-    assert differ == ["name", "path"]
+    assert differ == ["path"]
+
+
+def test_the_bench_s_scaled_case_has_the_shipped_file_s_trace() -> None:
+    # The name is in the trace header: the bench's digest is `mapfocus run`'s.
+    shipped = load_scenario("scenarios/foraging-100.yaml")
+    case = sim.run(robots=(100,), focus=(True,), durations={100: 0.2}, floor_steps=1,
+                   reference=False).cases[0]
+    assert case.trace_sha256 == run_scenario(shipped, time_limit=0.2).trace_sha256

@@ -126,8 +126,8 @@ def scaled(scenario: Scenario, robots: int) -> Scenario:
     """``scenario`` with ``robots`` robots, at its density when ``robots`` > 4.
 
     >>> sc = scaled(load_scenario(SCENARIO), 100)
-    >>> sc.arena.width, sc.items.count, sc.radio.range, sc.arena.home_size
-    (50.0, 250, 10.0, 2.0)
+    >>> sc.name, sc.arena.width, sc.items.count, sc.radio.range, sc.arena.home_size
+    ('foraging-100', 50.0, 250, 10.0, 2.0)
     >>> scaled(load_scenario(SCENARIO), 4).radio.range is None
     True
     """
@@ -139,7 +139,10 @@ def scaled(scenario: Scenario, robots: int) -> Scenario:
     items = dataclasses.replace(sc.items, count=round(scenario.items.count * robots / 4),
                                 positions=None)
     radio = dataclasses.replace(sc.radio, range=SCALED_RADIO_RANGE)
-    return dataclasses.replace(sc, arena=arena, items=items, radio=radio)
+    # Named as the shipped scaled files are (scenarios/foraging-100.yaml): the
+    # name is in the trace's header, so the case's digest is that file's run's.
+    return dataclasses.replace(sc, name=f"{scenario.name}-{robots}", arena=arena, items=items,
+                               radio=radio)
 
 
 def default_duration(robots: int) -> float:
