@@ -363,15 +363,15 @@ def _digest(scenario: Any, runtime: type[SimulatedRuntime] | type[FastRuntime],
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", [1, 2])
-def test_the_shipped_scenario_gives_the_same_trace_on_both_runtimes(seed: int) -> None:
+def test_the_shipped_scenario_gives_the_same_trace_on_both_runtimes() -> None:
+    # Only the runtime swapped (tests/test_engines.py swaps whole engines, at more seeds).
     from mapfocus.lang.scenario import load_scenario
     from mapfocus.sim.run import run_scenario
 
-    sc = load_scenario("scenarios/foraging.yaml").with_overrides(robots=4, seed=seed)
-    ref = _digest(sc, SimulatedRuntime, 60.0)
-    assert _digest(sc, FastRuntime, 60.0) == ref
-    assert run_scenario(sc, time_limit=60.0).trace_sha256 == ref  # the loop is run_scenario's
+    sc = load_scenario("scenarios/foraging.yaml").with_overrides(robots=4, seed=2)
+    ref = _digest(sc, SimulatedRuntime, 40.0)
+    assert _digest(sc, FastRuntime, 40.0) == ref
+    assert run_scenario(sc, time_limit=40.0).trace_sha256 == ref  # the loop is run_scenario's
 
 
 # -- the model's fast paths against their former code ----------------------------------

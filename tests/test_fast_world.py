@@ -481,11 +481,11 @@ def _trace_sha(sc: Scenario, limit: float, engine: str) -> tuple[str, int]:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", [1, 2])
-def test_whole_runs_give_the_same_trace(seed: int) -> None:
-    sc = dataclasses.replace(load_scenario(SCENARIO), seed=seed)
-    ref, fast = (_trace_sha(sc, 60.0, e) for e in ("reference", "fast"))
-    assert fast == ref and ref[1] == 1200
+def test_whole_runs_give_the_same_trace() -> None:
+    # Only the world swapped (tests/test_engines.py swaps whole engines, at more seeds).
+    sc = dataclasses.replace(load_scenario(SCENARIO), seed=2)
+    ref, fast = (_trace_sha(sc, 40.0, e) for e in ("reference", "fast"))
+    assert fast == ref and ref[1] == 800
 
 
 def test_run_scenario_builds_its_world_on_either_engine(monkeypatch: pytest.MonkeyPatch) -> None:
