@@ -103,15 +103,17 @@ from heapq import heappop, heappush
 from mapfocus.model.modeler import Op, SensorProcessor, WorldModeler
 from mapfocus.model.worldmodel import Snapshot
 from mapfocus.runtime.base import PeriodicEntity, ScheduleError, _check_timing, _phase
-from mapfocus.runtime.simulated import _ACQUIRE, _APPLY, _STEP, Event, EventKind
+from mapfocus.runtime.simulated import (
+    _ACQUIRE,
+    _APPLY,
+    _NS_PER_S,
+    _STEP,
+    Event,
+    _EventClock,
+    _to_ns,
+)
 
 __all__ = ["FastRuntime"]
-
-_NS_PER_S = 1_000_000_000
-
-
-def _to_ns(seconds: float) -> int:
-    return round(seconds * _NS_PER_S)
 
 
 class _Slot:
@@ -137,7 +139,7 @@ class _Slot:
         self.ops: list[Op] = []
 
 
-class FastRuntime:
+class FastRuntime(_EventClock):
     """:class:`~mapfocus.runtime.simulated.SimulatedRuntime`, faster: the same
     constructor, methods, events, order and trace (see the module docstring
     for what it does differently and why it is exact).
@@ -173,11 +175,6 @@ class FastRuntime:
         for entity in entities:
             self.add_entity(entity)
 
-    @property
-    def now(self) -> float:
-        """Current simulated time (s); during a callback, that callback's time."""
-        return self._now_ns / _NS_PER_S
-
     def add_sensor(self, sensor: SensorProcessor) -> None:
         """Register ``sensor``; its first acquisition is at ``now + phase``.
 
@@ -194,26 +191,6 @@ class FastRuntime:
         slot = self._slot(entity, len(self._entities), 0)
         self._entities.append(slot)
         self._schedule(slot, _STEP)
-
-    def run_until(self, t_end: float) -> None:
-        """Run every event due before ``t_end``; then the clock reads ``t_end``.
-
-        Events due exactly at ``t_end`` wait for the next run, so
-        ``run_for(0.5); run_for(0.5)`` is the same as ``run_for(1.0)``.
-        """
-        self._run_to(_to_ns(t_end))
-
-    def run_for(self, dt: float) -> None:
-        """Run for ``dt`` simulated seconds from :attr:`now`."""
-        self._run_to(self._now_ns + _to_ns(dt))
-
-    def events(self, kind: EventKind | None = None, name: str | None = None) -> list[Event]:
-        """The recorded events of one ``kind`` and/or one sensor or entity ``name``."""
-        return [
-            e
-            for e in self.trace
-            if (kind is None or e.kind == kind) and (name is None or e.name == name)
-        ]
 
     # -- scheduling -------------------------------------------------------
     def _slot(self, obj: SensorProcessor | PeriodicEntity, index: int,
@@ -252,17 +229,17 @@ class FastRuntime:
                 busy = slot.busy_until_ns
                 if busy is not None:
                     if record:
-                        trace.append(Event(self._now_ns / _NS_PER_S, "drop", sensor.name, None,
+                        trace.append(Event(t, "drop", sensor.name, None,
                                            f"busy until {busy / _NS_PER_S:.3f}"))
                     continue
                 reading = sensor.read(t)
                 if reading is None:
                     if record:
-                        trace.append(Event(self._now_ns / _NS_PER_S, "acquire", sensor.name, None,
+                        trace.append(Event(t, "acquire", sensor.name, None,
                                            "no reading"))
                     continue
                 if record:
-                    trace.append(Event(self._now_ns / _NS_PER_S, "acquire", sensor.name))
+                    trace.append(Event(t, "acquire", sensor.name))
                 view = modeler.view
                 snap = self._snapshot
                 if snap is None or snap.version != view.version:
@@ -277,7 +254,7 @@ class FastRuntime:
                 version = modeler.apply(ops)
                 slot.busy_until_ns = None
                 if record:
-                    trace.append(Event(self._now_ns / _NS_PER_S, "apply", slot.obj.name, version))
+                    trace.append(Event(t, "apply", slot.obj.name, version))
             else:
                 runs = slot.runs
                 slot.runs = runs + 1
@@ -285,5 +262,5 @@ class FastRuntime:
                 entity: PeriodicEntity = slot.obj  # type: ignore[assignment]
                 entity.step(t)
                 if record:
-                    trace.append(Event(self._now_ns / _NS_PER_S, "step", entity.name))
+                    trace.append(Event(t, "step", entity.name))
         self._now_ns = end_ns

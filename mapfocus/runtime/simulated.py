@@ -143,7 +143,43 @@ class _EntitySlot:
     clock: _Clock
 
 
-class SimulatedRuntime:
+class _EventClock:
+    """What every simulated runtime shares: a clock in integer nanoseconds,
+    ``run_until``/``run_for`` over its ``_run_to``, and the recorded trace."""
+
+    _now_ns: int
+    trace: list[Event]
+
+    @property
+    def now(self) -> float:
+        """Current simulated time (s); during a callback, that callback's time."""
+        return _to_s(self._now_ns)
+
+    def run_until(self, t_end: float) -> None:
+        """Run every event due before ``t_end``; then the clock reads ``t_end``.
+
+        Events due exactly at ``t_end`` wait for the next run (as in SimPy),
+        so ``run_for(0.5); run_for(0.5)`` is the same as ``run_for(1.0)``.
+        """
+        self._run_to(_to_ns(t_end))
+
+    def run_for(self, dt: float) -> None:
+        """Run for ``dt`` simulated seconds from :attr:`now`."""
+        self._run_to(self._now_ns + _to_ns(dt))
+
+    def events(self, kind: EventKind | None = None, name: str | None = None) -> list[Event]:
+        """The recorded events of one ``kind`` and/or one sensor or entity ``name``."""
+        return [
+            e
+            for e in self.trace
+            if (kind is None or e.kind == kind) and (name is None or e.name == name)
+        ]
+
+    def _run_to(self, end_ns: int) -> None:
+        raise NotImplementedError
+
+
+class SimulatedRuntime(_EventClock):
     """Runs sensors and periodic entities on simulated time, deterministically.
 
     Times are kept as integer nanoseconds, so periods never drift and
@@ -180,11 +216,6 @@ class SimulatedRuntime:
         for entity in entities:
             self.add_entity(entity)
 
-    @property
-    def now(self) -> float:
-        """Current simulated time (s); during a callback, that callback's time."""
-        return _to_s(self._now_ns)
-
     def add_sensor(self, sensor: SensorProcessor) -> None:
         """Register ``sensor``; its first acquisition is at ``now + phase``.
 
@@ -203,26 +234,6 @@ class SimulatedRuntime:
         slot = _EntitySlot(entity, len(self._entities), self._clock_for(entity))
         self._entities.append(slot)
         self._schedule_step(slot)
-
-    def run_until(self, t_end: float) -> None:
-        """Run every event due before ``t_end``; then the clock reads ``t_end``.
-
-        Events due exactly at ``t_end`` wait for the next run (as in SimPy),
-        so ``run_for(0.5); run_for(0.5)`` is the same as ``run_for(1.0)``.
-        """
-        self._run_to(_to_ns(t_end))
-
-    def run_for(self, dt: float) -> None:
-        """Run for ``dt`` simulated seconds from :attr:`now`."""
-        self._run_to(self._now_ns + _to_ns(dt))
-
-    def events(self, kind: EventKind | None = None, name: str | None = None) -> list[Event]:
-        """The recorded events of one ``kind`` and/or one sensor or entity ``name``."""
-        return [
-            e
-            for e in self.trace
-            if (kind is None or e.kind == kind) and (name is None or e.name == name)
-        ]
 
     # -- scheduling -------------------------------------------------------
     def _run_to(self, end_ns: int) -> None:
