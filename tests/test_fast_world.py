@@ -410,9 +410,12 @@ def test_the_grid_misses_nobody_within_reach(points: list[tuple[float, float]],
     assert "late" in ph.near(query[0], query[1], reach)[0]
 
 
-def test_the_fast_physics_steps_as_the_reference() -> None:
+@pytest.mark.parametrize("placed", [1.0, 0.4])
+def test_the_fast_physics_steps_as_the_reference(placed: float) -> None:
     """Pushed items, robots against the walls, holds, drops, places outside the
-    arena (clamped) and removals, on the physics alone, 300 steps."""
+    arena (clamped) and removals, on the physics alone, 300 steps. With
+    ``placed`` < 1 a held item is placed at some steps only: the fast clamp
+    checks held items only when they moved, the reference at every step."""
     rng = np.random.default_rng(5)
     starts = rng.uniform(0.5, 5.5, (32, 2))
     engines: list[Physics] = [Physics(width=8, height=6, dt=0.05),
@@ -449,6 +452,8 @@ def test_the_fast_physics_steps_as_the_reference() -> None:
                 ph.remove_item(item)
         for item in held:
             p = rng.uniform(-0.5, 8.5, 2)
+            if placed < 1.0 and rng.random() >= placed:
+                continue
             for ph in engines:
                 ph.place(item, (float(p[0]), float(p[1])))
         for ph in engines:
@@ -464,6 +469,26 @@ def test_the_fast_physics_steps_as_the_reference() -> None:
         assert isinstance(fast, FastPhysics)  # its items in one pass: the same rows
         assert repr(fast.item_rows()) == repr([(i, *ref.item_position(i)) for i in ref.item_ids()])
     assert walls > 0, "no robot was held at a wall: the clamp went untested"
+
+
+def test_the_batch_exchange_changes_nothing() -> None:
+    """``FastPhysics.exchange`` (bench sim's floor of the layer's I/O) reads
+    and writes the space and leaves every body as it was."""
+    engines = [FastPhysics(width=6, height=6, dt=0.05) for _ in range(2)]
+    for ph in engines:
+        ph.add_robot("r0", (1.0, 1.0), radius=0.15, mass=5.0)
+        for k in range(5):
+            ph.add_item(f"i{k}", (1.3 + 0.25 * k, 1.0), radius=0.1, mass=0.5)
+    exchanged, plain = engines
+    for step in range(60):
+        for ph in engines:
+            ph.set_velocity("r0", 0.6, 0.1 * (step % 3))
+        exchanged.exchange()
+        for ph in engines:
+            ph.step()
+        exchanged.exchange()
+        assert exchanged._xs == plain._xs and exchanged._ys == plain._ys
+    assert exchanged.item_position("i0") != (1.3, 1.0)  # the robot pushed it
 
 
 # -- whole runs -------------------------------------------------------------------------

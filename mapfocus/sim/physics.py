@@ -261,6 +261,8 @@ class FastPhysics(Physics):
         self._held_slots = np.zeros(0, dtype=np.intp)  # held items (outside the space)
         self._held_lo = np.zeros((0, 2))               # and their bounds, as _lo, _hi
         self._held_hi = np.zeros((0, 2))
+        self._held_set: frozenset[int] = frozenset()   # the held slots, for membership
+        self._check_all_held = False                   # set when the held items changed
         self._vel = np.zeros((0, 3))
         # The last read ([x, y, vx, vy, w] per record): its velocities are the
         # next step's (unless a body left or came back: read again then).
@@ -272,8 +274,8 @@ class FastPhysics(Physics):
     # a new id: a copy (``copy.deepcopy``, as ``bench sim`` makes) maps again.
     _TRANSIENT = ("_read_buf", "_write_buf", "_row_ids", "_row_slots", "_slot_row",
                   "_dyn_rows", "_dyn_slots", "_damped", "_factor", "_keep", "_lo", "_hi",
-                  "_held_slots", "_held_lo", "_held_hi", "_vel", "_state", "_slot_of_id",
-                  "_grid")
+                  "_held_slots", "_held_lo", "_held_hi", "_held_set", "_check_all_held",
+                  "_vel", "_state", "_slot_of_id", "_grid")
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
@@ -372,6 +374,8 @@ class FastPhysics(Physics):
         self._held_slots = np.array(sorted(self._item_slot[i] for i in self._held),
                                     dtype=np.intp)
         self._held_lo, self._held_hi = self._bounds(self._held_slots)
+        self._held_set = frozenset(self._held_slots.tolist())
+        self._check_all_held = True  # the held items' cached positions: all checked once
         self._vel = np.zeros((len(slots), 3))
         self._write_buf = batch.Buffer()
         self._write_buf.set_float_buf(self._vel)
@@ -412,14 +416,10 @@ class FastPhysics(Physics):
         vel = self._vel
         np.multiply(state[:, 2:5], self._factor, out=vel)  # the same product as vx * keep
         if self._pending:  # Python floats to doubles: exact, as cffi converts them
-            pending = self._pending
-            slots = np.fromiter(pending, dtype=np.intp, count=len(pending))
-            flat = np.fromiter(chain.from_iterable(pending.values()), dtype=np.float64,
-                               count=2 * len(pending))
-            vel[self._slot_row[slots], :2] = flat.reshape(-1, 2)
-            pending.clear()
+            self._write_pending(vel)
         batch.set_space_bodies(self.space, _VEL_FIELDS, self._write_buf)
         self.space.step(self.dt)
+        moved = self._moved
         state = self._read()
         p = state[self._dyn_rows, :2]
         xy = self._positions()
@@ -427,12 +427,19 @@ class FastPhysics(Physics):
         self._xs, self._ys = xy[:, 0].tolist(), xy[:, 1].tolist()
         self._moved = []
         self._grid = None
-        # The reference's clamp, for the bodies it would move only; held items
-        # (outside the space) are checked on their positions as it checks them.
+        # The reference's clamp, for the bodies it would move only.
         clamp = _outside(p, self._lo, self._hi, self._dyn_slots)
-        if len(self._held_slots):
-            clamp += _outside(xy[self._held_slots], self._held_lo, self._held_hi,
-                              self._held_slots)
+        # Held items are outside the space: the step does not move them, only
+        # place/drop do (each recorded in _moved), and a clamp leaves them
+        # inside. So the reference's check of every held item can only move
+        # one placed since the last step (or all, when the held set changed).
+        if self._check_all_held:
+            self._check_all_held = False
+            if len(self._held_slots):
+                clamp += _outside(xy[self._held_slots], self._held_lo, self._held_hi,
+                                  self._held_slots)
+        elif moved and self._held_set:
+            clamp += self._held_outside(moved)
         for slot in clamp:
             body, r = self._bodies[slot], self._radii[slot]
             px, py = self._xs[slot], self._ys[slot]  # Body.position's doubles
@@ -440,6 +447,48 @@ class FastPhysics(Physics):
             if (cx, cy) != (px, py):
                 body.position = (cx, cy)
                 self._moved_to(slot)
+
+    #: Up to this many pending velocities are written one by one (a memoryview
+    #: store each); above it, two fromiter calls and one fancy-indexed store.
+    _PENDING_LOOP = 40
+
+    def _write_pending(self, vel: np.ndarray) -> None:
+        """Write the velocities :meth:`set_velocity` asked for into ``vel``'s rows."""
+        pending = self._pending
+        if len(pending) <= self._PENDING_LOOP:
+            rows, out = self._slot_row, memoryview(vel)  # type: ignore[arg-type]
+            for slot, (vx, vy) in pending.items():
+                row = int(rows[slot])
+                out[row, 0] = vx  # type: ignore[call-overload]
+                out[row, 1] = vy  # type: ignore[call-overload]
+        else:
+            slots = np.fromiter(pending, dtype=np.intp, count=len(pending))
+            flat = np.fromiter(chain.from_iterable(pending.values()), dtype=np.float64,
+                               count=2 * len(pending))
+            vel[self._slot_row[slots], :2] = flat.reshape(-1, 2)
+        pending.clear()
+
+    def _held_outside(self, moved: list[int]) -> list[int]:
+        """The held slots among ``moved`` outside their bounds (the reference's test)."""
+        held, xs, ys, radii = self._held_set, self._xs, self._ys, self._radii
+        out: list[int] = []
+        for slot in sorted(set(moved)):
+            if slot in held:
+                r, x, y = radii[slot], xs[slot], ys[slot]
+                if x < r or y < r or x > self.width - r or y > self.height - r:
+                    out.append(slot)
+        return out
+
+    def exchange(self) -> None:
+        """What a step costs beyond ``Space.step`` and this layer's numpy: one
+        :func:`pymunk.batch` write of every body's velocity and one read of
+        every body's state, with nothing computed and nothing stepped (the
+        velocities written are those just read, so nothing changes). ``bench
+        sim`` times it as the floor of a layer that reads and writes the space
+        once per step."""
+        state = self._read()
+        self._vel[:] = state[:, 2:5]
+        batch.set_space_bodies(self.space, _VEL_FIELDS, self._write_buf)
 
     # -- queries -----------------------------------------------------------------
     def robot_position(self, robot_id: str) -> tuple[float, float]:
