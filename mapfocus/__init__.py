@@ -51,6 +51,7 @@ from mapfocus.errors import (
     ReadOnlyError,
     RegistryError,
     UnknownTypeError,
+    WriteConflictError,
 )
 from mapfocus.focus.config import FocusConfig
 from mapfocus.focus.focuser import FocusStats, MapFocuser
@@ -62,7 +63,16 @@ from mapfocus.focus.metrics import (
     register_metric,
 )
 from mapfocus.model.focusedmap import FocusedMap, FocusEvent
-from mapfocus.model.modeler import Delete, Insert, Op, SensorProcessor, Update, Upsert, WorldModeler
+from mapfocus.model.modeler import (
+    CompareAndSet,
+    Delete,
+    Insert,
+    Op,
+    SensorProcessor,
+    Update,
+    Upsert,
+    WorldModeler,
+)
 from mapfocus.model.objecttypes import AttributeSpec, MessageType, ObjectType, TypeRegistry
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import (
@@ -151,7 +161,8 @@ def __dir__() -> list[str]:
 
 __all__ = [
     "DEFAULT_ACTIONS", "DEFAULT_REGISTRY", "EVERYWHERE", "Action", "ActionManifest",
-    "ActionRegistry", "AttributeSpec", "Change", "ConfigError", "Decision", "Delete",
+    "ActionRegistry", "AttributeSpec", "Change", "CompareAndSet", "ConfigError", "Decision",
+    "Delete",
     "Diagnostic", "Diagnostics", "DuplicateObjectError", "Everywhere", "FocusConfig",
     "FocusEvent", "FocusStats", "FocusedMap", "GeometryError", "HistoryTruncatedError",
     "Insert", "Location", "MapFocusError", "MapFocuser", "Mark", "MessageType", "Metric",
@@ -161,7 +172,8 @@ __all__ = [
     "RobotContext", "RobotState", "RuleSet", "RuntimeFaultError", "Scenario", "SelectorFSA",
     "SensorProcessor", "SimulatedRuntime", "Snapshot", "Team", "ThreadedRuntime",
     "TypeRegistry", "UnknownTypeError", "Update", "Upsert", "ValidationReport",
-    "WorldModelView", "WorldModeler", "WorldObject", "__version__", "as_location", "bearing",
+    "WorldModelView", "WorldModeler", "WorldObject", "WriteConflictError", "__version__",
+    "as_location", "bearing",
     "check_rules", "check_scenario", "compile_condition", "compile_robot", "distance",
     "distance2d", "is_everywhere", "load_rules", "load_rules_text", "load_scenario",
     "load_scenario_text", "register_metric", "validate_paths", "within",

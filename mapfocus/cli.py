@@ -2,6 +2,13 @@
 
 Exit status: 0 success, 1 invalid input (diagnostics printed), 2 usage
 error. Whatever the input, no Python traceback reaches the user.
+
+Every flag checks its value when the command line is parsed, so a mistake
+is one line naming the flag, exit 2, before any time is spent: numbers
+(seeds >= 0, counts and lists within bounds, rates and durations finite and
+> 0) and output paths (:mod:`mapfocus.outputs`: a file where a folder is
+wanted, a read-only place, ...). ``tests/test_hostile_cli.py`` holds the
+table of bad invocations this promise is tested on.
 """
 
 from __future__ import annotations
@@ -17,7 +24,8 @@ from mapfocus.diagnostics import Diagnostic
 from mapfocus.errors import ConfigError, MapFocusError
 from mapfocus.lang.kinds import FILE_KINDS
 
-__all__ = ["EXIT_INTERNAL", "EXIT_INVALID", "EXIT_OK", "EXIT_USAGE", "build_parser", "main"]
+__all__ = ["EXIT_INTERNAL", "EXIT_INVALID", "EXIT_OK", "EXIT_USAGE", "MAX_COUNT", "MAX_LIST",
+           "build_parser", "main"]
 
 EXIT_OK, EXIT_INVALID, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
 
@@ -87,7 +95,118 @@ def _robot_counts(text: str) -> tuple[int, ...]:
         raise argparse.ArgumentTypeError(f"expected team sizes like 4,10, not {text!r}") from None
     if not counts or min(counts) < 1:
         raise argparse.ArgumentTypeError(f"team sizes must be >= 1, not {text!r}")
+    if max(counts) > MAX_COUNT:
+        raise argparse.ArgumentTypeError(f"team sizes must be <= {MAX_COUNT}, not {text!r}")
     return counts
+
+
+MAX_COUNT = 100_000
+"""The most robots (or items) a command-line flag may ask for. Only a bound
+against typing mistakes: the shipped 1000-robot scenario is 100 times smaller,
+and a team of 10**8 spent minutes being built before its layout was refused."""
+
+MAX_LIST = 10_000
+"""The most values a list flag (``--seeds 1-N``, ``--team-sizes``) may expand
+to: a sweep of more runs than this is a typing mistake, and ``--seeds
+99999999999`` used to end in a ``MemoryError``."""
+
+
+def _int_arg(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+
+
+def _seed(text: str) -> int:
+    """``--seed``: an integer >= 0 (numpy's generators refuse negative seeds).
+
+    >>> _seed("7"), _seed(" 0 ")
+    (7, 0)
+    >>> _seed("-1")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: a seed is an integer >= 0, not -1
+    """
+    value = _int_arg(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"a seed is an integer >= 0, not {value}")
+    return value
+
+
+def _team_size(text: str) -> int:
+    """``run --robots``: 1 to :data:`MAX_COUNT` robots."""
+    value = _int_arg(text)
+    if not 1 <= value <= MAX_COUNT:
+        raise argparse.ArgumentTypeError(f"must be in [1, {MAX_COUNT}]: {value}")
+    return value
+
+
+def _item_count(text: str) -> int:
+    """``run --items``: 0 (a run with nothing to carry) to :data:`MAX_COUNT` items."""
+    value = _int_arg(text)
+    if not 0 <= value <= MAX_COUNT:
+        raise argparse.ArgumentTypeError(f"must be in [0, {MAX_COUNT}]: {value}")
+    return value
+
+
+def _finite_positive(text: str, *, unit: str = "") -> float:
+    """A rate or a duration: a finite number > 0 (``nan``, ``inf``, ``1e999``,
+    0 and negatives refused); ``unit`` (" of seconds") goes into the messages.
+
+    >>> _finite_positive("2.5e1")
+    25.0
+    >>> _finite_positive("1e999")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: must be a finite number > 0, not 1e999
+    """
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number{unit}: {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number{unit} > 0, not {text}")
+    return value
+
+
+def _list_size(text: str, *, n_means_1_to_n: bool) -> int:
+    """How many values ``--seeds``/``--team-sizes`` text stands for, counted
+    without building them (0 when it does not parse: the parser then says
+    why). With ``n_means_1_to_n`` (``--seeds N``) a lone number ``N`` is ``N``.
+
+    >>> _list_size("2-5,8", n_means_1_to_n=False), _list_size("30", n_means_1_to_n=True)
+    (5, 30)
+    """
+    if n_means_1_to_n and text.strip().isdigit():
+        return int(text)
+    total = 0
+    for part in text.split(","):
+        lo, sep, hi = part.strip().partition("-")
+        try:
+            total += int(hi) - int(lo) + 1 if sep else 1
+        except ValueError:
+            return 0
+    return total
+
+
+def _workers(text: str) -> int:
+    """``--workers``: 1 to 4 per core (at least 32). More only slows a sweep
+    down, and ``--dask local --workers 100000`` started that many processes."""
+    value = _positive_int(text)
+    most = max(32, 4 * (os.cpu_count() or 1))
+    if value > most:
+        raise argparse.ArgumentTypeError(
+            f"at most {most} on this machine ({os.cpu_count() or 1} cores): {value}")
+    return value
+
+
+def _bounded_list(text: str, *, n_means_1_to_n: bool = False) -> None:
+    if _list_size(text, n_means_1_to_n=n_means_1_to_n) > MAX_LIST:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} stands for more than {MAX_LIST} values (a typing mistake?)")
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -246,15 +365,22 @@ def _cmd_graph(args: argparse.Namespace) -> int:
             _graph_error(args.file, "nothing-to-draw",
                          f"{args.file} declares no behaviour and no selector: there is "
                          "nothing to draw",
+                         f"draw one of its protocols with --protocol "
+                         f"{next(iter(rules.behaviours.protocols))}"
+                         if rules.behaviours.protocols else
                          "graph a behaviour file, or a rule file with a 'selector:' "
                          "(its FSA, or --tree for its compiled tree)")
         graph, kind = graphs.behaviour_graph(rules.behaviours), "behaviours"
+    from mapfocus.outputs import make_parent
+
     suffix = os.path.splitext(args.output)[1].lower()
     if suffix in graphs.DATA_WRITERS:  # graphs as data need no matplotlib (the core install)
-        graphs.DATA_WRITERS[suffix](graph, args.output)
+        graphs.DATA_WRITERS[suffix](graph, make_parent(args.output))
     else:
         from mapfocus.viz import graphdraw as draw
 
+        if suffix in draw.SUFFIXES:  # an unknown one is refused by render, no folder made
+            make_parent(args.output)
         draw.render(graph, args.output, kind=kind, title=args.title)  # type: ignore[arg-type]
     print(f"wrote {args.output} ({kind}: {graph.number_of_nodes()} nodes, "
           f"{graph.number_of_edges()} edges)")
@@ -331,15 +457,22 @@ def _cmd_run(args: argparse.Namespace) -> int:
             robots=args.robots, items=args.items, seed=args.seed,
             focus=None if args.focus is None else args.focus == "on", strength=args.strength,
             compute_rate=args.compute_rate,
-            focus_exempt=None if args.focus_exempt is None else
-            [t for t in args.focus_exempt.split(",") if t])
+            focus_exempt=_focus_exempt(args.focus_exempt, scenario))
     except ValueError as exc:
         print(f"mapfocus run: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     if args.animate and not args.out:
         print("mapfocus run: error: --animate needs --out DIR", file=sys.stderr)
         return EXIT_USAGE
+    blocked = _run_outputs_blocked(args.out, args.animate)
+    if blocked:  # before the run, not after its minutes
+        print(f"mapfocus run: error: argument --out: {blocked}", file=sys.stderr)
+        return EXIT_USAGE
     limit = scenario.time_limit if args.time_limit is None else args.time_limit
+    if limit < scenario.dt:  # not one step: nothing would be simulated
+        print(f"mapfocus run: error: argument --time-limit: {limit:g} s is shorter than one "
+              f"time step of the scenario (dt = {scenario.dt:g} s)", file=sys.stderr)
+        return EXIT_USAGE
     try:
         with _Progress(limit, quiet=args.quiet) as progress:
             result = run_scenario(scenario, out_dir=args.out, time_limit=args.time_limit,
@@ -352,15 +485,57 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print(f"mapfocus run: error: {exc} (ask for fewer with --robots / --items)",
               file=sys.stderr)
         return EXIT_USAGE
-    if args.out:
-        from mapfocus.viz.arena import write_pictures
-
-        result.files += [str(p) for p in write_pictures(args.out, animation=args.animate)]
+    failed = _write_run_pictures(args.out, args.animate, result) if args.out else None
     if args.json:
         print(json.dumps(result.summary(), sort_keys=True))
     else:
         print(format_summary(result))
+    if failed:
+        print(f"mapfocus run: error: {failed}", file=sys.stderr)
+        return EXIT_INVALID
     return EXIT_OK
+
+
+def _run_outputs_blocked(out: str | None, animate: str | None) -> str | None:
+    """Why ``run --out DIR`` cannot write its files, or None. The folder
+    itself was checked when the command line was parsed
+    (:func:`mapfocus.outputs.dir_arg`); here: a folder in the way of one of
+    the files, and an MP4 without ffmpeg, found before the run."""
+    if out is None:
+        return None
+    names = ["trace.jsonl", "focus.json", "arena.png", "focus.png"]
+    names += [f"arena.{animate}"] if animate else []
+    for name in names:
+        if os.path.isdir(os.path.join(out, name)):
+            return f"'{os.path.join(out, name)}' is a folder: the run writes its {name} there"
+    if animate:
+        from mapfocus.viz.arena import PictureError, check_animation
+
+        try:
+            check_animation(os.path.join(out, f"arena.{animate}"))
+        except PictureError as exc:
+            return str(exc)
+    return None
+
+
+def _write_run_pictures(out: str, animate: Any, result: Any) -> str | None:
+    """Draw the pictures of a finished run into ``out``; what went wrong, or
+    None. A failure here keeps the run: its trace and focus.json are
+    written already, and the summary is still printed."""
+    from mapfocus.viz.arena import write_pictures
+
+    if not result.steps:  # done before its first step (no items): nothing to draw
+        print(f"mapfocus run: no pictures: the run took no step (its trace is in {out})",
+              file=sys.stderr)
+        return None
+    try:
+        result.files += [str(p) for p in write_pictures(out, animation=animate)]
+    except (MapFocusError, OSError) as exc:
+        what = f"{exc.filename}: {exc.strerror}" if isinstance(exc, OSError) and \
+            exc.filename else str(exc)
+        return (f"cannot draw the pictures ({what}); the run's trace.jsonl and "
+                f"focus.json are kept in {out}")
+    return None
 
 
 class _Progress:
@@ -428,7 +603,9 @@ def _cmd_export(args: argparse.Namespace) -> int:
         print(f"mapfocus export: error: no results store at {args.db}", file=sys.stderr)
         return EXIT_USAGE
     out = args.output if args.output is not None else str(Path(args.db).parent)
-    with ResultStore(args.db) as store:
+    with ResultStore(args.db, readonly=True) as store:
+        # A prefix matching nothing is an error (StoreError, exit 1) raised
+        # before any file is written, not an empty CSV.
         written = export(store, out, content_hash=args.content_hash)
         groups = store.groups()
     for g in groups:
@@ -439,9 +616,13 @@ def _cmd_export(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _store_rows(db: str, command: str) -> list[dict[str, Any]] | None:
-    """The store's rows; None (said on stderr) if there is no store, [] (said
-    too) if it holds no run."""
+def _store_rows(db: str, command: str, content_hash: str | None = None,
+                code_hash: str | None = None) -> list[dict[str, Any]] | None:
+    """The store's rows (those whose hashes start with the prefixes given:
+    a prefix matching none is a StoreError naming the hashes there are);
+    None (said on stderr) if there is no store, [] (said too) if it holds no
+    run. The store is opened read-only: an empty or foreign file is refused,
+    never made into a store."""
     from pathlib import Path
 
     from mapfocus.experiments.store import ResultStore
@@ -449,8 +630,10 @@ def _store_rows(db: str, command: str) -> list[dict[str, Any]] | None:
     if not Path(db).is_file():
         print(f"mapfocus {command}: error: no results store at {db}", file=sys.stderr)
         return None
-    with ResultStore(db) as store:
+    with ResultStore(db, readonly=True) as store:
         rows = store.rows()
+        if rows:
+            store.match_hashes(content_hash, code_hash)
     if not rows:
         print(f"mapfocus {command}: error: {db} holds no runs", file=sys.stderr)
     return rows
@@ -470,12 +653,14 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 def _cmd_report(args: argparse.Namespace) -> int:
     from mapfocus.experiments.report import report
 
-    rows = _store_rows(args.db, "report")
+    rows = _store_rows(args.db, "report", args.content_hash, args.code_hash)
     if not rows:
         return EXIT_USAGE if rows is None else EXIT_INVALID
     text = report(rows, content_hash=args.content_hash, code_hash=args.code_hash)
     if args.output:
-        with open(args.output, "w", encoding="utf-8") as f:
+        from mapfocus.outputs import make_parent
+
+        with open(make_parent(args.output), "w", encoding="utf-8") as f:
             f.write(text)
         print(f"wrote {args.output}")
     else:
@@ -483,21 +668,57 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_store_check(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from mapfocus.experiments.store import ResultStore
+
+    if not Path(args.db).is_file():
+        print(f"mapfocus store: error: no results store at {args.db}", file=sys.stderr)
+        return EXIT_USAGE
+    with ResultStore(args.db, readonly=True) as store:  # a damaged one: StoreError, exit 1
+        # Opening ran the quick check; here SQLite's full one too (indexes).
+        whole = store.check()
+        groups, n = store.groups(), len(store)
+    if whole != "ok":
+        print(f"mapfocus store: error: {args.db}: SQLite's integrity check: "
+              f"{' '.join(whole.split())[:300]}", file=sys.stderr)
+        return EXIT_INVALID
+    print(f"{args.db}: sound, {n} runs")
+    for g in groups:
+        print(f"  {g['scenario']}: {g['runs']} runs (content hash {g['content_hash'][:16]}, "
+              f"code hash {g['code_hash'][:16]})")
+    return EXIT_OK
+
+
+def _cmd_store_salvage(args: argparse.Namespace) -> int:
+    from mapfocus.experiments.store import salvage
+
+    done = salvage(args.db, args.new)
+    print(f"{args.new}: {done.runs} runs salvaged ({done.lost} unreadable row(s) left out; "
+          f"{done.bundles} bundles, {done.codes} code identities)")
+    return EXIT_OK
+
+
 def _int_list(text: str) -> list[int]:
     from mapfocus.experiments.sweep import parse_int_list
 
+    _bounded_list(text)
     try:
         values = parse_int_list(text)
     except ValueError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
     if any(v < 1 for v in values):
         raise argparse.ArgumentTypeError(f"team sizes must be >= 1: {text!r}")
+    if any(v > MAX_COUNT for v in values):
+        raise argparse.ArgumentTypeError(f"team sizes must be <= {MAX_COUNT}: {text!r}")
     return values
 
 
 def _seed_list(text: str) -> list[int]:
     from mapfocus.experiments.sweep import parse_seeds
 
+    _bounded_list(text, n_means_1_to_n=True)
     try:
         return parse_seeds(text)
     except ValueError as exc:
@@ -531,34 +752,77 @@ def _positive_float(text: str) -> float:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not value > 0:  # also refuses nan
-        raise argparse.ArgumentTypeError(f"must be > 0: {value}")
+    if not value > 0 or value == float("inf"):  # also refuses nan, and 1e999
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0: {value}")
     return value
 
 
-def _json_value(text: str) -> Any:
+def _focus_exempt(text: str | None, scenario: Any) -> list[str] | None:
+    """``run --focus-exempt A,B``: object types the scenario's rule file
+    declares, as the file's own ``ablation.focus_exempt`` must be (a
+    ``ValueError`` with a did-you-mean otherwise)."""
+    if text is None:
+        return None
+    from mapfocus.experiments.overrides import check_focus_exempt, parse_override
+    from mapfocus.lang.rules import load_rules
+
     try:
-        return json.loads(text)
+        names: list[str] = parse_override("focus_exempt", text)
     except ValueError:
-        return text  # a bare word is a string
+        raise ValueError(f"--focus-exempt {text}: expected object types, comma-separated "
+                         "(e.g. item,robot)") from None
+    check_focus_exempt(names, load_rules(scenario.rules).types.object_types,
+                       flag="--focus-exempt")
+    return names
 
 
 def _assignment(text: str) -> tuple[str, Any]:
+    """``--set NAME=VALUE``: the value stays text (a ``RawValue``) until the
+    sweep is planned, where it is typed by the parameter it sets
+    (:mod:`mapfocus.experiments.overrides`): ``focus_exempt=item`` is
+    ``["item"]``, ``items=2.5`` is refused."""
+    from mapfocus.experiments.overrides import RawValue
+
     name, sep, value = text.partition("=")
     if not sep or not name.strip():
         raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
-    return name.strip(), _json_value(value)
+    return name.strip(), RawValue(value.strip())
 
 
 def _variation(text: str) -> tuple[str, list[Any]]:
+    """``--vary NAME=V1,V2``: values split at the commas outside brackets
+    (``focus_exempt=[item,robot],[]`` varies over two lists), each typed
+    like ``--set``'s."""
+    from mapfocus.experiments.overrides import RawValue, split_values
+
     name, sep, values = text.partition("=")
     if not sep or not name.strip() or not values.strip():
         raise argparse.ArgumentTypeError(f"expected NAME=V1,V2,..., got {text!r}")
-    return name.strip(), [_json_value(v.strip()) for v in values.split(",")]
+    return name.strip(), [RawValue(v) for v in split_values(values)]
+
+
+def _dask_address(text: str) -> str:
+    """``--dask``: ``local``, or a scheduler's address ``[tcp://]HOST:PORT``
+    (other Dask schemes too), checked before anything runs."""
+    import re
+
+    m = re.fullmatch(r"(?:(tcp|tls|ucx|ws|wss|inproc)://)?(\[[0-9A-Fa-f:.]+\]|[^\s:/\[\]]+)"
+                     r":([0-9]{1,5})", text.strip())
+    if text.strip() == "local" or (m is not None and 0 < int(m.group(3)) < 65536):
+        return text.strip()
+    raise argparse.ArgumentTypeError(
+        f"expected 'local' or a Dask scheduler address tcp://HOST:PORT, not {text!r}")
+
+
+def _duration(text: str) -> float:
+    """Simulated seconds: a finite number > 0 (0, negative, nan and inf
+    would simulate nothing or never end)."""
+    return _finite_positive(text, unit=" of seconds")
 
 
 def build_parser() -> argparse.ArgumentParser:
     from mapfocus import __version__
+    from mapfocus.outputs import dir_arg, file_arg
 
     parser = argparse.ArgumentParser(
         prog="mapfocus",
@@ -574,8 +838,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("demo", help="sensors -> World Modeler -> Map Focuser, in simulated time")
     p.add_argument("--rules", default=None, help="rule file with a focus: section")
-    p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--duration", type=float, default=20.0, help="simulated seconds")
+    p.add_argument("--seed", type=_seed, default=1)
+    p.add_argument("--duration", type=_duration, default=20.0, help="simulated seconds")
     p.add_argument("--focus", choices=("on", "off"), default="on")
     p.add_argument("--strength", type=_unit_float, default=None)
     p.set_defaults(func=_cmd_demo)
@@ -585,16 +849,16 @@ def build_parser() -> argparse.ArgumentParser:
     b = bsub.add_parser("focus", help="Map Focuser: full pass, refocus, memory, small maps")
     b.add_argument("--quick", action="store_true", help="small sizes (a smoke run)")
     b.add_argument("--json", action="store_true")
-    b.add_argument("--seed", type=int, default=7)
+    b.add_argument("--seed", type=_seed, default=7)
     b.set_defaults(func=_cmd_bench)
     b = bsub.add_parser("tick", help="per-robot tick: lean compiled trees vs stock py_trees")
     b.add_argument("--quick", action="store_true", help="1 and 10 robots, few repeats")
     b.add_argument("--json", action="store_true")
-    b.add_argument("--seed", type=int, default=7)
+    b.add_argument("--seed", type=_seed, default=7)
     b.set_defaults(func=_cmd_bench_tick)
     b = bsub.add_parser("sweep", help="sweep runs/s, 1 worker vs all cores; overhead per run")
     b.add_argument("--quick", action="store_true", help="2 seeds of 30 s runs (a smoke run)")
-    b.add_argument("--workers", type=int, default=None, help="default: one per core")
+    b.add_argument("--workers", type=_workers, default=None, help="default: one per core")
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=_cmd_bench_sweep)
     b = bsub.add_parser("sim", help="whole simulation: speed, where the time goes, floors")
@@ -603,25 +867,26 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--robots", type=_robot_counts, default=None, metavar="N,N",
                    help="team sizes (default 4,10,100,1000)")
     b.add_argument("--json", action="store_true")
-    b.add_argument("--seed", type=int, default=1)
+    b.add_argument("--seed", type=_seed, default=1)
     b.add_argument("--no-reference", action="store_true",
                    help="skip the reference engine's side-by-side run of each case")
     b.set_defaults(func=_cmd_bench_sim)
 
     p = sub.add_parser("run", help="run a scenario on the pymunk simulator")
     p.add_argument("scenario", metavar="SCENARIO", help="a scenario file (kind: scenario)")
-    p.add_argument("--robots", type=int, default=None, help="team size (overrides the file)")
-    p.add_argument("--items", type=int, default=None, help="number of items (pucks)")
-    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--robots", type=_team_size, default=None,
+                   help="team size (overrides the file)")
+    p.add_argument("--items", type=_item_count, default=None, help="number of items (pucks)")
+    p.add_argument("--seed", type=_seed, default=None)
     p.add_argument("--focus", choices=("on", "off"), default=None)
     p.add_argument("--strength", type=_unit_float, default=None, help="focus strength in [0, 1]")
-    p.add_argument("--time-limit", type=float, default=None, help="simulated seconds")
-    p.add_argument("--compute-rate", type=float, default=None,
+    p.add_argument("--time-limit", type=_duration, default=None, help="simulated seconds")
+    p.add_argument("--compute-rate", type=_finite_positive, default=None,
                    help="Selector work units per simulated second (default: free decisions)")
     p.add_argument("--focus-exempt", metavar="TYPES", default=None,
                    help="comma-separated object types focus never filters (ablation)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
-    p.add_argument("--out", metavar="DIR", default=None,
+    p.add_argument("--out", metavar="DIR", type=dir_arg, default=None,
                    help="write trace.jsonl, focus.json and pictures here")
     p.add_argument("--animate", choices=("gif", "mp4"), default=None,
                    help="also write an animation (needs --out)")
@@ -638,7 +903,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("schema", help="print (or write) the JSON Schema of a file kind")
     p.add_argument("kind", nargs="?", choices=FILE_KINDS,
                    default="rules")
-    p.add_argument("--out", metavar="PATH", default=None,
+    p.add_argument("--out", metavar="PATH", type=file_arg("schema.json"), default=None,
                    help="write it to PATH (folders made as needed), e.g. the file a "
                         "'# yaml-language-server: $schema=PATH' comment names")
     p.set_defaults(func=_cmd_schema)
@@ -646,7 +911,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("graph", help="draw behaviours, the Selector's FSA, or a compiled tree")
     p.add_argument("file", metavar="FILE",
                    help="a behaviour or rule file (or a scenario, with --tree)")
-    p.add_argument("-o", "--output", required=True,
+    p.add_argument("-o", "--output", required=True, type=file_arg("graph.svg"),
                    help="OUT.svg, .png, .dot, .graphml or .json")
     p.add_argument("--what", choices=("behaviours", "fsa"), default=None,
                    help="for a rule file with a selector: draw its behaviours instead of its FSA")
@@ -685,15 +950,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="focus conditions (default: the scenario file's)")
     p.add_argument("--strength", type=_unit_float_list, default=None, metavar="S1,S2",
                    help="focus strengths in [0, 1] (default: the scenario file's)")
-    p.add_argument("--time-limit", type=float, default=None, metavar="T",
+    p.add_argument("--time-limit", type=_duration, default=None, metavar="T",
                    help="simulated seconds per run (default: the scenario file's)")
     p.add_argument("--vary", type=_variation, action="append", metavar="NAME=V1,V2",
                    help="also sweep another override, e.g. compute_rate=10,100 (repeatable)")
     p.add_argument("--set", type=_assignment, action="append", metavar="NAME=VALUE",
                    help="an override every run shares, e.g. items=6 (repeatable)")
-    p.add_argument("--workers", type=_positive_int, default=None, metavar="N",
+    p.add_argument("--workers", type=_workers, default=None, metavar="N",
                    help="runs at once (default: one per core; 1: serially in this process)")
-    p.add_argument("--dask", default=None, metavar="ADDRESS|local",
+    p.add_argument("--dask", type=_dask_address, default=None, metavar="ADDRESS|local",
                    help="run on the Dask scheduler at ADDRESS (tcp://host:port), or on a "
                         "LocalCluster of --workers processes")
     p.add_argument("--db", default="results.sqlite", metavar="PATH",
@@ -704,7 +969,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("export", help="write a results DB's runs as CSV and Parquet")
     p.add_argument("db", metavar="DB", help="a results store written by mapfocus experiment")
-    p.add_argument("-o", "--output", default=None, metavar="DIR",
+    p.add_argument("-o", "--output", default=None, metavar="DIR", type=dir_arg,
                    help="where runs.csv and runs.parquet go (default: the DB's folder)")
     p.add_argument("--content-hash", default=None, metavar="HASH",
                    help="only the runs of this content hash")
@@ -712,7 +977,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("reproduce", help="the Fig. 6 / Fig. 7 sweep, its figures and report")
     p.add_argument("scenario", metavar="SCENARIO", nargs="?", default="scenarios/foraging.yaml")
-    p.add_argument("-o", "--output", default="results/reproduce", metavar="DIR",
+    p.add_argument("-o", "--output", default="results/reproduce", metavar="DIR", type=dir_arg,
                    help="results.sqlite, figures/ and report.md go here")
     p.add_argument("--quick", action="store_true",
                    help="team sizes 2-5, seeds 1-3, 600 s runs (minutes on 2 cores); "
@@ -723,25 +988,37 @@ def build_parser() -> argparse.ArgumentParser:
                    help="seeds instead of the preset's: N (1..N), a range A-B or a list 3,5")
     p.add_argument("--time-limit", type=_positive_float, default=None, metavar="T",
                    help="simulated seconds per run instead of the preset's")
-    p.add_argument("--workers", type=_positive_int, default=None, metavar="N",
+    p.add_argument("--workers", type=_workers, default=None, metavar="N",
                    help="runs at once (default: one per core)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("plot", help="Fig. 6, Fig. 7 and more from a results DB (PNG and SVG)")
     p.add_argument("db", metavar="DB", help="a results store written by mapfocus experiment")
-    p.add_argument("-o", "--output", required=True, metavar="DIR")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", type=dir_arg)
     p.set_defaults(func=_cmd_plot)
 
     p = sub.add_parser("report", help="a Markdown report: tables and the paper's claims tested")
     p.add_argument("db", metavar="DB", help="a results store written by mapfocus experiment")
-    p.add_argument("-o", "--output", default=None, metavar="FILE.md",
+    p.add_argument("-o", "--output", default=None, metavar="FILE.md", type=file_arg("report.md"),
                    help="write the report here instead of printing it")
     p.add_argument("--content-hash", default=None, metavar="PREFIX",
                    help="only the runs of this content hash")
     p.add_argument("--code-hash", default=None, metavar="PREFIX",
                    help="only the runs of this code hash")
     p.set_defaults(func=_cmd_report)
+
+    p = sub.add_parser("store", help="check a results DB, or salvage a damaged one")
+    ssub = p.add_subparsers(dest="store", required=True, metavar="ACTION")
+    s = ssub.add_parser("check", help="check a results DB whole (as every command opening "
+                                      "one does) and list what it holds")
+    s.add_argument("db", metavar="DB")
+    s.set_defaults(func=_cmd_store_check)
+    s = ssub.add_parser("salvage", help="copy the runs of a damaged results DB that still "
+                                        "read back into a new DB")
+    s.add_argument("db", metavar="DB", help="the damaged store (only read)")
+    s.add_argument("new", metavar="NEW", help="the new store to write (must not exist)")
+    s.set_defaults(func=_cmd_store_salvage)
     return parser
 
 
@@ -778,6 +1055,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     except BrokenPipeError:
         return EXIT_OK
+    except OSError as exc:
+        if exc.filename is None:  # not a file the user named or the system refused
+            print(f"mapfocus: internal error: {type(exc).__name__}: {exc} (please report "
+                  "this)", file=sys.stderr)
+            return EXIT_INTERNAL
+        # A path checked when the command line was parsed (mapfocus.outputs)
+        # can still fail when written (a disk full, a race, root on /proc):
+        # the file and the reason, one line, never an internal error.
+        print(f"mapfocus: error: {exc.filename}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_INVALID
     except ModuleNotFoundError as exc:
         # An optional package that a command needs and the install left out:
         # say which extra brings it (one line), not "internal error".

@@ -29,6 +29,7 @@ __all__ = [
     "ReadOnlyError",
     "RegistryError",
     "UnknownTypeError",
+    "WriteConflictError",
 ]
 
 
@@ -58,6 +59,11 @@ class DuplicateObjectError(MapFocusError):
 
 class UnknownTypeError(MapFocusError):
     """An object, attribute or message names a type that was never declared."""
+
+
+class WriteConflictError(MapFocusError):
+    """A compare-and-set found the object changed since it was read: nothing
+    of the batch was written; interpret the reading again against a new snapshot."""
 
 
 class HistoryTruncatedError(MapFocusError):

@@ -5,6 +5,7 @@ No wall-clock figure is asserted: timing is a benchmark, never a test."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from typing import Any
@@ -55,8 +56,8 @@ def test_every_figure_is_there_and_finite(result: sim.SimBenchResult) -> None:
                      "messages_per_robot_s", "layer_vs_raw", "leaf_us_per_robot_s"):
             assert row[name] is not None and math.isfinite(row[name]) and row[name] >= 0, name
         assert set(row["bounds"]) == {"raw_pymunk", "physics_layer", "world_step", "leaves"}
-        for value in (c.raw_pymunk_us, c.physics_layer_us, c.world_step_us, c.peak_rss_mb,
-                      c.rss_mb, c.leaf_us_per_tick, c.physics_in_run_us):
+        for value in (c.raw_pymunk_us, c.physics_layer_us, c.world_step_us, c.batch_io_us,
+                      c.peak_rss_mb, c.rss_mb, c.leaf_us_per_tick, c.physics_in_run_us):
             assert math.isfinite(value) and value > 0
         assert c.wrapped_calls > c.robots * c.steps  # several wrapped calls per robot-step
         assert c.robot_s_per_s == pytest.approx(c.robots * c.real_time_factor)
@@ -88,7 +89,8 @@ def test_report_shows_every_figure(result: sim.SimBenchResult) -> None:
                   *sim.CATEGORIES, "messages delivered per robot-second", "peak RSS",
                   "raw pymunk Space.step", "physics layer Physics.step",
                   "SimWorld.step, no minds", "leaf work x tick rate",
-                  "physics layer / raw pymunk", "wrapped calls per robot-step"):
+                  "physics layer / raw pymunk", "wrapped calls per robot-step",
+                  "its pymunk.batch read + write alone"):
         assert label in text, label
     assert "2 on" in text and "5 off" in text
 
@@ -127,3 +129,29 @@ def test_the_bench_s_scaled_case_has_the_shipped_file_s_trace() -> None:
     case = sim.run(robots=(100,), focus=(True,), durations={100: 0.2}, floor_steps=1,
                    reference=False).cases[0]
     assert case.trace_sha256 == run_scenario(shipped, time_limit=0.2).trace_sha256
+
+
+def test_the_budget_sets_the_fixed_part_against_the_target(result: sim.SimBenchResult) -> None:
+    """No target at 2 or 5 robots: the budget figures are "none", not made up;
+    the fixed part (trees, Selector, raw pymunk) is what the run measured, and
+    the ceiling is the factor that part alone allows."""
+    c = result.cases[0]
+    assert math.isnan(c.target) and math.isnan(c.budget) and math.isnan(c.rest_needed_cut)
+    mind = sum(c.seconds[k] for k in ("ticking", "leaves", "deciding"))
+    fixed = mind / (c.robots * c.sim_s) * 1e6 + c.raw_pymunk_us * c.steps_per_s / c.robots
+    assert c.fixed_us_per_robot_s == pytest.approx(fixed)
+    assert c.ceiling == pytest.approx(1e6 / (fixed * c.robots))
+    assert c.ceiling > c.real_time_factor  # the rest costs something
+    row = result.to_json()["cases"][0]
+    assert row["target"] is None and row["budget"] is None and row["ceiling"] > 0
+    # With a target, the cut of the rest follows from the budget.
+    at_ten = sim.CaseResult(**{**{f.name: getattr(c, f.name)
+                                  for f in dataclasses.fields(c)}, "robots": 10})
+    assert at_ten.budget == pytest.approx(1e6 / (150 * 10))
+    left = at_ten.budget - at_ten.fixed_us_per_robot_s
+    rest = at_ten.us_per_robot_s - at_ten.fixed_us_per_robot_s
+    assert at_ten.rest_needed_cut == (pytest.approx(rest / left) if left > 0 else math.inf)
+    text = sim.report(result)
+    for label in ("budget, us per robot-second", "trees + Selector", "factor if all else were free",
+                  "all else must get cheaper by"):
+        assert label in text, label

@@ -355,7 +355,7 @@ def _digest(scenario: Any, runtime: type[SimulatedRuntime] | type[FastRuntime],
                       options=TeamOptions.for_scenario(scenario), runtime_factory=factory)
     assert all(type(m.runtime) is runtime for m in team.members.values())
     trace = _Trace(None)
-    trace.write(_header(scenario, world))
+    trace.write(_header(scenario, world, limit))  # as run_scenario's header: the limit used
     loop = _Loop(team, world, trace)
     while not world.complete and world.now < limit - scenario.dt * 1e-6:
         loop.step()

@@ -498,7 +498,7 @@ def _trace_sha(sc: Scenario, limit: float, engine: str) -> tuple[str, int]:
     team = Team.build(load_team_rules(sc), world, seed=sc.seed,
                       options=TeamOptions.for_scenario(sc, engine="reference"))
     trace = _Trace(None)
-    trace.write(_header(sc, world))
+    trace.write(_header(sc, world, limit))  # as run_scenario's header: the limit used
     loop = _Loop(team, world, trace)
     while not world.complete and world.now < limit - sc.dt * 1e-6:
         loop.step()

@@ -246,7 +246,8 @@ def test_a_parameter_of_the_wrong_kind_is_a_type_error(spec: str, message: str) 
 @pytest.mark.parametrize(("spec", "message"), [
     ("{radius: -1}", "expected float >= 0, got -1"),
     ("{radius: {distance: 1, dims: 4}}", "expected int in [2, 3], got 4"),
-    ("{radius: .nan}", "expected float >= 0, got nan"),
+    ("{radius: .nan}", "expected a finite float >= 0, got nan"),
+    ("{radius: .inf}", "expected a finite float >= 0, got inf"),
 ])
 def test_a_parameter_out_of_its_range_is_a_range_error(spec: str, message: str) -> None:
     d = problem(f"  metrics:\n    item: {spec}\n")

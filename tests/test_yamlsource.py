@@ -25,6 +25,7 @@ from mapfocus.lang.yamlsource import (
     ScalarNode,
     SeqNode,
     SourceSpan,
+    core_number,
     load_yaml,
     load_yaml_text,
     to_python,
@@ -60,7 +61,8 @@ def test_loads_a_valid_document_like_safe_load() -> None:
     node, items = load(text)
     assert items == []
     assert node is not None
-    assert to_python(node) == yaml.safe_load(text)
+    # ... but for 1_000, a YAML 1.1 int and a YAML 1.2 string (tests/test_yaml12_numbers.py).
+    assert to_python(node) == {**yaml.safe_load(text), "g": "1_000"}
 
 
 def test_scalar_nodes_carry_tag_and_style() -> None:
@@ -490,13 +492,18 @@ def test_corpus_golden_file_has_no_stale_cases() -> None:
 
 # -- properties ---------------------------------------------------------------
 
+# safe_dump writes a string plain unless YAML 1.1 would read it otherwise, so
+# a string that is a YAML 1.2 number (``1e3``) would come back as one: left out.
+TEXT = st.text(max_size=12).filter(lambda s: core_number(s) is None)
 SCALARS = (
-    st.none() | st.booleans() | st.integers() | st.floats(allow_nan=False) | st.text(max_size=12)
+    st.none() | st.booleans() | st.integers() | st.floats(allow_nan=False) | TEXT
 )
 DATA = st.recursive(
     SCALARS,
     lambda inner: (
-        st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=8), inner, max_size=4)
+        st.lists(inner, max_size=4)
+        | st.dictionaries(st.text(max_size=8).filter(lambda s: core_number(s) is None), inner,
+                          max_size=4)
     ),
     max_leaves=24,
 )

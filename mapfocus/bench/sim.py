@@ -46,10 +46,22 @@ they cost before that correction.
 Floors, in the same run, on deep copies of the case's physics as the run
 left it (the same bodies, in the same places, at the same speeds): raw
 ``pymunk.Space.step``; the project's :meth:`~mapfocus.sim.physics.Physics.step`;
-``SimWorld.step`` with no minds. And the leaf work per robot-tick times the
+``SimWorld.step`` with no minds; and the fast layer's :func:`pymunk.batch`
+read and write alone (:meth:`~mapfocus.sim.physics.FastPhysics.exchange`),
+what any layer that reads and writes the space once per step pays beyond
+``Space.step``. And the leaf work per robot-tick times the
 tick rate (the ticks the run took: the scenario's declared control rate):
 what leaves alone cost per robot-second. Each floor is also shown as the
 real-time factor it would bound the case to.
+
+The target's budget: issue 12 asks 150x at 10 robots, 15x at 100 and 1.5x
+at 1000 (:data:`TARGETS`), the same 667 us of wall time per robot-second
+each. The report sets against it what no engine below the trees removes:
+the trees (their engine and leaves) and the Selector, as the run took them
+at the declared control rates, and raw pymunk on the run's bodies; what is
+left of the budget for everything else (physics layer, world, sensing,
+modeling, focusing, scheduling, tracing), how many times cheaper all of that
+must become, and the real-time factor the case would reach if it were free.
 
 Engines: each case runs on the fast engine (the default; instrumented as
 above) and again, uninstrumented, on the reference engine (``--engine
@@ -100,6 +112,7 @@ __all__ = [
     "ROBOTS",
     "SCALED_RADIO_RANGE",
     "SCENARIO",
+    "TARGETS",
     "CaseResult",
     "SimBenchResult",
     "default_duration",
@@ -118,6 +131,12 @@ CATEGORIES: tuple[str, ...] = ("physics", "world", "sensing", "modeling", "focus
                                "scheduling", "deciding", "ticking", "leaves", "team", "tracing")
 #: The largest team the reference engine runs in the bench (see :func:`run`).
 REFERENCE_MAX = 100
+#: Issue 12's real-time factor targets by team size: each is the same budget,
+#: about 667 us of wall time per robot-second (:attr:`CaseResult.budget`).
+TARGETS: dict[int, float] = {10: 150.0, 100: 15.0, 1000: 1.5}
+#: What every robot's mind costs whatever the rest of the design: the tree
+#: (its engine and its leaves) and the Selector, at the declared control rates.
+_MIND = ("ticking", "leaves", "deciding")
 #: The leaf hooks a tick calls (update always; the others where a class has its own).
 _HOOKS = ("update", "initialise", "terminate")
 
@@ -286,6 +305,8 @@ class CaseResult:
     raw_pymunk_us: float
     physics_layer_us: float
     world_step_us: float
+    #: The fast layer's pymunk.batch read and write alone, us per step.
+    batch_io_us: float
     floor_steps: int
     #: Physics and leaf work inside the run, us per step and per robot-tick.
     physics_in_run_us: float
@@ -352,6 +373,42 @@ class CaseResult:
         """Leaf work per tick times the tick rate."""
         return self.leaf_us_per_tick * self.ticks_per_robot_s
 
+    def per_robot_s(self, *categories: str) -> float:
+        """Wall us per robot-second spent in ``categories`` (exclusive times)."""
+        return sum(self.seconds[c] for c in categories) / (self.robots * self.sim_s) * 1e6
+
+    @property
+    def target(self) -> float:
+        """The real-time factor :data:`TARGETS` asks of this team size (nan: none)."""
+        return TARGETS.get(self.robots, math.nan)
+
+    @property
+    def budget(self) -> float:
+        """Wall us per robot-second that the target allows (nan: no target)."""
+        return 1e6 / (self.target * self.robots)
+
+    @property
+    def fixed_us_per_robot_s(self) -> float:
+        """What no engine below the trees removes, per robot-second: the trees
+        and the Selector as this run took them, and raw pymunk on its bodies."""
+        return (self.per_robot_s(*_MIND)
+                + self.raw_pymunk_us * self.steps_per_s / self.robots)
+
+    @property
+    def ceiling(self) -> float:
+        """The real-time factor if everything but :attr:`fixed_us_per_robot_s` were free."""
+        return _ratio(1e6, self.fixed_us_per_robot_s * self.robots)
+
+    @property
+    def rest_needed_cut(self) -> float:
+        """How many times cheaper everything else must become to meet the
+        target (inf: the fixed part alone exceeds the budget; nan: no target)."""
+        left = self.budget - self.fixed_us_per_robot_s
+        rest = self.us_per_robot_s - self.fixed_us_per_robot_s
+        if not math.isfinite(left):
+            return math.nan
+        return _ratio(rest, left) if left > 0 else math.inf
+
     def bound(self, us_per_step: float) -> float:
         """The real-time factor a cost of ``us_per_step`` per step alone allows."""
         return _ratio(1e6, us_per_step * self.steps_per_s)
@@ -386,7 +443,8 @@ class SimBenchResult:
             for name in ("real_time_factor", "robot_s_per_s", "us_per_robot_s",
                          "messages_per_robot_s", "steps_per_s", "layer_vs_raw",
                          "leaf_us_per_robot_s", "ticks_per_robot_s", "reference_factor",
-                         "speedup"):
+                         "speedup", "target", "budget", "fixed_us_per_robot_s", "ceiling",
+                         "rest_needed_cut"):
                 row[name] = _finite(getattr(case, name))
             row["bounds"] = {k: _finite(v) for k, v in case.bounds.items()}
         return data
@@ -429,19 +487,22 @@ def run(*, robots: Sequence[int] = ROBOTS, focus: Sequence[bool] = (True, False)
     return result
 
 
-def _build(sc: Scenario, engine: str) -> tuple[SimWorld, Team[SimWorld], _Loop, _Trace]:
+def _build(sc: Scenario, engine: str, duration: float
+           ) -> tuple[SimWorld, Team[SimWorld], _Loop, _Trace]:
+    """The case's world, team, loop and trace, as ``run_scenario(sc,
+    time_limit=duration)`` makes them (its header records the limit used)."""
     world = SimWorld(sc, engine=engine)
     team = Team.build(load_team_rules(sc), world, seed=sc.seed,
                       options=TeamOptions.for_scenario(sc, engine=engine))
     trace = _Trace(None)
-    trace.write(_header(sc, world))
+    trace.write(_header(sc, world, duration))
     return world, team, _Loop(team, world, trace), trace
 
 
 def _reference(sc: Scenario, duration: float) -> tuple[float, float, str]:
     """The case on the reference engine, as ``mapfocus run --engine reference``
     runs it: wall seconds, simulated seconds and the trace digest."""
-    world, _team, loop, trace = _build(sc, "reference")
+    world, _team, loop, trace = _build(sc, "reference", duration)
     step = loop.step
     with frozen_heap():
         t0 = time.perf_counter()
@@ -453,7 +514,7 @@ def _reference(sc: Scenario, duration: float) -> tuple[float, float, str]:
 
 def _case(sc: Scenario, duration: float, calibrated: _Clocks, floor_steps: int) -> CaseResult:
     t0 = time.perf_counter()
-    world, team, loop, trace = _build(sc, "fast")
+    world, team, loop, trace = _build(sc, "fast", duration)
     clock = _Clocks(calibrated.outside, calibrated.inside)
     _instrument(team, world, loop, clock)
     setup = time.perf_counter() - t0
@@ -480,6 +541,7 @@ def _case(sc: Scenario, duration: float, calibrated: _Clocks, floor_steps: int) 
         delivered_messages=world.radio.deliveries, sent_messages=world.radio.sent,
         peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, rss_mb=rss,
         raw_pymunk_us=floors[0], physics_layer_us=floors[1], world_step_us=floors[2],
+        batch_io_us=floors[3],
         floor_steps=floor_steps, physics_in_run_us=seconds["physics"] / max(world.tick, 1) * 1e6,
         leaf_us_per_tick=seconds["leaves"] / max(ticks, 1) * 1e6, ticks=ticks,
         decisions=clock.counts["deciding"],
@@ -487,17 +549,20 @@ def _case(sc: Scenario, duration: float, calibrated: _Clocks, floor_steps: int) 
         delivered_items=len(world.delivered))
 
 
-def _floors(world: SimWorld, steps: int) -> tuple[float, float, float]:
-    """Microseconds per step of raw pymunk, of the physics layer and of the
-    world with no minds, each on its own deep copy of the run's end state."""
+def _floors(world: SimWorld, steps: int) -> tuple[float, float, float, float]:
+    """Microseconds per step of raw pymunk, of the physics layer, of the
+    world with no minds, each on its own deep copy of the run's end state, and
+    of the layer's batch read and write alone (nan: a layer without one)."""
     dt = world.dt
     space = copy.deepcopy(world.physics.space)
     raw = _per_step(lambda: space.step(dt), steps)
     physics = copy.deepcopy(world.physics)
     layer = _per_step(physics.step, steps)
+    exchange = getattr(physics, "exchange", None)  # the fast layer's batch read and write
+    io = _per_step(exchange, steps) if exchange is not None else math.nan
     alone = copy.deepcopy(world)
     whole = _per_step(alone.step, steps)
-    return raw, layer, whole
+    return raw, layer, whole, io
 
 
 def _per_step(step: Callable[[], None], steps: int) -> float:
@@ -525,6 +590,14 @@ def _shown(path: Path) -> str:
 
 
 # -- the report ----------------------------------------------------------------------
+def _cut(cut: float) -> str:
+    """A needed cut: "-" without a target, "over" when the fixed part alone
+    is over the budget (no cut of the rest is enough)."""
+    if math.isnan(cut):
+        return "-"
+    return "over" if math.isinf(cut) else f"{cut:.1f}x"
+
+
 def _same(c: CaseResult) -> str:
     if c.reference_sha256 is None:
         return "-"
@@ -575,12 +648,17 @@ def report(r: SimBenchResult) -> str:
         "  floors (us per step, same bodies: deep copies of the run's end state):",
         row("  raw pymunk Space.step", [f"{c.raw_pymunk_us:,.1f}" for c in cases]),
         row("  physics layer Physics.step", [f"{c.physics_layer_us:,.1f}" for c in cases]),
+        row("  its pymunk.batch read + write alone", [num(c.batch_io_us, ",.1f")
+                                                      for c in cases]),
         row("  SimWorld.step, no minds", [f"{c.world_step_us:,.1f}" for c in cases]),
         row("  physics in the run", [f"{c.physics_in_run_us:,.1f}" for c in cases]),
         row("  leaf work x tick rate (us/robot-s)",
             [f"{c.leaf_us_per_robot_s:,.0f}" for c in cases]),
         "  ratios:",
         row("  physics layer / raw pymunk", [f"{num(c.layer_vs_raw, '.1f')}x" for c in cases]),
+        row("  (raw pymunk + batch I/O) / raw pymunk",
+            [f"{num(_ratio(c.raw_pymunk_us + c.batch_io_us, c.raw_pymunk_us), '.1f')}x"
+             for c in cases]),
         row("  world step / physics layer",
             [f"{num(_ratio(c.world_step_us, c.physics_layer_us), '.2f')}x" for c in cases]),
         row("  run / leaf work (per robot-second)",
@@ -590,6 +668,19 @@ def report(r: SimBenchResult) -> str:
     for name in ("raw_pymunk", "physics_layer", "world_step", "leaves"):
         lines.append(row(f"  {name.replace('_', ' ')}",
                          [f"{num(c.bounds[name], '.4g')}x" for c in cases]))
+    lines += [
+        "  the target's budget (issue 12: 150x at 10 robots, 15x at 100, 1.5x at 1000):",
+        row("  target real-time factor", [f"{num(c.target, 'g')}x" for c in cases]),
+        row("  budget, us per robot-second", [num(c.budget, ",.0f") for c in cases]),
+        row("  trees + Selector (us/robot-s)", [f"{c.per_robot_s(*_MIND):,.0f}" for c in cases]),
+        row("  + raw pymunk (us/robot-s)", [f"{c.fixed_us_per_robot_s:,.0f}" for c in cases]),
+        row("  left of the budget for all else", [num(c.budget - c.fixed_us_per_robot_s,
+                                                      ",.0f") for c in cases]),
+        row("  all else now", [f"{c.us_per_robot_s - c.fixed_us_per_robot_s:,.0f}"
+                                for c in cases]),
+        row("  all else must get cheaper by", [_cut(c.rest_needed_cut) for c in cases]),
+        row("  factor if all else were free", [f"{num(c.ceiling, '.4g')}x" for c in cases]),
+    ]
     calls = ", ".join(f"{c.wrapped_calls / max(c.robots * c.steps, 1):.1f}" for c in cases)
     lines += [
         f"  note: wrapped calls per robot-step {calls}; each costs {r.wrapper_outside_us:.2f} + "

@@ -48,6 +48,7 @@ from mapfocus.experiments.report import (
     FIRST,
     Row,
     Setting,
+    ablation_label,
     by_size,
     group_rows,
     rate_label,
@@ -200,7 +201,7 @@ def _strength_lines(at: Sequence[Row], columns: Sequence[tuple[str, list[Row]]],
 
 def _strength_figures(rows: Sequence[Row]) -> list[tuple[float | None, list[Row], list[float]]]:
     """``(compute rate, its un-ablated rows, strengths)`` for each rate with two strengths."""
-    base = [r for r in rows if not r.get("ablation")]
+    base = [r for r in rows if not ablation_label(r)]
     rates = sorted({r.get("compute_rate") for r in base},
                    key=lambda v: (0, 0.0) if v is None else (1, float(v)))
     todo = []

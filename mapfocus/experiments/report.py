@@ -47,6 +47,7 @@ from mapfocus.experiments import stats
 __all__ = [
     "Row",
     "Setting",
+    "ablation_label",
     "claims",
     "group_rows",
     "report",
@@ -150,6 +151,25 @@ def _sort_key(v: float | None) -> tuple[int, float]:
     return (0, 0.0) if v is None else (1, float(v))
 
 
+def ablation_label(row: Row) -> str:
+    """The ablation a run belongs to: its ``ablation`` label, else, if it
+    exempts object types from focus without a label, one made of them, so
+    that such runs are never pooled with the un-ablated ones ("" for those).
+
+    >>> ablation_label({"ablation": "no-items", "focus_exempt": ["item"]})
+    'no-items'
+    >>> ablation_label({"ablation": "", "focus_exempt": ["robot", "item"]})
+    'exempt item+robot'
+    >>> ablation_label({"ablation": "", "focus_exempt": []})
+    ''
+    """
+    label = str(row.get("ablation") or "")
+    exempt = row.get("focus_exempt") or ()
+    if label or not isinstance(exempt, list | tuple) or not exempt:
+        return label
+    return "exempt " + "+".join(sorted(str(t) for t in exempt))
+
+
 def settings(rows: Iterable[Row], *, ablation: str | None = "") -> list[Setting]:
     """The settings present, ``(ablation, compute_rate, strength)`` of the focus-on runs.
 
@@ -163,28 +183,28 @@ def settings(rows: Iterable[Row], *, ablation: str | None = "") -> list[Setting]
     rows = list(rows)
     keys: set[tuple[str, float | None, float | None]] = set()
     for r in rows:
-        if ablation is not None and str(r.get("ablation") or "") != ablation:
+        if ablation is not None and ablation_label(r) != ablation:
             continue
-        lab = str(r.get("ablation") or "")
+        lab = ablation_label(r)
         if r["focus"] == "on":
             keys.add((lab, r.get("compute_rate"), r.get("strength")))
-    off_keys = {(str(r.get("ablation") or ""), r.get("compute_rate")) for r in rows
+    off_keys = {(ablation_label(r), r.get("compute_rate")) for r in rows
                 if r["focus"] == "off" and (ablation is None
-                                            or str(r.get("ablation") or "") == ablation)}
+                                            or ablation_label(r) == ablation)}
     for lab, rate in off_keys:
         if not any(k[0] == lab and k[1] == rate for k in keys):
             keys.add((lab, rate, None))
     out = []
     for lab, rate, strength in sorted(keys, key=lambda k: (k[0], _sort_key(k[1]),
                                                             _sort_key(k[2]))):
-        on = tuple(r for r in rows if r["focus"] == "on" and str(r.get("ablation") or "") == lab
+        on = tuple(r for r in rows if r["focus"] == "on" and ablation_label(r) == lab
                    and r.get("compute_rate") == rate and r.get("strength") == strength)
-        off_all = [r for r in rows if r["focus"] == "off" and str(r.get("ablation") or "") == lab
+        off_all = [r for r in rows if r["focus"] == "off" and ablation_label(r) == lab
                    and r.get("compute_rate") == rate]
         if not off_all and lab:
             # Focus off makes every object local: exempting types from focus
             # changes nothing there, so an ablation's off runs are the plain ones.
-            off_all = [r for r in rows if r["focus"] == "off" and not r.get("ablation")
+            off_all = [r for r in rows if r["focus"] == "off" and not ablation_label(r)
                        and r.get("compute_rate") == rate]
         off = [r for r in off_all if r.get("strength") == strength and strength is not None]
         if not off:
@@ -472,7 +492,7 @@ def _mean_advantage(s: Setting, field: str, sizes: Sequence[int]) -> tuple[float
 
 
 def _ablation_section(rows: Sequence[Row], h: str) -> list[str]:
-    labels = sorted({str(r.get("ablation") or "") for r in rows} - {""})
+    labels = sorted({ablation_label(r) for r in rows} - {""})
     if not labels:
         return []
     base = {(s.compute_rate, s.strength): s for s in settings(rows) if s.on and s.off}

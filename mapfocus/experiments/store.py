@@ -56,17 +56,20 @@ from typing import Any, NamedTuple
 from mapfocus.errors import MapFocusError
 
 __all__ = [
+    "APPLICATION_ID",
     "PROVENANCE_FIELDS",
     "SCHEMA_VERSION",
     "SUMMARY_COLUMNS",
     "ResultStore",
     "RunKey",
+    "Salvaged",
     "StoreError",
     "code_hash",
     "code_identity",
     "comparable",
     "params_key",
     "provenance",
+    "salvage",
 ]
 
 #: Version of the database layout; a store of another version is refused.
@@ -229,39 +232,191 @@ def _schema() -> list[str]:
     ]
 
 
+#: ``PRAGMA application_id`` of a results store ("MFRS" in ASCII), written
+#: when a store is made: a SQLite file of another application is told apart
+#: before anything is written to it.
+APPLICATION_ID = 0x4D465253
+
+#: The tables of a store and their columns (checked when a store is opened).
+_TABLES: dict[str, tuple[str, ...]] = {
+    "meta": ("key", "value"),
+    "bundles": ("content_hash", "scenario", "files"),
+    "codes": ("code_hash", "identity"),
+    "runs": ("content_hash", "code_hash", "params_key", "robots", "seed", "focus", "strength",
+             "extra", *SUMMARY_COLUMNS, *_PROVENANCE_COLUMNS, "summary", "provenance",
+             "stored_at"),
+}
+
+
+def _salvage_hint(path: Path) -> str:
+    # Not `sqlite3 .recover`: the sqlite3 3.40 shell fails on these stores
+    # (WITHOUT ROWID tables), sound ones included.
+    return (f"Salvage: 'mapfocus store salvage {path} NEW.sqlite' copies the runs still "
+            "readable into a new store")
+
+
 class ResultStore:
     """A results database at ``path`` (created if missing).
 
     ``timeout`` is how long (s) a write waits for another process holding
     the database (several sweeps may share one store). Use it as a context
     manager, or call :meth:`close`.
+
+    Opening checks the file (:meth:`verify`, a :class:`StoreError` saying
+    what is wrong and how to salvage it): it must be a results store (or a
+    new or empty file, which becomes one), never another application's
+    SQLite file; of this layout version; sound to SQLite (``PRAGMA
+    quick_check``); and every row must read back (text that decodes, JSON
+    that parses to what the store wrote). With ``readonly=True`` (``report``,
+    ``plot``, ``export``) nothing is ever written: a missing, empty or
+    foreign file is refused instead of becoming a store.
     """
 
-    def __init__(self, path: str | os.PathLike[str], *, timeout: float = 60.0) -> None:
+    def __init__(self, path: str | os.PathLike[str], *, timeout: float = 60.0,
+                 readonly: bool = False) -> None:
         self.path = Path(path)
+        self.readonly = readonly
+        if readonly and not self.path.is_file():
+            raise StoreError(f"{self.path}: no results store there")
+        if readonly and self.path.stat().st_size == 0:
+            raise StoreError(f"{self.path}: an empty file, not a results store (write one "
+                             "with 'mapfocus experiment --db')")
         try:
-            # isolation_level=None: transactions are explicit (BEGIN IMMEDIATE).
-            self._db = sqlite3.connect(self.path, timeout=timeout, isolation_level=None)
-            self._db.row_factory = sqlite3.Row
-            mode = self._db.execute("PRAGMA journal_mode=WAL").fetchone()[0]
-            # FULL: a committed run survives a power cut too, not only kill -9;
-            # one fsync per run is nothing next to a run's seconds.
-            self._db.execute("PRAGMA synchronous=FULL")
-            with self._transaction():
-                for statement in _schema():
-                    self._db.execute(statement)
-                self._db.execute("INSERT OR IGNORE INTO meta VALUES ('schema_version', ?)",
-                                 (str(SCHEMA_VERSION),))
-            found = self._db.execute(
-                "SELECT value FROM meta WHERE key = 'schema_version'").fetchone()[0]
+            self._db = self._connect(timeout)
         except sqlite3.Error as exc:
             raise StoreError(f"{self.path}: cannot open the results store: {exc}") from None
-        if mode.lower() != "wal":
-            raise StoreError(f"{self.path}: the database refused WAL mode (journal: {mode})")
-        if found != str(SCHEMA_VERSION):
+        try:
+            self._open()
+        except BaseException:
             self._db.close()
+            raise
+
+    def _connect(self, timeout: float) -> sqlite3.Connection:
+        # A file this process may not write is opened read-only (a store on
+        # read-only media can still be reported on); otherwise a plain
+        # connection, which leaves no -wal/-shm files behind when it closes.
+        uri = self.path.resolve().as_uri()
+        writable = not self.path.exists() or os.access(self.path, os.W_OK)
+        # isolation_level=None: transactions are explicit (BEGIN IMMEDIATE).
+        db = sqlite3.connect(uri if writable else uri + "?mode=ro", uri=True,
+                             timeout=timeout, isolation_level=None)
+        db.row_factory = sqlite3.Row
+        return db
+
+    def _open(self) -> None:
+        try:
+            fresh = self._identify()
+            if fresh and self.readonly:
+                raise StoreError(f"{self.path}: an empty SQLite database, not a results store")
+            if not fresh:
+                self._check_version()
+                self.verify()
+            if not self.readonly:
+                self._prepare(fresh)
+        except sqlite3.OperationalError as exc:  # locked, unreadable, ...
+            raise StoreError(f"{self.path}: cannot open the results store: {exc}") from None
+        except sqlite3.DatabaseError as exc:
+            if "not a database" in str(exc):  # not SQLite at all (or its header is gone)
+                raise StoreError(f"{self.path}: cannot open the results store: {exc} (not "
+                                 "a SQLite file, or its first page is destroyed)") from None
+            raise StoreError(f"{self.path}: the results store is damaged (SQLite: {exc}); "
+                             f"nothing was read or written. {_salvage_hint(self.path)}") from None
+
+    def _identify(self) -> bool:
+        """True if the file is new or an empty database (it may become a
+        store); None of the checks writes. A :class:`StoreError` for a file
+        of another application."""
+        app_id = int(self._db.execute("PRAGMA application_id").fetchone()[0])
+        tables = sorted(r[0] for r in self._db.execute(
+            "SELECT name FROM sqlite_master WHERE type = 'table'"))
+        if app_id == APPLICATION_ID:
+            return False
+        if app_id == 0 and not tables:
+            return True
+        # Stores written before the application id was set are known by
+        # their tables (the meta table's version is checked next).
+        if app_id == 0 and set(_TABLES) <= set(tables):
+            return False
+        owner = f"application_id {app_id:#x}" if app_id else (
+            "tables: " + ", ".join(tables[:8]) + (", ..." if len(tables) > 8 else ""))
+        raise StoreError(f"{self.path}: a SQLite database of another application ({owner}), "
+                         "not a mapfocus results store; nothing was written to it: give a "
+                         "new file (e.g. --db results.sqlite)")
+
+    def _check_version(self) -> None:
+        row = self._db.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchone()
+        if row is None:
+            raise StoreError(f"{self.path}: the results store records no layout version "
+                             f"(damaged, or not written by mapfocus). "
+                             f"{_salvage_hint(self.path)}")
+        found = row[0]
+        if found != str(SCHEMA_VERSION):
             raise StoreError(f"{self.path}: results store of layout version {found}; this "
                              f"mapfocus reads version {SCHEMA_VERSION}")
+
+    def _prepare(self, fresh: bool) -> None:
+        mode = self._db.execute("PRAGMA journal_mode=WAL").fetchone()[0]
+        if mode.lower() != "wal":
+            raise StoreError(f"{self.path}: the database refused WAL mode (journal: {mode})")
+        # FULL: a committed run survives a power cut too, not only kill -9;
+        # one fsync per run is nothing next to a run's seconds.
+        self._db.execute("PRAGMA synchronous=FULL")
+        with self._transaction():
+            for statement in _schema():
+                self._db.execute(statement)
+            self._db.execute("INSERT OR IGNORE INTO meta VALUES ('schema_version', ?)",
+                             (str(SCHEMA_VERSION),))
+            self._db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
+            self._db.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+
+    def verify(self) -> None:
+        """Check the whole store; a :class:`StoreError` that says what is
+        wrong and how to salvage the rest if any of it is.
+
+        SQLite's ``PRAGMA quick_check`` (the file's structure: O(size), a few
+        ms for thousands of runs), the tables' columns, then every row read
+        back: keys and JSON columns must decode and parse to what
+        :meth:`put` wrote.
+        """
+        problems = [str(r[0]) for r in self._db.execute("PRAGMA quick_check")]
+        if problems != ["ok"]:
+            detail = "; ".join(" ".join(p.split()) for p in problems[:3])
+            raise StoreError(f"{self.path}: the results store is damaged (SQLite: {detail}); "
+                             f"nothing was read or written. {_salvage_hint(self.path)}")
+        for table, columns in _TABLES.items():
+            found = tuple(r[1] for r in self._db.execute(f"PRAGMA table_info({table})"))
+            if set(found) != set(columns):
+                raise StoreError(f"{self.path}: its table '{table}' has the columns "
+                                 f"{', '.join(found) or '(none)'}, not those of a version "
+                                 f"{SCHEMA_VERSION} results store")
+        for where, problem in self._bad_rows():
+            raise StoreError(f"{self.path}: the results store is damaged: {where}: {problem}; "
+                             f"nothing was read or written. {_salvage_hint(self.path)}")
+
+    def _bad_rows(self) -> Iterator[tuple[str, str]]:
+        """(where, what) of every row that does not read back."""
+        cur = self._db.execute("SELECT content_hash, code_hash, params_key, extra, summary, "
+                               "provenance FROM runs")
+        n = 0
+        while True:
+            try:
+                r = cur.fetchone()
+            except sqlite3.Error as exc:  # e.g. text that is not UTF-8 any more
+                yield f"the run after row {n}", str(exc).split(" with text")[0]
+                return
+            if r is None:
+                break
+            n += 1
+            problem = _run_row_problem(r)
+            if problem is not None:
+                yield f"run {n} ({str(r[0])[:16]}..., {str(r[2])[:60]})", problem
+        for table, cols in (("bundles", ("files",)), ("codes", ("identity",))):
+            try:
+                for r in self._db.execute(f"SELECT {', '.join(cols)} FROM {table}"):
+                    if any(not isinstance(_loads(v), dict) for v in r):
+                        yield f"table {table}", "a row that is not a JSON object"
+            except sqlite3.Error as exc:
+                yield f"table {table}", str(exc).split(" with text")[0]
 
     # -- plumbing
 
@@ -308,6 +463,8 @@ class ResultStore:
         :func:`code_identity` dict) are recorded once per hash, so the store
         says what its hashes stand for.
         """
+        if self.readonly:
+            raise StoreError(f"{self.path}: opened read-only; cannot store a run")
         params = json.loads(key.params_key)
         extra = params.get("extra", {})
         row: dict[str, Any] = {
@@ -393,6 +550,38 @@ class ResultStore:
                              (code_hash,)).fetchone()
         return None if r is None else dict(json.loads(r["identity"]))
 
+    def match_hashes(self, content_hash: str | None = None,
+                     code_hash: str | None = None) -> list[dict[str, Any]]:
+        """The :meth:`groups` whose hashes start with the prefixes given (None:
+        any); a :class:`StoreError` naming the prefixes and the hashes the
+        store holds if no group matches, so a mistyped hash is never an
+        empty result.
+
+        >>> import tempfile, os
+        >>> tmp = tempfile.TemporaryDirectory()
+        >>> st = ResultStore(os.path.join(tmp.name, "r.sqlite"))
+        >>> st.put(RunKey("c0ffee", "beef", params_key({})), {"scenario": "s"}, {})
+        True
+        >>> [g["runs"] for g in st.match_hashes("c0f")]
+        [1]
+        >>> st.match_hashes("dead")  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        mapfocus.experiments.store.StoreError: no runs of content hash dead...; the store ...
+        >>> st.close(); tmp.cleanup()
+        """
+        groups = self.groups()
+        found = [g for g in groups
+                 if (content_hash is None or str(g["content_hash"]).startswith(content_hash))
+                 and (code_hash is None or str(g["code_hash"]).startswith(code_hash))]
+        if found:
+            return found
+        asked = " and ".join(f"{what} hash {prefix}..." for what, prefix in
+                             (("content", content_hash), ("code", code_hash)) if prefix is not None)
+        held = "; ".join(f"content {str(g['content_hash'])[:16]}, code {str(g['code_hash'])[:16]}"
+                         f" ({g['scenario']}, {g['runs']} runs)" for g in groups[:10])
+        raise StoreError(f"no runs of {asked}; the store holds: {held or 'no runs'}")
+
     def __len__(self) -> int:
         return int(self._db.execute("SELECT count(*) FROM runs").fetchone()[0])
 
@@ -412,6 +601,26 @@ def _where(content_hash: str | None, code_hash: str | None) -> tuple[str, tuple[
     return (" WHERE " + " AND ".join(conds) if conds else ""), tuple(args)
 
 
+def _loads(text: Any) -> Any:
+    """``text`` parsed as JSON; None for anything that is not JSON text."""
+    if not isinstance(text, str):
+        return None
+    try:
+        return json.loads(text)
+    except ValueError:
+        return None
+
+
+def _run_row_problem(r: Any) -> str | None:
+    """What is wrong with a ``runs`` row (its key columns and JSON), or None."""
+    if not all(isinstance(r[i], str) and r[i] for i in range(3)):
+        return "a key that is not text"
+    for i, name in ((2, "params_key"), (3, "extra"), (4, "summary"), (5, "provenance")):
+        if not isinstance(_loads(r[i]), dict):
+            return f"its {name} is not a JSON object"
+    return None
+
+
 def _sql_value(v: Any) -> Any:
     if isinstance(v, bool):
         return int(v)
@@ -419,6 +628,110 @@ def _sql_value(v: Any) -> Any:
         return v
     return json.dumps(v, sort_keys=True)
 
+
+
+# -- salvage ---------------------------------------------------------------------
+
+class Salvaged(NamedTuple):
+    """What :func:`salvage` copied: ``runs``, ``bundles`` and ``codes`` rows,
+    and ``lost``, the rows seen that did not read back (a lower bound: rows
+    on a destroyed page are not even seen)."""
+
+    runs: int
+    bundles: int
+    codes: int
+    lost: int
+
+
+_KEYS = {"runs": ("content_hash", "code_hash", "params_key"), "bundles": ("content_hash",),
+         "codes": ("code_hash",)}
+_JSON_COLUMNS = {"runs": ("params_key", "extra", "summary", "provenance"),
+                 "bundles": ("files",), "codes": ("identity",)}
+
+
+def salvage(source: str | os.PathLike[str], target: str | os.PathLike[str]) -> Salvaged:
+    """Copy every row of the damaged store ``source`` that still reads back
+    whole (text that decodes, JSON objects where the store writes them)
+    into a new store ``target``, which must not exist; ``source`` is only
+    read. Rows are read in key order, then from the other end, so a
+    destroyed page in the middle loses only the rows on it. The new store is
+    checked like any store when it is opened.
+    """
+    src, dst = Path(source), Path(target)
+    if not src.is_file():
+        raise StoreError(f"{src}: no such file to salvage")
+    if dst.exists():
+        raise StoreError(f"{dst}: already exists; salvage writes a new store")
+    try:
+        con = sqlite3.connect(src.resolve().as_uri() + "?mode=ro", uri=True)
+    except sqlite3.Error as exc:
+        raise StoreError(f"{src}: cannot be read at all: {exc}") from None
+    con.text_factory = bytes  # decoded here, row by row: one bad text loses one row
+    try:
+        con.execute("SELECT name FROM sqlite_master").fetchall()
+    except sqlite3.Error as exc:  # not SQLite, or its first page is gone
+        con.close()
+        raise StoreError(f"{src}: nothing in it can be read: {exc}") from None
+    try:
+        tables = {table: _salvage_table(con, table) for table in _KEYS}
+    finally:
+        con.close()
+    lost = sum(bad for _, bad in tables.values())
+    with ResultStore(dst) as store:
+        with store._transaction():
+            for table, (rows, _) in tables.items():
+                for row in rows:
+                    names = ", ".join(row)
+                    store._db.execute(f"INSERT OR IGNORE INTO {table} ({names}) VALUES "
+                                      f"({', '.join('?' * len(row))})", tuple(row.values()))
+        store.verify()
+    return Salvaged(len(tables["runs"][0]), len(tables["bundles"][0]), len(tables["codes"][0]),
+                    lost)
+
+
+def _salvage_table(con: sqlite3.Connection, table: str) -> tuple[list[dict[str, Any]], int]:
+    """The rows of ``table`` that read back whole, and how many did not."""
+    try:
+        found = [r[1].decode() for r in con.execute(f"PRAGMA table_info({table})")]
+    except sqlite3.Error:
+        return [], 0
+    columns = [c for c in _TABLES[table] if c in found]
+    if not set(_KEYS[table]) <= set(columns):
+        return [], 0
+    rows: dict[tuple[Any, ...], dict[str, Any]] = {}
+    bad: set[tuple[Any, ...]] = set()
+    for direction in ("ASC", "DESC"):
+        query = (f"SELECT {', '.join(columns)} FROM {table} ORDER BY "
+                 + ", ".join(f"{k} {direction}" for k in _KEYS[table]))
+        try:
+            for raw in con.execute(query):
+                key = tuple(raw[columns.index(k)] for k in _KEYS[table])
+                row = _decoded(dict(zip(columns, raw, strict=True)), table)
+                if row is None:
+                    bad.add(key)
+                else:
+                    rows.setdefault(key, row)
+        except sqlite3.Error:  # a destroyed page: go on from the other end
+            continue
+    return list(rows.values()), len(bad - set(rows))
+
+
+def _decoded(raw: dict[str, Any], table: str) -> dict[str, Any] | None:
+    """``raw`` with its texts decoded, or None if one does not decode or a
+    JSON column is not a JSON object."""
+    row: dict[str, Any] = {}
+    for name, value in raw.items():
+        if isinstance(value, bytes):
+            try:
+                value = value.decode("utf-8")
+            except UnicodeDecodeError:
+                return None
+        row[name] = value
+    if any(not isinstance(row.get(k), str) or not row[k] for k in _KEYS[table]):
+        return None
+    if any(not isinstance(_loads(row.get(c)), dict) for c in _JSON_COLUMNS[table]):
+        return None
+    return row
 
 
 # -- export ----------------------------------------------------------------------
@@ -431,8 +744,10 @@ LEADING_COLUMNS = ("content_hash", "code_hash", "scenario", "robots", "seed", "f
 def export(store: ResultStore, directory: str | os.PathLike[str], *,
            content_hash: str | None = None, formats: tuple[str, ...] = ("csv", "parquet"),
            name: str = "runs") -> list[Path]:
-    """Write the store's rows (those of one ``content_hash`` if given) to
-    ``directory/runs.csv`` and ``directory/runs.parquet``; returns the paths.
+    """Write the store's rows (those whose content hash starts with
+    ``content_hash`` if given: a :class:`StoreError` before anything is
+    written if none does) to ``directory/runs.csv`` and
+    ``directory/runs.parquet``; returns the paths.
 
     One row per run, the columns of :meth:`ResultStore.rows`; dict and list
     values (``extra``, ``libraries``, ...) are written as JSON text. Each row
@@ -440,8 +755,11 @@ def export(store: ResultStore, directory: str | os.PathLike[str], *,
     columns are typed (int64, float64, bool, string; nulls kept), so
     ``pandas.read_parquet`` gives numbers, not text.
     """
+    hashes = None if content_hash is None else {
+        g["content_hash"] for g in store.match_hashes(content_hash)}  # before any file
     rows = [{k: (json.dumps(v, sort_keys=True) if isinstance(v, dict | list) else v)
-             for k, v in r.items()} for r in store.iter_rows(content_hash)]
+             for k, v in r.items()} for r in store.iter_rows()
+            if hashes is None or r["content_hash"] in hashes]
     columns = [c for c in LEADING_COLUMNS if any(c in r for r in rows)]
     for r in rows:
         columns.extend(k for k in r if k not in columns)

@@ -178,6 +178,14 @@ def plan(bundle: Bundle, *, team_sizes: Iterable[int], seeds: Iterable[int],
     shares (e.g. ``{"time_limit": 20.0}``). Keys of ``extra`` and ``vary``
     are keywords of :meth:`~mapfocus.lang.scenario.Scenario.with_overrides`.
 
+    Every value of ``extra`` and ``vary`` is typed by the parameter it sets
+    (:mod:`mapfocus.experiments.overrides`): a
+    :class:`~mapfocus.experiments.overrides.RawValue` (command-line text) is
+    parsed, anything else checked, so ``10`` and ``10.0`` are one run and a
+    string for a list parameter (``focus_exempt="item"``) is refused rather
+    than taken apart into characters. A dotted name reaches a parameter of
+    a mapping keyword (``faults.cut.for`` is ``faults={"cut": {"for": ...}}``).
+
     Tasks come seed by seed (all team sizes and conditions of seed 1, then
     of seed 2, ...), so a sweep stopped early holds balanced data. Every
     combination is checked here (a ``ValueError`` before anything runs).
@@ -188,12 +196,14 @@ def plan(bundle: Bundle, *, team_sizes: Iterable[int], seeds: Iterable[int],
     fixed = dict(extra or {})
     varied = {k: list(v) for k, v in (vary or {}).items()}
     for name in [*fixed, *varied]:
-        if name not in allowed:
+        if name not in allowed and not _reaches(name, allowed):
             raise ValueError(f"unknown override {name!r}; known: {', '.join(sorted(allowed))}")
-    if "time_limit" in fixed:  # 20 and 20.0 must be one key
-        fixed["time_limit"] = float(fixed["time_limit"])
     with tempfile.TemporaryDirectory(prefix="mapfocus-plan-") as tmp:
         base = load_scenario(bundle.materialize(tmp))
+        # Typed by the parameter each sets (20 and 20.0 one key; a word for
+        # a list parameter refused, not taken apart into characters).
+        fixed = {k: _checked(base, k, v) for k, v in fixed.items()}
+        varied = {k: [_checked(base, k, v) for v in vs] for k, vs in varied.items()}
     focuses = ([_focus_value(f) for f in focus] if focus is not None
                else [_focus_value(base.focus.enabled)])
     strength_values: list[float | None] = (
@@ -214,15 +224,83 @@ def plan(bundle: Bundle, *, team_sizes: Iterable[int], seeds: Iterable[int],
         if key in seen:
             continue
         seen.add(key)
-        _apply(base, params)  # fail now, not in a worker an hour from now
+        # Fail now, not in a worker an hour from now.
+        _fits(_apply(base, params), params, bundle.scenario)
         tasks.append(RunTask(bundle, params, code))
     return tasks
+
+
+def _fits(scenario: Any, params: RunParams, name: str) -> None:
+    """Raise the run's :class:`~mapfocus.model.layout.LayoutError` (named by
+    the scenario file ``name``) if its team or items cannot be laid out: the
+    simulator's own seeded draws, so a combination (say 500 robots, or 900
+    items) that the run would refuse is refused before any run starts."""
+    from mapfocus.model import layout
+
+    problem = layout.check(scenario)
+    if problem is not None:
+        shown = ", ".join(f"{k}={v}" for k, v in
+                          {"robots": params.robots, "seed": params.seed, **params.extra}.items())
+        raise layout.LayoutError(name, f"{problem.reason} (the run with {shown}); ask for "
+                                 "fewer or smaller ones, or a larger arena", part=problem.part)
+
+
+def _reaches(name: str, allowed: set[str]) -> bool:
+    """Whether a dotted ``name`` (``faults.NAME.PARAM``) reaches a parameter:
+    its head is a keyword of ``with_overrides``, or that takes ``**kwargs``."""
+    from mapfocus.lang.scenario import Scenario
+
+    head, dot, _ = name.partition(".")
+    if not dot:
+        return False
+    params = inspect.signature(Scenario.with_overrides).parameters.values()
+    return head in allowed or any(p.kind is p.VAR_KEYWORD for p in params)
+
+
+def _checked(base: Any, name: str, value: Any) -> Any:
+    """``value`` typed and checked for override ``name`` (see
+    :mod:`mapfocus.experiments.overrides`); the object types of
+    ``focus_exempt`` must be the rule file's."""
+    from mapfocus.experiments.overrides import check_focus_exempt, typed
+
+    value = typed(value, name, base)
+    if name == "focus_exempt":
+        check_focus_exempt(value, _object_types(base))
+    return value
+
+
+def _object_types(scenario: Any) -> set[str]:
+    from mapfocus.lang.rules import load_rules
+
+    return set(load_rules(scenario.rules).types.object_types)
 
 
 def _apply(scenario: Any, params: RunParams) -> Any:
     return scenario.with_overrides(robots=params.robots, seed=params.seed,
                                    focus=params.focus == "on", strength=params.strength,
-                                   **params.extra)
+                                   **_nested(params.extra, _override_names()))
+
+
+def _nested(extra: Mapping[str, Any], named: set[str]) -> dict[str, Any]:
+    """``extra`` as keywords: a dotted name whose head is a keyword of its own
+    (``faults.stop1.at`` for a ``faults`` keyword) becomes a nested mapping
+    (``faults={"stop1": {"at": ...}}``); any other name is passed as it is.
+
+    >>> _nested({"items": 3, "faults.a.at": 5.0, "faults.a.for": 2.0}, {"items", "faults"})
+    {'items': 3, 'faults': {'a': {'at': 5.0, 'for': 2.0}}}
+    """
+    out: dict[str, Any] = {}
+    for name, value in extra.items():
+        head, dot, rest = name.partition(".")
+        if not dot or head not in named:
+            out[name] = value
+            continue
+        node = out.setdefault(head, {})
+        *path, last = rest.split(".")
+        for step in path:
+            node = node.setdefault(step, {})
+        node[last] = value
+    return out
 
 
 # -- running one task ------------------------------------------------------------
@@ -275,13 +353,15 @@ def _dask_worker() -> str | None:
 @dataclass
 class SweepReport:
     """What :func:`sweep` did: ``total`` distinct tasks, ``skipped`` (already
-    stored), ``ran`` (run and stored now), ``failures`` (parameters and
-    error text of tasks that raised; not stored, so a re-run retries them),
-    ``wall_s`` and the ``engine`` used."""
+    stored), ``ran`` (run and stored now), ``stored_meanwhile`` (run, but
+    stored first by another sweep sharing the store: not stored twice),
+    ``failures`` (parameters and error text of tasks that raised; not
+    stored, so a re-run retries them), ``wall_s`` and the ``engine`` used."""
 
     total: int = 0
     skipped: int = 0
     ran: int = 0
+    stored_meanwhile: int = 0
     failures: list[tuple[RunParams, str]] = field(default_factory=list)
     wall_s: float = 0.0
     engine: str = ""
@@ -289,10 +369,13 @@ class SweepReport:
     @property
     def runs_per_s(self) -> float:
         """Runs completed per second of this sweep's wall time."""
-        return self.ran / self.wall_s if self.wall_s > 0 else 0.0
+        done = self.ran + self.stored_meanwhile
+        return done / self.wall_s if self.wall_s > 0 else 0.0
 
     def __str__(self) -> str:
-        return (f"{self.ran} runs stored, {self.skipped} already stored, "
+        meanwhile = (f"{self.stored_meanwhile} stored meanwhile by another sweep, "
+                     if self.stored_meanwhile else "")
+        return (f"{self.ran} runs stored, {self.skipped} already stored, {meanwhile}"
                 f"{len(self.failures)} failed, of {self.total} ({self.engine}; "
                 f"{self.wall_s:.1f} s, {self.runs_per_s:.2f} runs/s)")
 
@@ -347,9 +430,15 @@ def sweep(tasks: Iterable[RunTask], store: ResultStore, *, workers: int | None =
             assert result is not None
             first = task.bundle.content_hash not in recorded
             recorded.add(task.bundle.content_hash)
-            store.put(task.key, result["summary"], result["provenance"],
-                      bundle=task.bundle if first else None, code=task.code if first else None)
-            report.ran += 1
+            # False: another sweep sharing the store stored this key while
+            # this one ran it; counted apart, so "N runs stored" is what
+            # this sweep really inserted.
+            if store.put(task.key, result["summary"], result["provenance"],
+                         bundle=task.bundle if first else None,
+                         code=task.code if first else None):
+                report.ran += 1
+            else:
+                report.stored_meanwhile += 1
         bar.update(1)
 
     try:

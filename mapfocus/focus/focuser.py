@@ -6,8 +6,12 @@ waits, so the pass sees one consistent version, the paper's SerialCopy)
 and reads its columns -- coordinates and timestamps in numpy arrays, one
 table per object type, with a spatial grid -- then calls Insert, Update and
 Delete on the :class:`~mapfocus.model.focusedmap.FocusedMap` exactly as
-Algorithm 1 does, after releasing the model. After any pass the focused map
-is exactly ``{o in world model : IsLocal(o, state)}``.
+Algorithm 1 does, after releasing the model, as one pass that the map
+publishes at once (a reader in another thread sees the map before the pass
+or after it, never half of it; its listeners run after). After any pass the
+focused map is exactly ``{o in world model : IsLocal(o, state)}``; a listener
+that raises cannot change that, and :meth:`MapFocuser.full_pass` also
+repairs a map written behind the focuser's back.
 
 Two ways to run a pass, with the same result:
 
@@ -55,13 +59,13 @@ tests as an oracle and by ``mapfocus bench focus`` as the baseline.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from mapfocus.focus.config import FocusConfig
-from mapfocus.focus.metrics import FocusContext
+from mapfocus.focus.metrics import FocusContext, grid_bound
 from mapfocus.model.focusedmap import FocusedMap
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.worldmodel import BoolArray, IntArray, TypeTable, WorldModelView
@@ -146,6 +150,10 @@ class MapFocuser(FocusContext):
         self._state = state
         self._fm = FocusedMap() if focused_map is None else focused_map
         self._focused: dict[str, _Focused] = {}
+        # True when the map may not hold what the per-table state says: it came
+        # with objects the focuser did not put there, or a pass failed between
+        # evaluating and publishing. The next full pass repairs it.
+        self._suspect = self._fm.version != 0
 
     # -- public ------------------------------------------------------------------
     @property
@@ -166,12 +174,47 @@ class MapFocuser(FocusContext):
         self.refocus(state)
 
     def refocus(self, state: RobotState | None = None) -> FocusStats:
-        """Bring the focused map up to date: incremental unless disabled."""
+        """Bring the focused map up to date: incremental unless disabled, and a
+        repairing :meth:`full_pass` after a pass that failed."""
+        if self._suspect:
+            return self.full_pass(state)
         return self._pass(state, full=not self.incremental)
 
     def full_pass(self, state: RobotState | None = None) -> FocusStats:
-        """Algorithm 1 over every object of the serial copy."""
-        return self._pass(state, full=True)
+        """Algorithm 1 over every object of the serial copy, then a repair.
+
+        A pass trusts that the focused map holds what the focuser put in it.
+        When that may be false -- the map was written behind the focuser's back
+        (:attr:`~mapfocus.model.focusedmap.FocusedMap.written_out_of_band`),
+        came with objects of its own, or an earlier pass failed between
+        evaluating and publishing -- a full pass then compares the map with
+        what it found and sends the events that make the map exactly the local
+        set again (counted in the stats). Otherwise it costs nothing more.
+        """
+        fm = self._fm
+        suspect = self._suspect or fm.written_out_of_band
+        stats = self._pass(state, full=True)
+        if not suspect:
+            return stats
+        deleted, updated, inserted = self._repair()
+        self._suspect = fm.written_out_of_band = False
+        if deleted or updated or inserted:
+            stats = replace(stats, deleted=stats.deleted + deleted,
+                            updated=stats.updated + updated, inserted=stats.inserted + inserted)
+        return stats
+
+    def _repair(self) -> tuple[int, int, int]:
+        """Make the focused map what the per-table state says it holds; the
+        events sent (deletes, updates, inserts), none when it already is."""
+        held = self._focused.values()
+        actual = self._fm.snapshot()
+        # Rows in ascending order, so that both focusers repair alike.
+        want = {o.id: o for f in held for _, o in sorted(f.objs.items())}
+        deletes = [oid for oid in actual if oid not in want]
+        updates = [o for oid, o in want.items() if oid in actual and actual[oid] is not o]
+        inserts = [o for oid, o in want.items() if oid not in actual]
+        self._fm._apply(deletes, updates, inserts)
+        return len(deletes), len(updates), len(inserts)
 
     # -- the pass --------------------------------------------------------------------
     def _pass(self, state: RobotState | None, *, full: bool) -> FocusStats:
@@ -181,28 +224,26 @@ class MapFocuser(FocusContext):
             self._state = state
         events = _Events()
         evaluated = 0
-        with self.world.reading() as model:
-            version = model.version
-            for table in model.tables():
-                focused = self._focused.get(table.type)
-                if focused is None:
-                    focused = self._focused[table.type] = _Focused()
-                evaluated += self._focus_table(table, focused, state, full, events)
-        # The focused map's listeners run after the world model is released.
-        fm = self._fm
-        for oid in events.deletes:
-            fm._delete(oid)
-        for obj in events.updates:
-            fm._update(obj)
-        for obj in events.inserts:
-            fm._insert(obj)
+        try:
+            with self.world.reading() as model:
+                version = model.version
+                for table in model.tables():
+                    focused = self._focused.get(table.type)
+                    if focused is None:
+                        focused = self._focused[table.type] = _Focused()
+                    evaluated += self._focus_table(table, focused, state, full, events)
+        except BaseException:  # a metric raised: tables done so far were not published
+            self._suspect = True
+            raise
+        # Published whole, after the world model is released; then the listeners.
+        self._fm._apply(events.deletes, events.updates, events.inserts)
         return FocusStats(version, evaluated, len(events.inserts), len(events.updates),
                           len(events.deletes), full)
 
     def _focus_table(self, table: TypeTable, focused: _Focused, state: RobotState, full: bool,
                      events: _Events) -> int:
         metric = self.focus.metric_for(table.type)
-        bound = metric.bound()
+        bound = grid_bound(metric)
         old_mask = focused.fit(table.n)
         if full or bound is None:
             mask = metric.mask(table.batch(), state, self)

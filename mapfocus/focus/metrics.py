@@ -87,6 +87,7 @@ __all__ = [
     "ParamKind",
     "Radius",
     "Ttl",
+    "grid_bound",
     "register_metric",
 ]
 
@@ -185,6 +186,20 @@ class Metric(ABC):
     def __repr__(self) -> str:
         args = ", ".join(f"{k}={v!r}" for k, v in vars(self).items())
         return f"{self.name}({args})"
+
+
+def grid_bound(metric: Metric) -> float | None:
+    """The distance bound a focuser may search the grid within, or None (look
+    at every object): a bound that is not finite bounds nothing. An infinite
+    one (``Radius(math.inf)``, or a radius relaxed by a focus strength so
+    small that ``b / s`` overflows) would make the grid's cell arithmetic
+    overflow; a NaN one would compare false with every distance.
+
+    >>> grid_bound(Radius(2.0)), grid_bound(Radius(math.inf)), grid_bound(Ttl(3.0))
+    (2.0, None, None)
+    """
+    bound = metric.bound()
+    return bound if bound is not None and math.isfinite(bound) else None
 
 
 def _relax(value: float, strength: float) -> float:

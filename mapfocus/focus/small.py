@@ -128,6 +128,7 @@ from mapfocus.focus.metrics import (
     Not,
     Radius,
     Ttl,
+    grid_bound,
 )
 from mapfocus.model.focusedmap import FocusedMap
 from mapfocus.model.robotstate import RobotState
@@ -573,7 +574,7 @@ class _Table:
     def use(self, metric: Metric) -> None:
         self.metric = metric
         self.filter = f = compile_metric(metric)
-        self.bound = metric.bound()
+        self.bound = grid_bound(metric)
         self.key = _UNSEEN
         if f is None:
             return
@@ -626,12 +627,31 @@ class FastMapFocuser(MapFocuser):
         state = self.current_state()
         if state.time != t:
             state = state.advanced(t)
-        self._fast(state, not self.incremental, False)
+        if self._suspect:  # the last pass failed: this one repairs
+            self.full_pass(state)
+            return
+        try:
+            self._fast(state, not self.incremental, False)
+        except BaseException:
+            self._failed()
+            raise
 
     def _pass(self, state: RobotState | None, *, full: bool) -> FocusStats:
-        stats = self._fast(state, full, True)
+        try:
+            stats = self._fast(state, full, True)
+        except BaseException:
+            self._failed()
+            raise
         assert stats is not None
         return stats
+
+    def _failed(self) -> None:
+        """A pass raised (a user metric, say) after it may have changed some
+        tables' state: rebuild every table's copy from the reference's state at
+        the next pass, and let the next full pass repair the map."""
+        self._suspect = True
+        for tab in self._order:
+            tab.valid = False
 
     def _fast(self, state: RobotState | None, full: bool, stats: bool) -> FocusStats | None:
         if state is None:
@@ -700,14 +720,8 @@ class FastMapFocuser(MapFocuser):
                 elif dirty:
                     evaluated += self._some_rows(tab, dirty, now, full, deletes, updates,
                                                  inserts)
-        # The focused map's listeners run after the world model is released.
-        fm = self._fm
-        for oid in deletes:
-            fm._delete(oid)
-        for obj in updates:
-            fm._update(obj)
-        for obj in inserts:
-            fm._insert(obj)
+        # Published whole, after the world model is released; then the listeners.
+        self._fm._apply(deletes, updates, inserts)
         if not stats:
             return None
         return FocusStats(version, evaluated, len(inserts), len(updates), len(deletes), full)

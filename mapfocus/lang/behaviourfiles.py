@@ -65,6 +65,7 @@ files.
 from __future__ import annotations
 
 import difflib
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any, Final, get_args
@@ -622,7 +623,7 @@ def _param_value(param: Param, node: Node, where: str, sink: Diagnostics) -> Any
         return None
     if param.kind == "float":
         v = float(v)  # type: ignore[arg-type]
-        if v != v or (param.min is not None and v < param.min) or (
+        if not math.isfinite(v) or (param.min is not None and v < param.min) or (
                 param.max is not None and v > param.max):
             sink.error(node.mark, "param-range", f"{v!r} is out of range for {where}",
                        key_path=where)

@@ -247,11 +247,14 @@ class _MetricCompiler:
                 self.sink.error(node.mark, "param-type", f"expected {kind}, got {v!r}",
                                 key_path=path)
                 return INVALID
-            if math.isnan(v) or (param.min is not None and v < param.min) or (
+            # .inf is no distance, time or angle: a metric with it would be
+            # "always local" spelled so that every distance bound overflows.
+            if not math.isfinite(v) or (param.min is not None and v < param.min) or (
                 param.max is not None and v > param.max
             ):
+                finite = "" if math.isfinite(v) else "a finite "
                 self.sink.error(node.mark, "param-range",
-                                f"expected {kind} {_range_text(param)}, got {v!r}",
+                                f"expected {finite}{kind} {_range_text(param)}, got {v!r}",
                                 key_path=path)
                 return INVALID
             return float(v) if kind == "float" else v

@@ -32,9 +32,18 @@ from typing import Any, Literal, get_args
 from mapfocus.diagnostics import Diagnostic, Diagnostics, Mark, did_you_mean
 from mapfocus.errors import ConfigError
 from mapfocus.focus.metrics import MetricRegistry
+from mapfocus.lang.faultspec import (
+    FAULT_PARAMETERS,
+    FAULTS_SCHEMA,
+    FaultSpec,
+    Vocabulary,
+    build_faults,
+    check_faults,
+    override_fault,
+)
 from mapfocus.lang.manifests import ActionRegistry
 from mapfocus.lang.plugins import Plugins, bundle
-from mapfocus.lang.rules import RuleSet, check_rules
+from mapfocus.lang.rules import RuleSet, check_rules, load_rules
 from mapfocus.lang.schema import (
     INVALID,
     Bool,
@@ -64,6 +73,7 @@ __all__ = [
     "ArenaSpec",
     "ComputeSpec",
     "Corner",
+    "FaultSpec",
     "FocusSpec",
     "GpsSpec",
     "GripperSpec",
@@ -308,6 +318,8 @@ class Scenario:
     focus: FocusSpec = field(default_factory=FocusSpec)
     compute: ComputeSpec = field(default_factory=ComputeSpec)
     ablation: AblationSpec = field(default_factory=AblationSpec)
+    #: The ``faults:`` section, by name (:mod:`mapfocus.lang.faultspec`).
+    faults: tuple[FaultSpec, ...] = ()
 
     def robots(self) -> tuple[RobotEntry, ...]:
         """Every robot of the team, sorted by id."""
@@ -327,11 +339,20 @@ class Scenario:
                        seed: int | None = None, focus: bool | None = None,
                        strength: float | None = None, time_limit: float | None = None,
                        compute_rate: float | None = None, ablation: str | None = None,
-                       focus_exempt: tuple[str, ...] | list[str] | None = None) -> Scenario:
+                       focus_exempt: tuple[str, ...] | list[str] | None = None,
+                       faults: Mapping[str, Mapping[str, Any]] | None = None) -> Scenario:
         """A copy with the command line's (or a sweep's) overrides applied.
 
+        ``faults`` sets fault parameters, fault name -> parameter -> value
+        (``{"cut": {"for": 30}, "down": {"after": {"delay": 5}}}``: what
+        ``--set faults.cut.for=30 --set faults.down.after.delay=5`` mean; see
+        :meth:`override_types`): each changed fault is checked again whole
+        (:func:`~mapfocus.lang.faultspec.override_fault`), and every fault
+        against the team the overrides leave.
+
         Raises :class:`ValueError` for ``robots`` on a team given as an explicit
-        member list, and for out-of-range values.
+        member list, for out-of-range values, and for a fault parameter that
+        is not one, or of a fault the scenario does not have.
         """
         sc = self
         if robots is not None:
@@ -367,7 +388,75 @@ class Scenario:
             sc = dataclasses.replace(sc, ablation=AblationSpec(
                 ab.label if ablation is None else ablation,
                 ab.focus_exempt if focus_exempt is None else tuple(sorted(focus_exempt))))
+        if faults or (robots is not None and sc.faults):
+            sc = sc._with_faults(_dotted(faults or {}))
         return sc
+
+    def override_types(self) -> dict[str, Any]:
+        """Every fault parameter as a dotted override name, with its type
+        (what ``--set``/``--vary`` type a value by: ``faults.NAME.PARAM``).
+
+        >>> sc = Scenario("s", faults=(FaultSpec("cut", "partition", start=5.0, halves=True),))
+        >>> types = sc.override_types()
+        >>> types["faults.cut.for"], types["faults.cut.after.delay"]
+        (<class 'float'>, <class 'float'>)
+        """
+        out: dict[str, Any] = {}
+        for fault in self.faults:
+            for param, kind in FAULT_PARAMETERS.items():
+                out[f"faults.{fault.name}.{param}"] = kind
+        return out
+
+    def _vocabulary(self) -> Vocabulary:
+        """The behaviours and CB roles of the rule files the team runs."""
+        defs = {k: d for path in sorted({self.rules_for(e.type) for e in self.robots()})
+                for k, d in load_rules(path).behaviours.defs.items()}
+        return Vocabulary(frozenset(defs), frozenset(r for d in defs.values() for r in d.roles))
+
+    def _with_faults(self, overrides: Mapping[str, Any]) -> Scenario:
+        """:meth:`with_overrides`' fault parameters, each fault checked against the team."""
+        roster = {r.id: r.type for r in self.robots()}
+        lacking = {name: [c for c in CAPABILITIES if getattr(t, c) is None]
+                   for name, t in self.robot_types.items()}
+        # A trigger's behaviour and role are checked against the rule files,
+        # loaded only when an override names one.
+        vocabulary = self._vocabulary() if any(
+            k.endswith((".after.role", ".after.behaviour")) for k in overrides) else None
+        faults = self.faults
+        for key in sorted(overrides):
+            faults = override_fault(faults, key, overrides[key], roster=roster,
+                                    devices=lacking, vocabulary=vocabulary)
+        for fault in faults:  # --robots may have left a named robot out
+            named = [*(fault.robots or ()), *(fault.senders or ()), *(fault.receivers or ()),
+                     *(r for g in fault.groups or () for r in g),
+                     *([fault.trigger.robot] if fault.trigger and fault.trigger.robot else [])]
+            missing = sorted(set(named) - set(roster))
+            if missing:
+                raise ValueError(f"fault '{fault.name}' names robot(s) {', '.join(missing)}, "
+                                 f"not in the team of {len(roster)} robots")
+            if fault.any is not None and fault.any > len(roster):
+                raise ValueError(f"fault '{fault.name}' strikes any {fault.any} robots, but "
+                                 f"the team has {len(roster)}")
+        return dataclasses.replace(self, faults=faults)
+
+
+
+def _dotted(faults: Mapping[str, Any]) -> dict[str, Any]:
+    """Nested fault overrides as dotted names (``after``'s keys one level deeper).
+
+    >>> _dotted({"cut": {"for": 30, "after": {"delay": 5}}})
+    {'faults.cut.for': 30, 'faults.cut.after.delay': 5}
+    """
+    out: dict[str, Any] = {}
+    for name, params in faults.items():
+        if not isinstance(params, Mapping):
+            raise ValueError(f"faults.{name}: expected parameters (faults.{name}.PARAM=VALUE)")
+        for param, value in params.items():
+            if param == "after" and isinstance(value, Mapping):
+                out.update({f"faults.{name}.after.{k}": v for k, v in value.items()})
+            else:
+                out[f"faults.{name}.{param}"] = value
+    return out
 
 
 # -- the loader ---------------------------------------------------------------
@@ -427,6 +516,18 @@ _RD, _TK, _FC, _SC = RadioSpec(), TaskSpec(), FocusSpec(), Scenario("")
 _NAME = Str(pattern=_NAME_PATTERN)
 _POINT = List(_number(), min_len=2, max_len=2)
 _POSITIVE, _NON_NEGATIVE = _number(gt=0), _number(ge=0)
+# A sensor's noise (sd, m): 1 km is already no measurement at all, and far
+# larger ones (1e300) overflow the simulator's arithmetic into inf and NaN.
+_NOISE = _number(ge=0, le=1000)
+# Periods and delays (s) at most 1e6 (11.6 days, longer than any run): the
+# runtimes count time in integer nanoseconds, and 1e300 s overflows them.
+_PERIOD, _DELAY = _number(gt=0, le=1e6), _number(ge=0, le=1e6)
+# An arena side (m) at most 10 km: larger ones overflow the layout's area
+# arithmetic long before 1e308.
+_SIDE = _number(gt=0, le=10_000)
+# A body's radius (m) and mass (kg) at least 0.001: the physics refuses a
+# body whose moment of inertia (m r^2 / 2) underflows to 0 (r = 1e-300).
+_BODY = _number(ge=0.001)
 
 _HOME = Map({
     "corner": Field(Str(enum=CORNERS), default=_A.home_corner,
@@ -435,7 +536,7 @@ _HOME = Map({
                   doc="side of the square home area (m), smaller than the arena"),
 }, name="home area")
 _ARENA = Map({
-    "size": Field(List(_POSITIVE, min_len=2, max_len=2), default=[_A.width, _A.height],
+    "size": Field(List(_SIDE, min_len=2, max_len=2), default=[_A.width, _A.height],
                   doc="[width, height] of the walled arena (m); the origin is its "
                       "south-west corner"),
     "home": Field(_HOME, doc="the home area, a square in a corner"),
@@ -444,8 +545,8 @@ _ARENA = Map({
 _ITEMS = Map({
     "count": Field(Int(min=0), doc=f"how many items (default {_I.count}); with 'positions' "
                                    "it may be omitted, else it must be their number"),
-    "radius": Field(_POSITIVE, default=_I.radius, doc="m"),
-    "mass": Field(_POSITIVE, default=_I.mass, doc="kg"),
+    "radius": Field(_BODY, default=_I.radius, doc="m, at least 0.001"),
+    "mass": Field(_BODY, default=_I.mass, doc="kg, at least 0.001"),
     "margin": Field(_NON_NEGATIVE, default=_I.margin,
                     doc="distance (m) from the walls of items scattered at random"),
     "positions": Field(List(_POINT), doc="[[x, y], ...] (m); omitted: scattered from the seed"),
@@ -485,7 +586,7 @@ _ABLATION = Map({
 }, name="ablation")
 _RADIO = Map({
     "range": Field(OneOf(Null, _POSITIVE), default=_RD.range, doc="m; null: the whole arena"),
-    "latency": Field(_NON_NEGATIVE, default=_RD.latency, doc="s"),
+    "latency": Field(_DELAY, default=_RD.latency, doc="s"),
     "loss": Field(_number(ge=0, le=1), default=_RD.loss,
                   doc="probability that a delivery is lost"),
     "bandwidth": Field(OneOf(Null, _POSITIVE), default=_RD.bandwidth,
@@ -494,25 +595,28 @@ _RADIO = Map({
                     doc="every message carries its sender's GPS fix"),
 }, name="radio")
 _GPS = Map({
-    "period": Field(_POSITIVE, default=_G.period, doc="s"),
-    "noise": Field(_NON_NEGATIVE, default=_G.noise, doc="Gaussian sd (m)"),
+    "period": Field(_PERIOD, default=_G.period, doc="s"),
+    "noise": Field(_NOISE, default=_G.noise, doc="Gaussian sd (m), at most 1000"),
 }, name="gps")
 _GRIPPER = Map({
     "reach": Field(_POSITIVE, default=_GR.reach,
                    doc="grasps an item whose centre is this close (m) to the robot's edge"),
 }, name="gripper")
 _RANGE = Map({
-    "count": Field(Int(min=1), default=_RG.count, doc="scanners evenly on the perimeter"),
+    # At most one a degree: each scanner casts a ray every period, so a ring
+    # of 1e8 of them validated and then never finished its first scan.
+    "count": Field(Int(min=1, max=360), default=_RG.count,
+                   doc="scanners evenly on the perimeter, at most 360"),
     "range": Field(_POSITIVE, default=_RG.range, doc="m"),
-    "period": Field(_POSITIVE, default=_RG.period, doc="s"),
-    "noise": Field(_NON_NEGATIVE, default=_RG.noise, doc="Gaussian sd (m)"),
+    "period": Field(_PERIOD, default=_RG.period, doc="s"),
+    "noise": Field(_NOISE, default=_RG.noise, doc="Gaussian sd (m), at most 1000"),
 }, name="range scanners")
 _CAMERA = Map({
     "fov": Field(_number(gt=0, le=360), default=DEFAULT_FOV_DEGREES,
                  doc="full field of view around the heading (degrees)"),
     "range": Field(_POSITIVE, default=_C.range, doc="m"),
-    "period": Field(_POSITIVE, default=_C.period, doc="s"),
-    "latency": Field(_NON_NEGATIVE, default=_C.latency, doc="interpretation time (s)"),
+    "period": Field(_PERIOD, default=_C.period, doc="s"),
+    "latency": Field(_DELAY, default=_C.latency, doc="interpretation time (s)"),
     "forget": Field(List(Str()), default=list(_C.forget),
                     doc="object types of the rule set that the world model forgets when "
                         "the camera should see them and does not"),
@@ -544,16 +648,16 @@ _SENSORS = Map({"gps": Field(_GPS),
                 "camera": Field(_or_none(_CAMERA, "camera"),
                                 doc="'none': the type sees nothing")}, name="sensors")
 _CONTROL = Map({
-    "decide": Field(OneOf(Null, _POSITIVE), default=None,
+    "decide": Field(OneOf(Null, _PERIOD), default=None,
                     doc="s between two decisions of the Selector; null: every physics step"),
-    "tick": Field(OneOf(Null, _POSITIVE), default=None,
+    "tick": Field(OneOf(Null, _PERIOD), default=None,
                   doc="s between two ticks of the behaviour tree; null: every physics step"),
-    "focus": Field(OneOf(Null, _POSITIVE), default=None,
+    "focus": Field(OneOf(Null, _PERIOD), default=None,
                    doc="s between two passes of the Map Focuser; null: 0.05"),
 }, name="control", doc="how often the robot decides, ticks and refocuses: whole physics steps")
 _ROBOT_TYPE = Map({
-    "radius": Field(_POSITIVE, default=_RT.radius, doc="m"),
-    "mass": Field(_POSITIVE, default=_RT.mass, doc="kg"),
+    "radius": Field(_BODY, default=_RT.radius, doc="m, at least 0.001"),
+    "mass": Field(_BODY, default=_RT.mass, doc="kg, at least 0.001"),
     "max_speed": Field(_POSITIVE, default=_RT.max_speed, doc="m/s"),
     "avoidance": Field(_NON_NEGATIVE, default=_RT.avoidance,
                        doc="clearance (m) under which drives bend away from robots the range "
@@ -605,7 +709,9 @@ SCENARIO_SCHEMA = Map({
     "seed": Field(Int(min=0), default=_SC.seed,
                   doc="seeds item scattering, start poses, noise and radio loss"),
     "time_limit": Field(_POSITIVE, default=_SC.time_limit, doc="simulated seconds"),
-    "dt": Field(_number(gt=0, le=0.2), default=_SC.dt, doc="physics time step (s)"),
+    # 1 ms at least: 50 times finer than the shipped step, and a run of a few
+    # simulated minutes still takes minutes, not days.
+    "dt": Field(_number(ge=0.001, le=0.2), default=_SC.dt, doc="physics time step (s)"),
     "arena": Field(_ARENA),
     "items": Field(_ITEMS),
     "task": Field(_TASK),
@@ -617,6 +723,8 @@ SCENARIO_SCHEMA = Map({
                          doc="robot type name -> body, drive, sensors, rule set"),
     "team": Field(Custom(_check_team, name="team", json=_TEAM_FORMS.to_json_schema()),
                   doc="either size and mix, or members"),
+    "faults": Field(FAULTS_SCHEMA, doc="named faults: what goes wrong, when, to whom "
+                                       "(stop, silence, blind, link, partition)"),
 }, name="mapfocus scenario file")
 
 
@@ -708,6 +816,7 @@ class _Checker:
         self.root, self.path, self.v, self.sink = root, path, value, sink
         self.plugins = plugins
         self.rule_sets: dict[str, RuleSet | None] = {}
+        self.no_selector: set[tuple[str | int, ...]] = set()
 
     def error(self, steps: tuple[str | int, ...], code: str, message: str,
               hint: str | None = None) -> None:
@@ -728,6 +837,57 @@ class _Checker:
         self.rules()
         self.carry_rule()
         self.control_periods()
+        self.sensor_periods()
+        self.faults()
+
+    def faults(self) -> None:
+        """Each fault against the team, its robot types' devices and its rule files."""
+        faults = self.v.get("faults")
+        team, types = self.v.get("team", {}), _get(self.v, "robot_types")
+        if not isinstance(faults, dict) or not isinstance(types, dict) or (
+                not isinstance(team, dict)):
+            return
+        roster = _roster(team, types)
+        if roster is None:
+            return
+        lacking = {name: [c for c in CAPABILITIES if isinstance(t, dict) and isinstance(
+                              t.get("sensors", {}), dict) and t.get("sensors", {}).get(
+                              c, {}) is None] for name, t in types.items()}
+        vocabulary = None
+        if self.rule_sets and None not in self.rule_sets.values():
+            defs = {k: d for rules in self.rule_sets.values() if rules is not None
+                    for k, d in rules.behaviours.defs.items()}
+            vocabulary = Vocabulary(frozenset(defs), frozenset(
+                role for d in defs.values() for role in d.roles))
+
+        def error(steps: tuple[str | int, ...], code: str, message: str,
+                  hint: str | None) -> None:
+            self.error(("faults", *steps), code, message, hint=hint)
+
+        check_faults({k: f for k, f in faults.items() if f is not INVALID}, error,
+                     roster=roster, devices=lacking, vocabulary=vocabulary)
+
+    def sensor_periods(self) -> None:
+        """Each sensor's period is at least one physics step: a sensor reads a
+        world that changes once per step, and a shorter period only schedules
+        more reads of the same world (1e-9 s: a billion a second, which hangs
+        the run; below 0.5 ns, a period the runtimes' clocks cannot hold)."""
+        dt = self.v.get("dt", _SC.dt)
+        types = _get(self.v, "robot_types")
+        if not isinstance(dt, float | int) or not isinstance(types, dict):
+            return
+        for name, t in types.items():
+            sensors = t.get("sensors") if isinstance(t, dict) else None
+            for device in ("gps", "range", "camera") if isinstance(sensors, dict) else ():
+                period = _get(sensors, device, "period")
+                if isinstance(period, float | int) and not isinstance(period, bool) and (
+                        period < dt * (1 - 1e-9)):
+                    self.error(("robot_types", name, "sensors", device, "period"),
+                               "sensor-period",
+                               f"sensors.{device}.period is {period:g} s, shorter than a "
+                               f"physics step (dt = {dt:g} s): a sensor reads the world at "
+                               "most once per step",
+                               hint=f"make it at least {dt:g} s, or make dt smaller")
 
     def control_periods(self) -> None:
         """Each robot type's control periods are whole numbers of physics steps."""
@@ -822,11 +982,12 @@ class _Checker:
                               home[3] + radius)
         overlap = max(0.0, min(x1, hx1) - max(x0, hx0)) * max(0.0, min(y1, hy1) - max(y0, hy0))
         free = (x1 - x0) * (y1 - y0) - overlap
-        most = int(free / 2 / (2 * radius) ** 2)
+        square = (2 * radius) ** 2  # 0.0 for a radius of 1e-300
+        most = math.inf if square == 0 else free / 2 / square
         if count > most:
             self.error(("items", "count"), "items-do-not-fit",
                        f"{count} items of radius {radius:g} m do not fit in the free "
-                       f"{free:.3g} m^2 of the arena (at most {most})",
+                       f"{free:.3g} m^2 of the arena (at most {int(most)})",
                        hint="scattered items may cover at most half the free area")
 
     # -- team -----------------------------------------------------------------
@@ -913,6 +1074,8 @@ class _Checker:
             steps = ("robot_types", name, "rules")
             rules = self.rule_file(steps, rtype["rules"]) if "rules" in rtype else top
             if rules is not None:
+                self.selector(steps if "rules" in rtype else ("rules",),
+                              rtype.get("rules", self.v.get("rules")), rules)
                 self.capabilities(name, rtype, rules)
             forget = _get(rtype, "sensors", "camera", "forget")
             if rules is None or not isinstance(forget, list):
@@ -923,6 +1086,18 @@ class _Checker:
                     self.error(("robot_types", name, "sensors", "camera", "forget", i),
                                "unknown-type", f"unknown object type '{tname}'",
                                hint=did_you_mean(tname, known))
+
+    def selector(self, steps: tuple[str | int, ...], name: Any, rules: RuleSet) -> None:
+        """A rule file a robot runs has a Selector: it is what decides (the
+        compiler has nothing to compile without one). Reported at the key
+        naming the file, once however many robot types run it."""
+        if rules.selector is None and steps not in self.no_selector:
+            self.no_selector.add(steps)
+            self.error(steps, "rules-no-selector",
+                       f"{name} has no 'selector:' section, but a robot runs the "
+                       "Selector of its rule file",
+                       hint="name a rule file with a selector (such as one that imports "
+                            "this one), or add a 'selector:' section to it")
 
     def capabilities(self, name: str, rtype: dict[str, Any], rules: RuleSet) -> None:
         """Every behaviour the type's rules can run, against the type's devices.
@@ -1044,6 +1219,20 @@ class _Checker:
         return self.rule_sets[target]
 
 
+def _roster(team: dict[str, Any], types: dict[str, Any]) -> dict[str, str] | None:
+    """Robot id -> type of the team that validated (None if it did not)."""
+    members = team.get("members")
+    if isinstance(members, list):
+        if any(not isinstance(m, dict) or not isinstance(m.get("id"), str) for m in members):
+            return None
+        return {m["id"]: str(m.get("type")) for m in members}
+    mix, size = team.get("mix") or sorted(types), team.get("size", _T.size)
+    if mix is INVALID or INVALID in mix or not isinstance(size, int):
+        return None
+    spec = Scenario("", team=TeamSpec(size=size, mix=tuple(mix)))
+    return {r.id: r.type for r in spec.robots()}
+
+
 def _actions_of(name: str, defs: Mapping[str, Any],
                 plugins: Plugins) -> list[tuple[str, str]]:
     """The actions behaviour ``name`` can run, each with the behaviour that
@@ -1132,6 +1321,7 @@ def _build(path: str, v: dict[str, Any]) -> Scenario:
         compute=ComputeSpec(**v.get("compute", {})),
         ablation=AblationSpec(v.get("ablation", {}).get("label", ""), tuple(sorted(
             v.get("ablation", {}).get("focus_exempt", [])))),
+        faults=build_faults(v.get("faults", {})),
     )
 
 
@@ -1160,7 +1350,7 @@ def check_scenario(path: str | os.PathLike[str], sink: Diagnostics, *,
     ...                "rules: r.yaml\\nrobot_types: {bot: {radius: 0}}\\nteam: {mix: [bto]}\\n")
     >>> for d in sink.items:
     ...     print(d.format())  # doctest: +NORMALIZE_WHITESPACE
-    s.yaml:5:29: error[range]: expected a number > 0, got 0 (at robot_types.bot.radius)
+    s.yaml:5:29: error[range]: expected a number >= 0.001, got 0 (at robot_types.bot.radius)
     s.yaml:6:14: error[unknown-robot-type]: unknown robot type 'bto' (at team.mix[0]);
         did you mean 'bot'?
     s.yaml:4:8: error[rules-missing]: rule file not found: r.yaml (at rules)

@@ -261,6 +261,29 @@ def _type_error(
     return INVALID
 
 
+# What YAML 1.1 (PyYAML) reads as a number and YAML 1.2, which mapfocus
+# follows, as a string: 1_000, 0b101, 017, 1:30 (see mapfocus.lang.yamlsource).
+_YAML11_NUMBER: Final = re.compile(
+    r"[-+]?(?:0b[01_]+|0x[0-9a-fA-F_]+|[0-9][0-9_]*(?::[0-5]?[0-9])*(?:\.[0-9_]*)?)")
+
+
+def _yaml11_number_hint(node: Node) -> str | None:
+    """A hint for a plain scalar that YAML 1.1 reads as a number and YAML 1.2 not.
+
+    >>> from mapfocus.lang.yamlsource import load_yaml_text
+    >>> _yaml11_number_hint(load_yaml_text("v: 1_000").get("v"))[:31]
+    'numbers are read as in YAML 1.2'
+    >>> _yaml11_number_hint(load_yaml_text("v: ten").get("v")) is None
+    True
+    """
+    value = getattr(node, "value", None)
+    if not isinstance(value, str) or getattr(node, "style", None) is not None or (
+            not _YAML11_NUMBER.fullmatch(value)):
+        return None
+    return ("numbers are read as in YAML 1.2, where this is a string: write it in plain "
+            "decimal digits, with no '_', ':' or leading zero (1000, not 1_000; 90, not 1:30)")
+
+
 def _scalar_value(node: Node) -> tuple[bool, typing.Any]:
     """``(True, value)`` for a scalar node, ``(False, None)`` for a collection."""
     return (True, node.value) if isinstance(node, ScalarNode) else (False, None)
@@ -372,7 +395,7 @@ class Int(Schema[int]):
     def check(self, node: Node, sink: Diagnostics, key_path: str) -> int | Invalid:
         _, value = _scalar_value(node)
         if not isinstance(value, int) or isinstance(value, bool):
-            return _type_error(sink, node, "int", key_path)
+            return _type_error(sink, node, "int", key_path, _yaml11_number_hint(node))
         if not _check_range(value, self.min, self.max, node, sink, key_path):
             return INVALID
         return value
@@ -414,7 +437,7 @@ class Float(Schema[float]):
         _, value = _scalar_value(node)
         number_ok = isinstance(value, float) or (self.allow_int and isinstance(value, int))
         if not number_ok or isinstance(value, bool):
-            return _type_error(sink, node, "float", key_path)
+            return _type_error(sink, node, "float", key_path, _yaml11_number_hint(node))
         if not _check_range(value, self.min, self.max, node, sink, key_path):
             return INVALID
         if self.gt is not None and not value > self.gt:

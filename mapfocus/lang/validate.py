@@ -34,7 +34,7 @@ from mapfocus.focus.metrics import MetricRegistry
 from mapfocus.lang.kinds import FILE_KINDS
 from mapfocus.lang.plugins import Plugins, bundle
 from mapfocus.lang.rules import check_rules
-from mapfocus.lang.scenario import check_scenario
+from mapfocus.lang.scenario import Scenario, check_scenario
 from mapfocus.lang.yamlsource import MapNode, Node, load_yaml
 from mapfocus.model import layout
 
@@ -130,6 +130,7 @@ def check_file(path: str, sink: Diagnostics, *, plugins: Plugins | None = None,
                 scenario = check_scenario(path, sink, plugins=plugins)
                 if scenario is not None:
                     _check_layout(scenario, sink)
+                    _check_carriers(scenario, sink)
                 return
             if isinstance(kind, str):
                 hint = did_you_mean(kind, ALL_KINDS) or "one of: " + ", ".join(ALL_KINDS)
@@ -205,6 +206,32 @@ def _check_layout(scenario: layout.LayoutScenario, sink: Diagnostics) -> None:
     sink.error(mark, f"{problem.part}-do-not-fit", problem.reason,
                hint="bodies are placed at random, each clear of the walls and of those "
                     "placed before it: ask for fewer or smaller ones, or a larger arena")
+
+
+def _check_carriers(scenario: Scenario, sink: Diagnostics) -> None:
+    """Warn (``team-too-small``) when the team is smaller than the carry rule
+    needs: an item moves only with its holder and ``task.supporters`` mates
+    beside it, so a smaller team can never deliver one. A warning, not an
+    error: such a run still runs (to watch search alone, say)."""
+    needed = scenario.task.supporters + 1
+    members = scenario.team.members
+    team = scenario.team.size if members is None else len(members)
+    if team >= needed or scenario.items.count == 0:
+        return
+    node: Node | None = load_yaml(scenario.path, diagnostics=Diagnostics())
+    mark = node.mark if isinstance(node, MapNode) else Mark(scenario.path)
+    key_path = "team"
+    team_node = node.get("team") if isinstance(node, MapNode) else None
+    if isinstance(team_node, MapNode):
+        key = "members" if "members" in team_node else "size"
+        found = team_node.get(key)
+        mark, key_path = (found.mark, f"team.{key}") if found is not None else (
+            team_node.mark, "team")
+    sink.warning(mark, "team-too-small",
+                 f"a team of {team} robot{'s' if team != 1 else ''} can never carry an item: "
+                 f"the carry rule needs {needed} (the holder and task.supporters = "
+                 f"{scenario.task.supporters})", key_path=key_path,
+                 hint=f"make the team at least {needed} robots, or lower task.supporters")
 
 
 def _declared_kind(path: str) -> object:

@@ -51,6 +51,10 @@ Differences from ``yaml.safe_load`` (all deliberate):
       node that contains it (no recursive structures).
     * ``y`` and ``n`` stay strings, as they do in PyYAML's resolver; an
       explicitly tagged ``!!bool yes`` is accepted, since the tag shows intent.
+    * Numbers are those of the YAML 1.2 core schema (:func:`core_number`):
+      ``1e3``, ``2.5E1``, ``.inf`` and ``.nan`` are floats, ``0x10`` and ``0o17``
+      ints, while ``1_000``, ``0b101``, ``017`` and sexagesimal ``1:30`` (YAML
+      1.1 numbers) are strings; ``!!int``/``!!float`` accept the same forms.
 
 Error codes
     ===================== ========================================================
@@ -83,7 +87,9 @@ and every ambiguous boolean of a file.
 
 from __future__ import annotations
 
+import math
 import os
+import re
 import string
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -108,6 +114,7 @@ __all__ = [
     "ScalarNode",
     "SeqNode",
     "SourceSpan",
+    "core_number",
     "load_yaml",
     "load_yaml_text",
     "to_python",
@@ -128,12 +135,57 @@ _MERGE_TAG: Final = _YAML_NS + "merge"
 
 _ScalarMaker: TypeAlias = Callable[[SafeConstructor, yaml.nodes.ScalarNode], Scalar]
 
-# PyYAML's own constructors do the conversion, so ``0x1F``, ``1_000``, ``.inf``
-# and sexagesimal ``1:30`` mean exactly what they mean to ``yaml.safe_load``.
+# Numbers follow the YAML 1.2 core schema (section 10.3.2 of the 1.2.2 spec),
+# not PyYAML's YAML 1.1 resolver: ``1e3`` is a float (1.1 wants a dot), while
+# ``1_000``, ``0b101``, sexagesimal ``1:30`` and ``017`` (octal 15 to YAML 1.1,
+# 17 to 1.2: ambiguous, so neither) are strings, which a check expecting a
+# number reports at their position. Null and booleans stay PyYAML's, so that
+# a plain ``yes`` or ``on`` is still caught as an ambiguous boolean.
+_CORE_INT: Final = re.compile(r"[-+]?(?:0|[1-9][0-9]*)|0o[0-7]+|0x[0-9a-fA-F]+")
+_CORE_FLOAT: Final = re.compile(
+    r"[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+    r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN)")
+# ``017`` matches the float pattern (digits, no dot), yet is neither number.
+_LEADING_ZERO_INT: Final = re.compile(r"[-+]?0[0-9]+")
+
+
+def core_number(text: str) -> int | float | None:
+    """``text`` as a YAML 1.2 core-schema number, or None if it is not one.
+
+    >>> [core_number(t) for t in ("1e3", "-1.5e-3", "0x10", "0o17", "-.inf", "7")]
+    [1000.0, -0.0015, 16, 15, -inf, 7]
+    >>> [core_number(t) for t in ("1_000", "0b101", "1:30", "017", "0x", "1e", "")]
+    [None, None, None, None, None, None, None]
+    """
+    if _CORE_INT.fullmatch(text):
+        return int(text, 16) if text.startswith("0x") else int(text, 8) \
+            if text.startswith("0o") else int(text)
+    if not _CORE_FLOAT.fullmatch(text) or _LEADING_ZERO_INT.fullmatch(text):
+        return None
+    if text.lstrip("+-").lower() == ".inf":
+        return -math.inf if text.startswith("-") else math.inf
+    return math.nan if text.lower() == ".nan" else float(text)
+
+
+
+def _make_core_int(_: SafeConstructor, node: yaml.nodes.ScalarNode) -> Scalar:
+    value = core_number(str(node.value))
+    if not isinstance(value, int):
+        raise ValueError(f"not a YAML 1.2 integer: {node.value!r}")
+    return value
+
+
+def _make_core_float(_: SafeConstructor, node: yaml.nodes.ScalarNode) -> Scalar:
+    value = core_number(str(node.value))
+    if value is None or not _CORE_FLOAT.fullmatch(str(node.value)):
+        raise ValueError(f"not a YAML 1.2 float: {node.value!r}")
+    return float(value)
+
+
 _SCALAR_MAKERS: Final[dict[str, _ScalarMaker]] = {
     STR_TAG: SafeConstructor.construct_yaml_str,
-    INT_TAG: SafeConstructor.construct_yaml_int,
-    FLOAT_TAG: SafeConstructor.construct_yaml_float,
+    INT_TAG: _make_core_int,
+    FLOAT_TAG: _make_core_float,
     BOOL_TAG: SafeConstructor.construct_yaml_bool,
     NULL_TAG: SafeConstructor.construct_yaml_null,
 }
@@ -441,13 +493,26 @@ class _Loader:
     # -- bytes to text ---------------------------------------------------
 
     def read(self) -> bytes | None:
-        """The file's bytes, reading at most one byte past the size limit."""
+        """The file's bytes, reading at most one byte past the size limit.
+
+        A named pipe nobody writes to would block ``open()`` for ever: it
+        is opened without blocking, then read as usual, so a pipe with a
+        writer (``mapfocus run <(make-scenario)``) is read whole and one
+        without is an empty file (``yaml-empty``), not a hang.
+        """
         try:
-            with open(self.path, "rb") as stream:
+            fd = os.open(self.path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+            if hasattr(os, "set_blocking"):
+                os.set_blocking(fd, True)
+            with os.fdopen(fd, "rb") as stream:
                 return stream.read(self.limits.max_bytes + 1)
         except OSError as exc:
             reason = exc.strerror or str(exc)
             self.error(self.mark(), "file-unreadable", f"cannot read file: {reason}")
+            return None
+        except ValueError:  # open() refuses a path holding a NUL byte
+            self.error(self.mark(), "file-unreadable", "cannot read file: its path holds a "
+                       "NUL byte")
             return None
 
     def decode(self, raw: str | bytes) -> str | None:
@@ -674,8 +739,13 @@ class _Loader:
     def _resolve(self, event: yaml.ScalarEvent) -> str:
         """The tag PyYAML's resolver gives an untagged scalar (plain or quoted)."""
         kind = yaml.nodes.ScalarNode
-        tag = self.resolver.resolve(kind, event.value, event.implicit)  # type: ignore[no-untyped-call]
-        return str(tag)
+        tag = str(self.resolver.resolve(kind, event.value, event.implicit))  # type: ignore[no-untyped-call]
+        if event.implicit[0] and tag in (STR_TAG, INT_TAG, FLOAT_TAG):
+            # A plain scalar's number-ness is YAML 1.2's (see core_number).
+            number = core_number(event.value)
+            return STR_TAG if number is None else INT_TAG if isinstance(number, int) \
+                else FLOAT_TAG
+        return tag
 
     def _construct(self, tag: str, event: yaml.ScalarEvent) -> Scalar:
         pynode = yaml.nodes.ScalarNode(tag, event.value, style=event.style)

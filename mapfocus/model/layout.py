@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Literal, Protocol
+from typing import Any, Literal, Protocol
 
 import numpy as np
 
@@ -72,6 +72,16 @@ class LayoutError(MapFocusError, ValueError):
     def __init__(self, where: str, reason: str, *, part: Literal["items", "robots"]) -> None:
         super().__init__(f"{where}: {reason}")
         self.where, self.reason, self.part = where, reason, part
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Pickled by its fields: a sweep's worker process sends it back whole
+        # (the default, ``LayoutError(message)``, fails to unpickle and breaks
+        # the process pool).
+        return (_layout_error, (self.where, self.reason, self.part))
+
+
+def _layout_error(where: str, reason: str, part: Literal["items", "robots"]) -> LayoutError:
+    return LayoutError(where, reason, part=part)
 
 
 # -- what a layout reads of a scenario ----------------------------------------------------
@@ -182,6 +192,10 @@ def _scatter_items(sc: LayoutScenario, rng: np.random.Generator) -> dict[str, tu
         return {f"i{k}": (float(x), float(y)) for k, (x, y) in enumerate(spec.positions)}
     home, lo = home_box(sc.arena), max(spec.margin, spec.radius)
     hi_x, hi_y = sc.arena.width - lo, sc.arena.height - lo
+    if spec.count and (hi_x < lo or hi_y < lo or _crowded(
+            spec.count * math.pi * (1.5 * spec.radius) ** 2, sc.arena, 3 * spec.radius)):
+        raise LayoutError(sc.path, f"cannot scatter {spec.count} items in the arena",
+                          part="items")
     placed: dict[str, tuple[float, float]] = {}
     for k in range(spec.count):
         for _ in range(TRIES):
@@ -201,6 +215,11 @@ def _place_robots(sc: LayoutScenario, items: dict[str, tuple[float, float]],
     """Each robot's start and heading: given, or drawn (in id order) apart
     from walls, items and each other."""
     entries = sc.robots()
+    drawn = [sc.robot_types[e.type].radius for e in entries if e.position is None]
+    if drawn and (2 * (max(drawn) + 0.05) > min(sc.arena.width, sc.arena.height) or _crowded(
+            sum(math.pi * (r + 0.025) ** 2 for r in drawn), sc.arena, 0.0)):
+        raise LayoutError(sc.path, f"cannot place {len(entries)} robots in the arena",
+                          part="robots")
     bodies: list[tuple[float, float, float]] = [(x, y, sc.items.radius) for x, y in items.values()]
     out: dict[str, tuple[tuple[float, float], float]] = {}
     for entry in entries:
@@ -214,6 +233,15 @@ def _place_robots(sc: LayoutScenario, items: dict[str, tuple[float, float]],
         bodies.append((*pos, r))
         out[entry.id] = (pos, heading)
     return out
+
+
+def _crowded(area: float, arena: _Arena, pad: float) -> bool:
+    """Whether discs of total ``area`` that may not overlap cannot all lie in the
+    arena grown by ``pad``: then no draw can place them, and :func:`plan` says
+    so at once instead of after :data:`TRIES` draws per body (a million robots
+    took a minute). Only impossible layouts are cut short, so every layout
+    that the draws find is the one they found before."""
+    return area > (arena.width + pad) * (arena.height + pad)
 
 
 def _free_spot(sc: LayoutScenario, r: float, bodies: list[tuple[float, float, float]],

@@ -20,6 +20,53 @@ the same code:
 The runtimes (:mod:`mapfocus.runtime`) decide when each sensor runs; the
 modeler only serialises the writes.
 
+Sensors that run at the same time
+---------------------------------
+In the threaded runtime sensors interpret concurrently, each against its own
+snapshot, and the modeler applies each batch atomically -- but a batch is
+built from a snapshot that another sensor's batch may have overtaken. Pick
+the operation by what the sensor's write depends on:
+
+* :class:`Upsert` -- the value sensed now, whatever the model holds (a
+  position, a range reading, a received message): last writer wins, and two
+  sensors reporting the same new id both succeed. What every shipped sensor
+  writes; never fails because of another sensor.
+* :class:`CompareAndSet` -- a value computed *from* what the snapshot held (a
+  tracker merging a detection into a track, a counter, a "claimed by"
+  attribute): written only if the object is still the one read (every write
+  puts a new immutable object, so the object read is its version; ``None``:
+  only if the id is still absent). Otherwise the whole batch is refused
+  with :class:`~mapfocus.errors.WriteConflictError`, nothing written, and
+  :meth:`WorldModeler.process` (what the threaded runtime calls) interprets
+  the reading again against a new snapshot, up to ``retries`` times. No
+  update is lost, and two sensors inserting the same new id do not fail:
+  the second one reads the first one's object and merges into it.
+* :class:`Insert`, :class:`Update`, :class:`Delete` -- when the id's presence
+  is a fact the sensor owns (an id only it creates): they refuse a batch
+  whose id is present (absent) with
+  :class:`~mapfocus.errors.DuplicateObjectError`
+  (:class:`~mapfocus.errors.ObjectNotFoundError`), which is not retried.
+  ``Delete(..., missing_ok=True)`` is safe for concurrent sensors.
+
+The simulated runtimes apply a sensor's batch ``latency`` s after the
+snapshot it was computed from, and do not retry: if another sensor wrote the
+same object in between, the conflict is raised there (deterministically).
+Give a compare-and-set sensor no latency there, or one writer per object.
+
+>>> wm = WorldModeler()
+>>> def bump(snapshot):                       # read-modify-write, made safe
+...     old = snapshot.get("n")
+...     n = 0 if old is None else old.attributes["n"]
+...     return [CompareAndSet(WorldObject("n", "counter", attributes={"n": n + 1}), old)]
+>>> stale = wm.view.snapshot()
+>>> _ = wm.apply(bump(wm.view.snapshot()))    # another sensor got there first
+>>> wm.apply(bump(stale))
+Traceback (most recent call last):
+...
+mapfocus.errors.WriteConflictError: object 'n' changed since it was read (compare-and-set)
+>>> _ = wm.apply(bump(wm.view.snapshot())); wm.view.get("n").attributes["n"]
+2
+
 >>> from mapfocus.model.space import Point
 >>> from mapfocus.model.worldobject import WorldObject
 >>> wm = WorldModeler()
@@ -33,16 +80,35 @@ modeler only serialises the writes.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol, TypeAlias, runtime_checkable
 
-from mapfocus.errors import DuplicateObjectError, ObjectNotFoundError, UnknownTypeError
+from mapfocus.errors import (
+    DuplicateObjectError,
+    ObjectNotFoundError,
+    UnknownTypeError,
+    WriteConflictError,
+)
 from mapfocus.model.objecttypes import TypeRegistry
 from mapfocus.model.worldmodel import DEFAULT_HISTORY, Snapshot, WorldModel, WorldModelView
 from mapfocus.model.worldobject import WorldObject
 
-__all__ = ["Delete", "Insert", "Op", "SensorProcessor", "Update", "Upsert", "WorldModeler"]
+__all__ = [
+    "DEFAULT_RETRIES",
+    "CompareAndSet",
+    "Delete",
+    "Insert",
+    "Op",
+    "SensorProcessor",
+    "Update",
+    "Upsert",
+    "WorldModeler",
+]
+
+#: How many times :meth:`WorldModeler.process` interprets a reading again
+#: after a compare-and-set conflict before it gives up.
+DEFAULT_RETRIES = 64
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,7 +140,18 @@ class Delete:
     missing_ok: bool = False
 
 
-Op: TypeAlias = Insert | Update | Upsert | Delete
+@dataclass(frozen=True, slots=True)
+class CompareAndSet:
+    """Write ``obj`` (insert or update) only if the model still holds ``expected``
+    under its id: the very object read from a snapshot, or None for "still
+    absent". Otherwise the batch is refused with
+    :class:`~mapfocus.errors.WriteConflictError` (see the module docstring)."""
+
+    obj: WorldObject
+    expected: WorldObject | None
+
+
+Op: TypeAlias = Insert | Update | Upsert | Delete | CompareAndSet
 
 
 @runtime_checkable
@@ -166,10 +243,21 @@ class WorldModeler:
                 apply_one(op)
             return model.version
 
-    def process(self, sensor: SensorProcessor, reading: Any, t: float) -> int:
-        """Interpret ``reading`` of ``sensor`` against a snapshot and apply it."""
-        ops = sensor.interpret(reading, self._model.snapshot(), t)
-        return self.apply(ops)
+    def process(self, sensor: SensorProcessor, reading: Any, t: float, *,
+                retries: int = DEFAULT_RETRIES) -> int:
+        """Interpret ``reading`` of ``sensor`` against a snapshot and apply it;
+        on a compare-and-set conflict, again against a new snapshot, up to
+        ``retries`` more times (then the conflict is raised). Return the new version.
+
+        Each try that conflicts was overtaken by a batch that did get written,
+        so the sensors as a whole always make progress.
+        """
+        for _ in range(retries):
+            try:
+                return self.apply(sensor.interpret(reading, self._model.snapshot(), t))
+            except WriteConflictError:
+                continue
+        return self.apply(sensor.interpret(reading, self._model.snapshot(), t))
 
     def _apply_one(self, op: Op) -> None:
         model = self._model
@@ -189,6 +277,8 @@ class WorldModeler:
             if op.missing_ok and not model._contains(op.object_id):
                 return
             model._delete(op.object_id)
+        elif isinstance(op, CompareAndSet):  # its condition held: _check saw to it
+            model._upsert(op.obj)
         else:
             raise TypeError(f"not a world-model operation: {op!r}")
 
@@ -201,7 +291,8 @@ class WorldModeler:
         out: list[Op] = []
         for op in batch:
             out.append(op)
-            if not isinstance(op, Insert | Upsert) or op.obj.type != "communication":
+            if not isinstance(op, Insert | Upsert | CompareAndSet) \
+                    or op.obj.type != "communication":
                 continue
             mtype = kinds.get(str(op.obj.attributes.get("kind")))
             if mtype is None or mtype.becomes is None:
@@ -217,6 +308,7 @@ class WorldModeler:
         present: dict[str, bool] = {}
         known = self._model._objects
         problems_of = None if self.types is None else self.types.problems
+        compare = False  # a compare-and-set in the batch: checked after the rest
         for op in batch:
             if op.__class__ is Upsert:  # what sensors write: no existence to check
                 obj = op.obj
@@ -239,9 +331,30 @@ class WorldModeler:
                 if problems:
                     raise UnknownTypeError(f"object '{obj.id}': " + "; ".join(problems))
             oid = obj.id
+            if op.__class__ is CompareAndSet:
+                compare = True
             exists = present.get(oid, oid in known)
             if isinstance(op, Update) and not exists:
                 raise ObjectNotFoundError(oid)
             if isinstance(op, Insert) and exists:
                 raise DuplicateObjectError(f"object '{oid}' is already in the world model")
             present[oid] = True
+        if compare:
+            _check_compare(batch, known)
+
+
+def _check_compare(batch: Sequence[Op], known: Mapping[str, WorldObject]) -> None:
+    """Refuse ``batch`` if a compare-and-set in it does not find what it expects:
+    the model's value as the batch's earlier operations leave it."""
+    values: dict[str, WorldObject | None] = {}
+    for op in batch:
+        if isinstance(op, Delete):
+            values[op.object_id] = None
+            continue
+        oid = op.obj.id
+        if isinstance(op, CompareAndSet):
+            current = values[oid] if oid in values else known.get(oid)
+            if current is not op.expected:
+                raise WriteConflictError(
+                    f"object '{oid}' changed since it was read (compare-and-set)")
+        values[oid] = op.obj

@@ -379,7 +379,11 @@ class TypeTable:
 
     def rows_near(self, x: float, y: float, radius: float) -> IntArray:
         """Rows in the grid cells that overlap the square of half-side ``radius``
-        around (x, y): a superset of the rows within ``radius``."""
+        around (x, y): a superset of the rows within ``radius``. A radius or
+        centre that is not finite bounds nothing: every row (the cell
+        arithmetic below would overflow on it)."""
+        if not math.isfinite(x + y + radius):
+            return np.fromiter(chain.from_iterable(self._grid.values()), dtype=np.intp)
         s = self.cell_size
         x0, x1 = math.floor((x - radius) / s), math.floor((x + radius) / s)
         y0, y1 = math.floor((y - radius) / s), math.floor((y + radius) / s)

@@ -77,6 +77,7 @@ if TYPE_CHECKING:
 __all__ = [
     "ENGINES",
     "Avoidance",
+    "FaultHooks",
     "Member",
     "MemberRuntime",
     "RuntimeFactory",
@@ -256,6 +257,24 @@ class TeamOptions:
         return cfg.exempting(self.exempt) if self.exempt else cfg
 
 
+# -- faults ----------------------------------------------------------------------------------
+class FaultHooks(Protocol):
+    """What a team reads of a world's faults, when the world has some (its
+    ``fault_hooks``; the simulator's :class:`~mapfocus.sim.faults.FaultSchedule`):
+    the robots stopped now, whose minds do not run (no decision, no tick),
+    and where each robot's committed decision is reported (a fault may be
+    triggered by what a robot runs)."""
+
+    @property
+    def halted(self) -> frozenset[str]:
+        """The robots stopped now."""
+        ...
+
+    def observe(self, robot_id: str, behaviour: str | None, role: str | None) -> None:
+        """``robot_id`` committed to ``behaviour`` (in CB ``role``)."""
+        ...
+
+
 # -- the team ------------------------------------------------------------------------------
 #: The world a team runs over (its type is kept: ``Team[ScriptedWorld]``).
 W = TypeVar("W", bound="World[RobotAdapter]")
@@ -289,6 +308,8 @@ class Team(Generic[W]):
     rates: dict[str, tuple[int, int]] = field(default_factory=dict)
     #: Physics steps taken so far (what the rates count).
     steps: int = 0
+    #: The world's faults, if it has any (its ``fault_hooks``): see :class:`FaultHooks`.
+    hooks: FaultHooks | None = None
 
     @property
     def brains(self) -> dict[str, RobotBrain]:
@@ -316,7 +337,8 @@ class Team(Generic[W]):
             members[rid] = _member(own, world.robot(rid), k, seed=seed, options=opts,
                                    runtime_factory=runtime_factory, plugins=plugins)
         rates = {rid: (c[0], c[1]) for rid, c in opts.control.items() if rid in members}
-        return cls(world, members, compute_rate=opts.compute_rate, rates=rates)
+        hooks: FaultHooks | None = getattr(world, "fault_hooks", None)
+        return cls(world, members, compute_rate=opts.compute_rate, rates=rates, hooks=hooks)
 
     def step(self) -> list[tuple[str, Decision]]:
         """Sense and focus up to now, decide and tick every robot, move the world;
@@ -326,7 +348,10 @@ class Team(Generic[W]):
             m.runtime.run_until(t + 1e-9)
         decided: list[tuple[str, Decision]] = []
         k = self.steps
+        hooks = self.hooks
         for rid, m in self.members.items():
+            if hooks is not None and rid in hooks.halted:
+                continue  # stopped: its mind does not run (its sensors do)
             rate = self.rates.get(rid)
             deciding, ticking = (True, True) if rate is None else (k % rate[0] == 0,
                                                                    k % rate[1] == 0)
@@ -342,6 +367,8 @@ class Team(Generic[W]):
                     m.brain.tick()
             if decision is not None:
                 decided.append((rid, decision))
+                if hooks is not None:
+                    hooks.observe(rid, decision.behaviour, decision.role)
                 if self.record:
                     self.decisions.append((t, rid, decision))
         self.world.step()

@@ -36,9 +36,10 @@ from __future__ import annotations
 from mapfocus.runtime.base import PeriodicEntity, RuntimeFaultError, ScheduleError
 from mapfocus.runtime.fast import FastRuntime
 from mapfocus.runtime.simulated import Event, EventKind, SimulatedRuntime
-from mapfocus.runtime.threaded import ThreadedRuntime
+from mapfocus.runtime.threaded import Backoff, ThreadedRuntime
 
 __all__ = [
+    "Backoff",
     "Event",
     "EventKind",
     "FastRuntime",

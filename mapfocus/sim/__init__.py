@@ -5,8 +5,9 @@ What is here
       cooperative foraging: ground truth, the task rules, the robots'
       adapters (:class:`~mapfocus.sim.world.SimWorld`); pymunk itself only in
       :mod:`mapfocus.sim.physics`; the radio (:mod:`mapfocus.sim.radio`), the
-      support ledger (:mod:`mapfocus.sim.support`) and what the sensors
-      acquire (:mod:`mapfocus.sim.sensors`).
+      support ledger (:mod:`mapfocus.sim.support`), what the sensors
+      acquire (:mod:`mapfocus.sim.sensors`) and the scenario's faults as
+      they play out (:mod:`mapfocus.sim.faults`).
     * :mod:`mapfocus.sim.kinematic` -- the scripted kinematic backend: points,
       no physics (:class:`~mapfocus.sim.kinematic.ScriptedWorld`), the
       template of a real robot's adapter.

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
@@ -48,6 +48,12 @@ class Radio:
         self.sent = 0          # messages transmitted
         self.deliveries = 0    # (message, receiver) deliveries made
         self.lost = 0          # deliveries lost (range or loss)
+        #: Senders whose device sends nothing now (a fault), with the reason
+        #: the trace gives: what they hand it is lost when it would go out.
+        self.mute: Mapping[str, str] = {}
+        #: The faults on links (:meth:`~mapfocus.sim.faults.FaultSchedule.link`):
+        #: each delivery's loss reason or extra steps; None: no such faults.
+        self.links: Callable[[str, str], tuple[str | None, tuple[int, ...]]] | None = None
 
     def submit(self, message: Message) -> None:
         """Queue ``message`` on its sender's device (non-blocking)."""
@@ -61,8 +67,12 @@ class Radio:
         """Send what each device's bandwidth allows at ``tick`` (``on_send`` sees
         each message as it goes on the air); the events."""
         events: list[str] = []
+        mute = self.mute
         for sender in sorted(self._queues):
             queue = self._queues[sender]
+            if mute and sender in mute:
+                events += self._silenced(queue, mute[sender])
+                continue
             self._refill(sender)
             while queue and self._spend(sender):
                 msg = queue.popleft()
@@ -70,6 +80,32 @@ class Radio:
                     on_send(msg)
                 events += self._send(msg, tick, positions)
         return events
+
+    def _silenced(self, queue: deque[Message], reason: str) -> list[str]:
+        """A muted device's queue, lost (not on the air: no one hears it)."""
+        events = []
+        while queue:
+            msg = queue.popleft()
+            self.lost += 1
+            to = "*" if msg.broadcast else str(msg.addressee)
+            events.append(f"lose {msg.key} -> {to} ({reason})")
+        return events
+
+    def _arrive(self, receiver: str, msg: Message, tick: int, events: list[str]) -> None:
+        """Put one delivery in flight, through the link faults if any."""
+        due = tick + self.latency_ticks
+        if self.links is None:
+            self._in_flight.setdefault(due, []).append((receiver, msg))
+            return
+        reason, extras = self.links(msg.sender, receiver)
+        if reason is not None:
+            self.lost += 1
+            events.append(f"lose {msg.key} -> {receiver} ({reason})")
+            return
+        if len(extras) > 1:
+            events.append(f"duplicate {msg.key} -> {receiver}")
+        for extra in extras:
+            self._in_flight.setdefault(due + extra, []).append((receiver, msg))
 
     def due(self, tick: int) -> list[tuple[str, Message]]:
         """The deliveries arriving at ``tick``: (receiver, message), in order."""
@@ -113,7 +149,7 @@ class Radio:
                 self.lost += 1
                 events.append(f"lose {msg.key} -> {r} (loss)")
             else:
-                self._in_flight.setdefault(tick + self.latency_ticks, []).append((r, msg))
+                self._arrive(r, msg, tick, events)
         return events
 
 
@@ -169,7 +205,8 @@ class FastRadio(Radio):
     def _send(self, msg: Message, tick: int,
               positions: dict[str, tuple[float, float]]) -> list[str]:
         reach = self.spec.range
-        if not msg.broadcast or reach is None or msg.sender not in positions:
+        if not msg.broadcast or reach is None or msg.sender not in positions or (
+                self.links is not None):  # link faults: the reference's order of draws
             return super()._send(msg, tick, positions)
         self._index(positions)
         events = [f"send {msg.key} {msg.kind} to *"]

@@ -18,7 +18,10 @@ The trace
     world-model and focused-map sizes; headings in radians counter-clockwise
     from +x), the
     events of the step (messages sent, delivered and lost, grips, releases,
-    deliveries, refused task-rule violations) -- and, whenever a robot's
+    deliveries, refused task-rule violations, faults starting and ending:
+    ``fault start NAME KIND ROBOTS``, ``fault end NAME``) and, in a scenario
+    with faults, the robots ``stopped`` then (the header then lists the
+    ``faults``) -- and, whenever a robot's
     decision changes (FSA state, behaviour, role, rule, transition, or any
     condition's value), a ``decision`` record with all of them: the record
     in force at any time explains that robot's choice then. A final
@@ -176,7 +179,7 @@ def run_scenario(scenario: Scenario, *, out_dir: str | Path | None = None,
     with frozen_heap(), _open(out, "trace.jsonl") as sink:
         wall0 = time.perf_counter()
         trace = _Trace(sink)
-        trace.write(_header(scenario, world))
+        trace.write(_header(scenario, world, limit))
         loop = _Loop(team, world, trace)
         snap: dict[str, Any] | None = None
         every = max(1, round(1.0 / scenario.dt))
@@ -238,6 +241,9 @@ class _Loop:
         for row in record["robots"]:
             m = self.team.members[row[0]]
             row += [self.active.get(row[0], ""), len(m.modeler.view), len(m.ctx.focused_map)]
+        faults = self.world.faults
+        if faults is not None and faults.halted:  # only then: other steps are as they were
+            record["stopped"] = sorted(faults.halted)
         self.trace.write({"type": "step", **record, "events": self.world.take_events()})
 
     def _decision(self, t: float, rid: str, d: Decision) -> None:
@@ -283,7 +289,13 @@ def _plain(v: Any) -> Any:
     return str(v)
 
 
-def _header(sc: Scenario, world: SimWorld) -> dict[str, Any]:
+def _header(sc: Scenario, world: SimWorld, limit: float | None = None) -> dict[str, Any]:
+    """The trace's first record. ``time_limit`` is ``limit``, the limit the run
+    uses (``run_scenario``'s ``time_limit`` if given, else the scenario's, as
+    for ``limit=None``):
+    ``mapfocus run --time-limit 60`` and a sweep's run with ``time_limit=60``
+    (which overrides the scenario) write the same header, so a stored run's
+    trace SHA-256 can be checked again with ``mapfocus run``."""
     types = {e.id: e.type for e in sc.robots()}  # once: a thousand robots are read here
     robots = [{"id": r.robot_id, "type": types[r.robot_id],
                "radius": r.kind.radius, "range": r.kind.range.range,
@@ -297,7 +309,10 @@ def _header(sc: Scenario, world: SimWorld) -> dict[str, Any]:
             "item_radius": sc.items.radius, "items": len(world.item_states()),
             "support_radius": sc.task.support_radius,
             "robots": robots, "focus": dataclasses.asdict(sc.focus),
-            "time_limit": sc.time_limit}
+            "time_limit": float(sc.time_limit if limit is None else limit),
+            # only with faults: a fault-free trace's header is as it was
+            **({"faults": [{"name": f.name, "kind": f.kind} for f in sc.faults]}
+               if sc.faults else {})}
 
 
 def _result(sc: Scenario, world: SimWorld, loop: _Loop, sha: str, wall: float,

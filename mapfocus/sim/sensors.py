@@ -37,8 +37,8 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from collections.abc import Iterable
-from typing import TYPE_CHECKING
+from collections.abc import Callable, Iterable
+from typing import TYPE_CHECKING, TypeVar
 
 from mapfocus.lang.rules import package_messages
 from mapfocus.model.messages import Message, as_world_object
@@ -67,16 +67,35 @@ __all__ = ["ENDS", "INTENTIONS", "RadioSensor", "camera_frame", "camera_frame_fa
 
 def sensors_for(robot: SimRobot) -> tuple[SensorProcessor, ...]:
     """``robot``'s camera, range scanners and radio receiver, in that order
-    (no camera for a robot type declared ``camera: none``)."""
+    (no camera for a robot type declared ``camera: none``). In a scenario
+    with faults, a camera or a ring a ``blind`` fault covers gives no reading
+    (the world model keeps what it had)."""
     kind = robot.kind
-    ring = RangeScanners(robot.robot_id, lambda t: range_scan(robot), period=kind.range.period,
-                         radius=kind.radius)
+    scan: Callable[[float], Scan | None] = lambda t: range_scan(robot)  # noqa: E731
+    if robot.world.faults is not None:
+        scan = _unless_blind(robot, "range", scan)
+    ring = RangeScanners(robot.robot_id, scan, period=kind.range.period, radius=kind.radius)
     radio = RadioSensor(robot, robot.world.dt)
     if kind.camera is None:
         return (ring, radio)
     frame = camera_frame if robot.world.engine == "reference" else camera_frame_fast
-    camera = Camera(kind.camera, lambda t: frame(robot), view=_view(robot))
+    look: Callable[[float], Frame | None] = lambda t: frame(robot)  # noqa: E731
+    if robot.world.faults is not None:
+        look = _unless_blind(robot, "camera", look)
+    camera = Camera(kind.camera, look, view=_view(robot))
     return (camera, ring, radio)
+
+
+_R = TypeVar("_R")
+
+
+def _unless_blind(robot: SimRobot, sensor: str,
+                  read: Callable[[float], _R | None]) -> Callable[[float], _R | None]:
+    """``read``, or no reading while a ``blind`` fault covers ``sensor``."""
+    def guarded(t: float) -> _R | None:
+        return None if robot.blind_to(sensor) else read(t)
+
+    return guarded
 
 
 def _camera(robot: SimRobot) -> CameraSpec:

@@ -28,9 +28,17 @@ seeded placement (:func:`mapfocus.model.layout.plan`), so ``mapfocus
 validate`` can tell a team that does not fit without building a world.
 
 Determinism: one seeded generator per purpose (layout, radio, and per robot
-GPS and range noise, keyed by the robot's rank in id order); every loop runs
+GPS and range noise, keyed by the robot's rank in id order; the scenario's
+``faults:`` their own, :data:`~mapfocus.sim.faults.FAULT_STREAM`, so a
+faulted run draws nothing the fault-free run would); every loop runs
 in id order; the trace's digest is over exact float reprs
 (:mod:`mapfocus.sim.trace`).
+
+Faults (:mod:`mapfocus.sim.faults`): after every step the world starts and
+ends the faults due; a stopped robot gets zero velocity every step, its
+radio neither sends nor receives, its item drops where it is (unless
+``keep_grip``), and the team runs no decision or tick for it (``fault_hooks``);
+silenced radios, blind sensors and link faults act where those devices do.
 
 Two engines, the same world bit for bit (``engine=``, :data:`ENGINES`):
 ``"reference"`` is the plain per-body code (:class:`~mapfocus.sim.physics.Physics`,
@@ -75,6 +83,7 @@ from mapfocus.model.perception import teammate_attributes
 from mapfocus.model.robotstate import RobotState
 from mapfocus.model.space import Point
 from mapfocus.model.world import Delivery
+from mapfocus.sim.faults import FaultSchedule
 from mapfocus.sim.physics import FastPhysics, Physics
 from mapfocus.sim.radio import FastRadio, Radio
 from mapfocus.sim.sensors import sensors_for
@@ -127,6 +136,13 @@ class SimWorld:
         items, starts = layout.items, layout.starts
         self._holder: dict[str, str] = {}  # held item -> holder
         self.failed: set[str] = set()  # robots broken down (see fail())
+        #: The scenario's ``faults:`` as they play out (None: it declares none).
+        self.faults: FaultSchedule | None = None
+        if sc.faults:
+            self.faults = FaultSchedule(sc.faults, [e.id for e in entries], dt=sc.dt,
+                                        seed=sc.seed)
+            if self.faults.has_links:
+                self.radio.links = self.faults.link
         for item, p in items.items():
             self.physics.add_item(item, p, radius=sc.items.radius, mass=sc.items.mass)
         self._robots: dict[str, SimRobot] = {}
@@ -140,6 +156,8 @@ class SimWorld:
         self.teammates: dict[str, dict[str, object]] = {
             rid: teammate_attributes(r.kind.name, r.kind.capabilities)
             for rid, r in self._robots.items()}
+        if self.faults is not None:
+            self._apply_faults([])  # faults at 0 s
 
     # -- queries -------------------------------------------------------------------
     @property
@@ -223,6 +241,36 @@ class SimWorld:
         self.failed.add(robot_id)
         self._events.append(f"fail {robot_id}")
 
+    @property
+    def fault_hooks(self) -> FaultSchedule | None:
+        """What the team reads of the faults (:class:`~mapfocus.robot.team.FaultHooks`):
+        the robots stopped now, and where it reports what each robot runs."""
+        return self.faults
+
+    def _apply_faults(self, delivered: list[str]) -> None:
+        """Start and end the faults due now; a robot newly stopped drops its item."""
+        assert self.faults is not None
+        before = self.faults.halted
+        holding = {rid: r.held for rid, r in self._robots.items()}
+        self._events += self.faults.update(self._tick, holding, delivered)
+        for rid in sorted(self.faults.halted - before):
+            robot = self._robots[rid]
+            if robot.held is not None and not self.faults.keeps_grip(rid):
+                self._drop(robot)
+        self.radio.mute = self.faults.mute
+
+    def _drop(self, robot: SimRobot) -> None:
+        """The gripper of a stopped robot opens: its item drops where it is."""
+        item = robot.held
+        assert item is not None
+        r = self.scenario.items.radius
+        w, h = self.scenario.arena.width, self.scenario.arena.height
+        ix, iy = self.physics.item_position(item)
+        self.physics.drop(item, (min(max(ix, r), w - r), min(max(iy, r), h - r)))
+        self._events.append(f"release {robot.robot_id} {item} (stopped)")
+        robot.held = None
+        del self._holder[item]
+
     # -- stepping ------------------------------------------------------------------
     def step(self, t: float | None = None) -> None:
         """Advance one ``dt``: drives (refused for unsupported carriers),
@@ -231,6 +279,7 @@ class SimWorld:
         if t is not None and abs(t - self.now) > self.dt / 2:
             raise ValueError(f"the world is at {self.now} s, stepped at {t} s")
         self._tick += 1
+        delivered = len(self.delivered)
         for robot in self._robots.values():
             self._drive(robot)
         self.physics.step()
@@ -239,15 +288,22 @@ class SimWorld:
                 self.physics.place(robot.held, robot.front())
         positions = {rid: self.physics.robot_position(rid) for rid in self._robots}
         self._events += self.radio.transmit(self._tick, positions, on_send=self.ledger.sent)
+        deaf = self.faults.deaf if self.faults is not None else {}
         for receiver, msg in self.radio.due(self._tick):
             if receiver in self.failed:
                 self._events.append(f"lose {msg.key} -> {receiver} (failed)")
+                continue
+            if deaf and receiver in deaf:
+                self.radio.lost += 1
+                self._events.append(f"lose {msg.key} -> {receiver} ({deaf[receiver]})")
                 continue
             self._robots[receiver].inbox.append(msg)
             self.ledger.delivered(receiver, msg)
             self._events.append(f"deliver {msg.key} -> {receiver}")
         for robot in self._robots.values():
             robot.update_fix(self._tick)
+        if self.faults is not None:
+            self._apply_faults([d.robot for d in self.delivered[delivered:]])
 
     def take_events(self) -> list[str]:
         """The events since the last call, in the order they happened."""
@@ -255,7 +311,8 @@ class SimWorld:
         return events
 
     def _drive(self, robot: SimRobot) -> None:
-        vx, vy = (0.0, 0.0) if robot.robot_id in self.failed else robot.command
+        halted = self.faults is not None and robot.robot_id in self.faults.halted
+        vx, vy = (0.0, 0.0) if halted or robot.robot_id in self.failed else robot.command
         speed = math.hypot(vx, vy)
         if speed > robot.kind.max_speed:  # the speed limit keeps the direction
             vx, vy = vx * robot.kind.max_speed / speed, vy * robot.kind.max_speed / speed
@@ -366,9 +423,14 @@ class SimRobot:
         self.update_fix(0)
         self._sensors: tuple[SensorProcessor, ...] = sensors_for(self)
 
+    def blind_to(self, sensor: str) -> bool:
+        """Whether a ``blind`` fault in force covers this robot's ``sensor``."""
+        faults = self.world.faults
+        return faults is not None and sensor in faults.blind.get(self.robot_id, ())
+
     def update_fix(self, tick: int) -> None:
         """The GPS-like device: a new fix every ``gps.period`` (with its noise)."""
-        if tick % self._gps_ticks:
+        if tick % self._gps_ticks or self.blind_to("gps"):
             return
         x, y = self.world.true_position(self.robot_id)
         noise = self.kind.gps.noise
@@ -394,8 +456,9 @@ class SimRobot:
 
     def state(self) -> RobotState:
         """Pose from the GPS-like device, held item from the gripper sensor."""
+        held = None if self.held is not None and self.blind_to("gripper") else self.held
         return RobotState(self.robot_id, self.fix, heading=self.heading,
-                          time=self.world.now, held_item=self.held)
+                          time=self.world.now, held_item=held)
 
     def now(self) -> float:
         return self.world.now

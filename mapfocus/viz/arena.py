@@ -113,6 +113,7 @@ __all__ = [
     "TraceFrame",
     "TraceHeader",
     "animate",
+    "check_animation",
     "draw_arena",
     "draw_focus",
     "frame_at",
@@ -242,6 +243,8 @@ class TraceFrame:
     items: tuple[ItemState, ...]
     events: tuple[str, ...]
     delivered: int
+    #: The robots a ``stop`` fault holds in this step (a scenario with ``faults:``).
+    stopped: tuple[str, ...] = ()
 
 
 class Trace:
@@ -501,7 +504,9 @@ def _parse_header(path: Path, record: Mapping[str, Any]) -> TraceHeader:
             support_radius=_num(record.get("support_radius"), "support_radius"),
             robots=tuple(robots),
             focus_enabled=enabled,
-            focus_strength=_num(focus.get("strength", 1.0), "focus.strength"),
+            # null: the rule set's strength (a scenario that does not set one)
+            focus_strength=_num(1.0 if focus.get("strength") is None else focus["strength"],
+                                "focus.strength"),
             items=None if record.get("items") is None else _int(record["items"], "items"),
             raw=record,
         )
@@ -531,9 +536,11 @@ def _parse_step(path: Path, number: int, record: Mapping[str, Any]) -> TraceFram
                                    _num(it[2], f"{what} y"), _opt_str(it[3], f"{what} held_by")))
         events = tuple(_str(e, f"events[{i}]")
                        for i, e in enumerate(_list(record.get("events", []), "events")))
+        stopped = tuple(_str(r, f"stopped[{i}]")
+                        for i, r in enumerate(_list(record.get("stopped", []), "stopped")))
         return TraceFrame(tick=_int(record.get("tick"), "tick"), t=_num(record.get("t"), "t"),
                      robots=tuple(robots), items=tuple(items), events=events,
-                     delivered=_int(record.get("delivered", 0), "delivered"))
+                     delivered=_int(record.get("delivered", 0), "delivered"), stopped=stopped)
     except _BadFieldError as exc:
         raise TraceFormatError(path, number, f"step: {exc}") from None
 
@@ -567,6 +574,7 @@ _LINE_SPACING = 1.2  # matplotlib's: baseline to baseline, in heights of "lp" ab
 _WALL = "#444444"
 _HOME = "#b8e0b8"
 _ITEM = "#e69f00"
+_STOPPED = "#9a9a9a"  # a robot a stop fault holds
 _ME = "#d62728"
 _TYPE_COLOURS = ("#0072b2", "#009e73", "#cc79a7", "#56b4e9", "#d55e00", "#f0e442", "#999999")
 _OTHER_MARKERS = ("D", "P", "v", "*", "h", "<", ">", "p", "8")
@@ -700,6 +708,11 @@ class _Arena:
         self.labels: dict[str, tuple[Text, Line2D]] = {}  # id -> (label, leader line)
         self.links = self._keep(LineCollection([], colors="black", linewidths=1, zorder=2.5))
         self.headings = self._keep(LineCollection([], colors="black", linewidths=1.5, zorder=5))
+        # stopped robots (a stop fault): grey, with an x over them
+        self.faulted = bool(header.raw.get("faults"))
+        self.stopped = self._keep(Line2D([], [], linestyle="", marker="x", markersize=9,
+                                         markeredgewidth=2, color="black", zorder=5.5,
+                                         gid="stopped"))
         self.omitted = self._keep(Text(0.01, 0.01, "", transform=ax.transAxes, fontsize=7,
                                        color="#555555", gid="labels-omitted", zorder=7))
         # the title's two lines are two texts, laid out as one two-line text would be: the
@@ -753,6 +766,10 @@ class _Arena:
                                   markerfacecolor=colour, markeredgecolor="black",
                                   label=f"robot: {robot_type}"))
         handles.append(Line2D([], [], color="black", linewidth=1.5, label="heading"))
+        if self.header.raw.get("faults"):
+            handles.append(Line2D([], [], linestyle="", marker="X", markersize=9,
+                                  markerfacecolor=_STOPPED, markeredgecolor="black",
+                                  label="stopped robot (fault)"))
         return handles
 
     def _radius(self, robot_id: str) -> float:
@@ -794,17 +811,21 @@ class _Arena:
                 rim.set_visible(False)
         self.links.set_segments(links)
         headings = []
+        stopped = set(frame.stopped)
         for r in frame.robots:
             circle = self.robots.get(r.id)
+            spec = self.specs.get(r.id)
+            colour = self.colours.get(spec.type, "#999999") if spec else "#999999"
             if circle is None:
-                spec = self.specs.get(r.id)
-                colour = self.colours.get(spec.type, "#999999") if spec else "#999999"
                 circle = self._keep(Circle((0, 0), self._radius(r.id), facecolor=colour,
                                            edgecolor="black", linewidth=0.8, zorder=4,
                                            gid=f"robot:{r.id}"))
                 self.robots[r.id] = circle
             circle.set_center((r.x, r.y))
             circle.set_visible(True)
+            if self.faulted:
+                circle.set_facecolor(_STOPPED if r.id in stopped else colour)
+                circle.set_gid(f"robot:{r.id}" + (":stopped" if r.id in stopped else ""))
             tip = 1.8 * self._radius(r.id)
             headings.append([(r.x, r.y),
                              (r.x + tip * math.cos(r.heading), r.y + tip * math.sin(r.heading))])
@@ -812,6 +833,8 @@ class _Arena:
             if robot_id not in where:
                 circle.set_visible(False)
         self.headings.set_segments(headings)
+        marked = [r for r in frame.robots if r.id in stopped]
+        self.stopped.set_data([r.x for r in marked], [r.y for r in marked])
         self._labels(frame)
         total = header.items if header.items is not None else frame.delivered + len(frame.items)
         self.title.set_text(f"{header.scenario} · seed {header.seed} · {len(frame.robots)} "
@@ -1207,6 +1230,20 @@ class _CanvasFFMpegWriter(FFMpegWriter):
 
 def _ffmpeg_available() -> bool:
     return bool(FFMpegWriter.isAvailable())
+
+
+def check_animation(path: PathLike) -> None:
+    """Raise :class:`PictureError` now if an animation cannot be written to
+    ``path`` (a suffix other than ``.gif``/``.mp4``, an MP4 without ffmpeg):
+    ``mapfocus run --animate`` asks before the run, not after it.
+
+    >>> check_animation("out/arena.gif")
+    >>> check_animation("out/arena.avi")
+    Traceback (most recent call last):
+    ...
+    mapfocus.viz.arena.PictureError: out/arena.avi: an animation is a .gif or an .mp4, not '.avi'
+    """
+    _animation_kind(Path(path))
 
 
 def _animation_kind(path: Path) -> Literal["gif", "mp4"]:

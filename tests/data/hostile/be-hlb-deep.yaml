@@ -1,0 +1,41 @@
+version: 1
+kind: behaviours
+hlb:
+  Deep:
+    tree:
+      - sequence:
+        - sequence:
+          - sequence:
+            - sequence:
+              - sequence:
+                - sequence:
+                  - sequence:
+                    - sequence:
+                      - sequence:
+                        - sequence:
+                          - sequence:
+                            - sequence:
+                              - sequence:
+                                - sequence:
+                                  - sequence:
+                                    - sequence:
+                                      - sequence:
+                                        - sequence:
+                                          - sequence:
+                                            - sequence:
+                                              - sequence:
+                                                - sequence:
+                                                  - sequence:
+                                                    - sequence:
+                                                      - sequence:
+                                                        - sequence:
+                                                          - sequence:
+                                                            - sequence:
+                                                              - sequence:
+                                                                - sequence:
+                                                                  - Wander
+llb:
+  Wander:
+    doc: move at random
+    action: wander
+    with: {speed: 0.3, turn_every: 6.0}

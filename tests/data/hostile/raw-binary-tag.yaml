@@ -1,0 +1,3 @@
+version: 1
+kind: rules
+doc: !!binary aGVsbG8=

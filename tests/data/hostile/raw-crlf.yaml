@@ -1,0 +1,3 @@
+version: 1
+kind: rules
+focus: {enabled: true}

@@ -1,0 +1,3 @@
+version: 1
+kind: rules
+1e3: thousand

@@ -1,0 +1,5 @@
+version: 1
+kind: rules
+---
+version: 1
+kind: rules

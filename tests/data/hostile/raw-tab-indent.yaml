@@ -1,0 +1,4 @@
+version: 1
+kind: rules
+focus:
+	enabled: true

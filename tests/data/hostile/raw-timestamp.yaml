@@ -1,0 +1,2 @@
+version: 2024-01-31
+kind: rules

@@ -1,0 +1,3 @@
+version: 1
+kind: rules
+doc: "never ends

@@ -1,0 +1,3 @@
+version: 1
+kind: rules
+föcus: {enabled: true}

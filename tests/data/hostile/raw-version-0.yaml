@@ -1,0 +1,2 @@
+version: 0
+kind: rules

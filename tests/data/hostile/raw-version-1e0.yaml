@@ -1,0 +1,2 @@
+version: 1e0
+kind: rules

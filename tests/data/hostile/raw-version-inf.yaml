@@ -1,0 +1,2 @@
+version: .inf
+kind: rules

@@ -1,0 +1,2 @@
+version: ~
+kind: rules

@@ -1,0 +1,16 @@
+version: 1
+kind: rules
+imports: [_min-behaviours.yaml]
+focus:
+  metrics:
+    item: {radius: {distance: 2.0, dims: 2}}
+conditions:
+  idle: "me.holding == none"
+selector:
+  initial: nowhere
+  states:
+    searching:
+      rules:
+        - {when: idle, run: Wander}
+        - {run: Wander}
+      final: true

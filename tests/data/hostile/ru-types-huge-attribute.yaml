@@ -1,0 +1,18 @@
+version: 1
+kind: rules
+imports: [_min-behaviours.yaml]
+focus:
+  metrics:
+    item: {radius: {distance: 2.0, dims: 2}}
+types:
+  item: {attributes: {w: {kind: float, default: 1e400}}}
+conditions:
+  idle: "me.holding == none"
+selector:
+  initial: searching
+  states:
+    searching:
+      rules:
+        - {when: idle, run: Wander}
+        - {run: Wander}
+      final: true
