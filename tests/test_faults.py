@@ -337,3 +337,23 @@ def test_a_header_without_a_focus_strength_still_draws(tmp_path: Path) -> None:
                              focus=dataclasses.replace(SCENARIO.focus, strength=None))
     run_scenario(sc, out_dir=tmp_path, time_limit=0.5)
     assert read_trace(tmp_path / "trace.jsonl").header.focus_strength == 1.0
+
+
+def test_all_strikes_every_robot_whatever_the_team_size() -> None:
+    """``all: true`` strikes the whole team a sweep gives; with ``robots`` or
+    ``any`` it is an error, and ``all: false`` strikes nobody (an error)."""
+    from mapfocus.diagnostics import Diagnostics
+    from mapfocus.lang.faultspec import check_faults_text
+    from mapfocus.sim.faults import FaultSchedule
+
+    roster = {f"r{k}": "bot" for k in range(6)}
+    faults = check_faults_text("b: {kind: blind, sensor: camera, all: true, from: 1, for: 1}",
+                               Diagnostics(), roster=roster)
+    assert faults is not None and faults[0].every
+    schedule = FaultSchedule(faults, list(roster), dt=0.05, seed=1)
+    assert schedule.faults[0].robots == tuple(sorted(roster))
+    for text, message in (("b: {kind: stop, all: true, any: 2, at: 1}", "not any and all"),
+                          ("b: {kind: stop, all: false, at: 1}", "strikes nobody")):
+        sink = Diagnostics()
+        assert check_faults_text(text, sink, roster=roster) is None
+        assert any(message in d.message for d in sink.items), [d.format() for d in sink.items]

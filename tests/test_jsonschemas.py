@@ -14,7 +14,7 @@ from mapfocus.lang.jsonschemas import SCHEMAS
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = sorted([*ROOT.glob("rules/*.yaml"), *ROOT.glob("behaviours/*.yaml"),
-                  *ROOT.glob("scenarios/*.yaml"), *ROOT.glob("mapfocus/data/*.yaml"),
+                  *ROOT.glob("scenarios/**/*.yaml"), *ROOT.glob("mapfocus/data/*.yaml"),
                   *ROOT.glob("tests/data/scenarios/valid-*.yaml")])
 
 

@@ -255,7 +255,7 @@ def test_cli_shipped_scenarios_are_valid(
     capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.chdir(REPO)
-    shipped = len(list((REPO / "scenarios").glob("*.yaml")))
+    shipped = len(list((REPO / "scenarios").rglob("*.yaml")))
     assert main(["validate", "scenarios/"]) == 0
     assert capsys.readouterr().out == f"{shipped} file{'s' if shipped > 1 else ''} valid\n"
 

@@ -43,8 +43,9 @@ a *when* and a *whom*:
     N-th one (default the first). The fault starts ``delay`` s after it.
 *whom* (``stop``, ``silence``, ``blind``)
     ``robots: [r1, r3]``, or ``any: 2`` (drawn from the faults' own random
-    stream, seeded from the scenario seed), or, with ``after:`` and neither,
-    the robot of the trigger's event.
+    stream, seeded from the scenario seed), or ``all: true`` (every robot,
+    whatever the team size a sweep gives), or, with ``after:`` and none of
+    them, the robot of the trigger's event.
 
 Names make ``--set faults.NAME.PARAM=VALUE`` natural (``mapfocus experiment``'s
 ``--set`` / ``--vary``): every key above is a parameter
@@ -145,6 +146,7 @@ class FaultSpec:
     trigger: Trigger | None = None
     robots: tuple[str, ...] | None = None
     any: int | None = None
+    every: bool = False
     keep_grip: bool = False
     radio: str = "both"
     sensor: str | None = None
@@ -218,6 +220,7 @@ FAULT_SCHEMA = Map({
     "after": Field(_TRIGGER, doc="a trigger: the fault starts after an event"),
     "robots": Field(_IDS, doc="the robots it strikes (stop, silence, blind)"),
     "any": Field(Int(min=1), doc="that many robots, drawn from the faults' seed"),
+    "all": Field(Bool(), doc="every robot of the team, whatever its size"),
     "keep_grip": Field(Bool(), doc="stop: the gripper keeps its item (default false)"),
     "radio": Field(Str(enum=("send", "receive", "both")), doc="silence: which half"),
     "sensor": Field(Str(enum=FAULT_SENSORS), doc="blind: the sensor"),
@@ -239,7 +242,7 @@ FAULT_PARAMETERS: dict[str, Any] = {
     **{k: float for k in ("at", "from", "to", "for", "loss", "delay", "duplicate", "reorder",
                           "window", "after.delay")},
     **{k: int for k in ("any", "after.count")},
-    **{k: bool for k in ("keep_grip", "halves")},
+    **{k: bool for k in ("keep_grip", "halves", "all")},
     **{k: str for k in ("kind", "radio", "sensor", "after.event", "after.role",
                         "after.behaviour", "after.robot")},
     **{k: list[str] for k in ("robots", "senders", "receivers")},
@@ -299,7 +302,7 @@ class _Fault:
                 self.error((key,), "fault-key", f"'{key}' does not apply to a {kind} "
                            f"fault (it is for {owner} faults)",
                            hint=f"keys of a {kind} fault: " + ", ".join(_KIND_KEYS[kind]))
-            if key in ("robots", "any") and self.kind not in _WHOM_KINDS:
+            if key in ("robots", "any", "all") and self.kind not in _WHOM_KINDS:
                 hint = ("name the senders and receivers" if self.kind == "link"
                         else "name the groups, or say halves: true")
                 self.error((key,), "fault-key", f"'{key}' does not apply to a {self.kind} "
@@ -356,12 +359,17 @@ class _Fault:
         if self.kind not in _WHOM_KINDS:
             return
         robots, count = self.v.get("robots"), self.v.get("any")
-        if "robots" in self.v and "any" in self.v:
-            self.error(("any",), "fault-whom", "give 'robots' or 'any', not both")
-        elif "robots" not in self.v and "any" not in self.v and "after" not in self.v:
+        given = [k for k in ("robots", "any", "all") if k in self.v]
+        if len(given) > 1:
+            self.error((given[1],), "fault-whom",
+                       f"give one of 'robots', 'any' and 'all', not {' and '.join(given)}")
+        elif not given and "after" not in self.v:
             self.error((), "fault-whom", f"fault '{self.name}' says not whom it strikes",
-                       hint="give 'robots: [ID, ...]' or 'any: N' (with 'after:' the "
-                            "trigger's robot is the default)")
+                       hint="give 'robots: [ID, ...]', 'any: N' or 'all: true' (with "
+                            "'after:' the trigger's robot is the default)")
+        elif self.v.get("all") is False:
+            self.error(("all",), "fault-whom", "'all: false' strikes nobody",
+                       hint="leave 'all' out and give 'robots' or 'any'")
         self.ids("robots", robots)
         if isinstance(count, int) and count > len(self.roster):
             self.error(("any",), "fault-whom", f"any: {count} robots, but the team has "
@@ -442,7 +450,8 @@ def _build(name: str, v: dict[str, Any]) -> FaultSpec:
     return FaultSpec(
         name, v["kind"], start=None if start is None else float(start),
         duration=None if duration is None else float(duration), trigger=trigger,
-        robots=_ids(v.get("robots")), any=v.get("any"), keep_grip=v.get("keep_grip", False),
+        robots=_ids(v.get("robots")), any=v.get("any"), every=bool(v.get("all", False)),
+        keep_grip=v.get("keep_grip", False),
         radio=v.get("radio", "both"), sensor=v.get("sensor"),
         senders=_ids(v.get("senders")), receivers=_ids(v.get("receivers")),
         loss=float(v.get("loss", 0.0)), delay=float(v.get("delay", 0.0)),

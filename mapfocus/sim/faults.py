@@ -73,7 +73,7 @@ class FaultSchedule:
         self.rng = np.random.default_rng([seed, FAULT_STREAM])
         self.faults: list[_Fault] = []
         for spec in sorted(faults, key=lambda f: f.name):
-            robots = spec.robots or ()
+            robots = tuple(self.ids) if spec.every else (spec.robots or ())
             if spec.any is not None:  # drawn now, in name order: the same whatever happens
                 picked = self.rng.choice(len(self.ids), size=spec.any, replace=False)
                 robots = tuple(sorted(self.ids[int(k)] for k in picked))
