@@ -31,13 +31,16 @@ from __future__ import annotations
 
 import functools
 import os
+import signal
 import subprocess
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from types import FrameType
 
-__all__ = ["UPDATE_GOLDEN", "golden_file", "parse_golden", "run_cli"]
+__all__ = ["UPDATE_GOLDEN", "HangError", "alarm", "golden_file", "parse_golden", "run_cli"]
 
 #: Set this environment variable to ``1`` to rewrite golden files from the code.
 UPDATE_GOLDEN = "MAPFOCUS_UPDATE_GOLDEN"
@@ -124,3 +127,23 @@ def run_cli(*args: str, cwd: Path, timeout: float = 60) -> subprocess.CompletedP
     status, stdout and stderr as the user sees them (never raises on failure)."""
     return subprocess.run([sys.executable, "-m", "mapfocus.cli", *args], cwd=cwd,
                           capture_output=True, text=True, timeout=timeout, check=False)
+
+
+class HangError(Exception):
+    """The alarm went off: what ran under :func:`alarm` did not finish in time."""
+
+
+@contextmanager
+def alarm(seconds: int) -> Iterator[None]:
+    """Raise :class:`HangError` in the block if it runs longer than ``seconds``
+    (SIGALRM: the main thread only, as pytest runs tests)."""
+    def ring(signum: int, frame: FrameType | None) -> None:
+        raise HangError(f"no answer in {seconds} s")
+
+    previous = signal.signal(signal.SIGALRM, ring)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)

@@ -20,14 +20,10 @@ exit 0.
 from __future__ import annotations
 
 import json
-import signal
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
-from types import FrameType
 
 import pytest
-from helpers import golden_file
+from helpers import alarm, golden_file
 
 from mapfocus.cli import main
 
@@ -43,22 +39,6 @@ STORED = sorted(p.name for p in FOLDER.glob("*.yaml"))
 CASES = STORED + sorted(GENERATED)
 
 
-class HangError(Exception):
-    """The alarm went off: the command did not finish in time."""
-
-
-@contextmanager
-def alarm(seconds: int) -> Iterator[None]:
-    def ring(signum: int, frame: FrameType | None) -> None:
-        raise HangError(f"no answer in {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, ring)
-    signal.alarm(seconds)
-    try:
-        yield
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, previous)
 
 
 @pytest.fixture(scope="module")

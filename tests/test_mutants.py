@@ -17,14 +17,11 @@ every time and the test takes seconds.
 from __future__ import annotations
 
 import re
-import signal
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from types import FrameType
 
 import pytest
+from helpers import alarm
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
@@ -85,22 +82,6 @@ MUTATIONS = st.builds(
     st.integers(0, 400), st.sampled_from(VALUES + JUNK))
 
 
-class HangError(Exception):
-    """The alarm went off."""
-
-
-@contextmanager
-def alarm(seconds: int) -> Iterator[None]:
-    def ring(signum: int, frame: FrameType | None) -> None:
-        raise HangError(f"no answer in {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, ring)
-    signal.alarm(seconds)
-    try:
-        yield
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, previous)
 
 
 @pytest.fixture(scope="module")
