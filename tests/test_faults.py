@@ -357,3 +357,14 @@ def test_all_strikes_every_robot_whatever_the_team_size() -> None:
         sink = Diagnostics()
         assert check_faults_text(text, sink, roster=roster) is None
         assert any(message in d.message for d in sink.items), [d.format() for d in sink.items]
+
+
+def test_idle_at_end_tells_a_stall_from_a_team_still_acting() -> None:
+    """``idle_at_end_s`` (the run summary): near 0 when robots act to the end;
+    the time since the stop when every robot is stopped (nobody acts)."""
+    base = SCENARIO.with_overrides(robots=2)
+    acting = run_scenario(base, time_limit=20.0).summary()
+    assert acting["timed_out"] and acting["idle_at_end_s"] < 1.0
+    stalled = run_scenario(_faulted("all_down: {kind: stop, all: true, at: 5}", base),
+                           time_limit=20.0).summary()
+    assert stalled["idle_at_end_s"] == pytest.approx(15.0, abs=0.11)

@@ -58,11 +58,15 @@ from mapfocus.robot.team import Team, TeamOptions, check_engine
 from mapfocus.sim.trace import TraceDigest, trace_line
 from mapfocus.sim.world import SimWorld
 
-__all__ = ["SNAPSHOT_AT", "RunResult", "focus_snapshot", "format_summary", "frozen_heap",
-           "load_team_rules", "run_scenario"]
+__all__ = ["ACTING_DISTANCE", "SNAPSHOT_AT", "RunResult", "focus_snapshot", "format_summary",
+           "frozen_heap", "load_team_rules", "run_scenario"]
 
 #: Seconds of simulated time at which the focus snapshot (Fig. 5) is taken by default.
 SNAPSHOT_AT = 60.0
+#: A robot that moves this far (m) from where it last acted is acting again
+#: (``idle_at_end_s``): less than a step at full speed (0.5 m/s x 0.05 s), well
+#: above what a robot pushed against another creeps in a contact.
+ACTING_DISTANCE = 0.01
 
 
 @dataclass
@@ -84,6 +88,10 @@ class RunResult:
     steps: int
     time_limit_s: float = 0.0
     decision_work: int = 0  # work units of every decision computed, all robots
+    #: Simulated seconds at the end in which no robot that was not stopped
+    #: moved :data:`ACTING_DISTANCE` or sent a message: a run that times out
+    #: with this near 0 had robots still acting; a large one is a stall.
+    idle_at_end_s: float = 0.0
     files: list[str] = field(default_factory=list)
 
     def summary(self) -> dict[str, Any]:
@@ -100,7 +108,7 @@ class RunResult:
             "trace_sha256": self.trace_sha256, "steps": self.steps,
             "time_limit_s": self.time_limit_s, "compute_rate": sc.compute.rate,
             "ablation": sc.ablation.label, "focus_exempt": list(sc.ablation.focus_exempt),
-            "decision_work": self.decision_work,
+            "decision_work": self.decision_work, "idle_at_end_s": self.idle_at_end_s,
         }
 
 
@@ -231,6 +239,11 @@ class _Loop:
         self.active: dict[str, str] = {}
         self.switches = 0
         self.work = 0
+        #: The last time a robot not stopped moved ACTING_DISTANCE from where
+        #: it was then (``anchors``) or a message went on the air.
+        self.last_acting = world.now
+        self.anchors: dict[str, tuple[float, float]] = {}
+        self.sent = 0
 
     def step(self) -> None:
         t = self.world.now
@@ -242,9 +255,28 @@ class _Loop:
             m = self.team.members[row[0]]
             row += [self.active.get(row[0], ""), len(m.modeler.view), len(m.ctx.focused_map)]
         faults = self.world.faults
-        if faults is not None and faults.halted:  # only then: other steps are as they were
-            record["stopped"] = sorted(faults.halted)
+        halted = faults.halted if faults is not None else frozenset()
+        if halted:  # only then: other steps are as they were
+            record["stopped"] = sorted(halted)
+        self._watch(record["robots"], halted)
         self.trace.write({"type": "step", **record, "events": self.world.take_events()})
+
+    def _watch(self, rows: list[list[Any]], halted: frozenset[str]) -> None:
+        """Note the time if a robot acted this step (for ``idle_at_end_s``)."""
+        sent, anchors = self.world.radio.sent, self.anchors
+        acting = sent != self.sent
+        if not acting:
+            for row in rows:
+                rid = row[0]
+                if rid in halted:
+                    continue
+                a = anchors.get(rid)
+                if a is None or math.hypot(row[1] - a[0], row[2] - a[1]) >= ACTING_DISTANCE:
+                    acting = True
+                    break
+        if acting:
+            self.sent, self.last_acting = sent, self.world.now
+            self.anchors = {row[0]: (row[1], row[2]) for row in rows}
 
     def _decision(self, t: float, rid: str, d: Decision) -> None:
         self.work += d.work
@@ -325,7 +357,7 @@ def _result(sc: Scenario, world: SimWorld, loop: _Loop, sha: str, wall: float,
         sim_time_s=round(world.now, 9), wall_s=round(wall, 3), timed_out=not done,
         messages=world.radio.sent, behaviour_switches=loop.switches,
         violations=world.violations, trace_sha256=sha, steps=world.tick, time_limit_s=limit,
-        decision_work=loop.work)
+        decision_work=loop.work, idle_at_end_s=round(world.now - loop.last_acting, 9))
 
 
 def _open(out: Path | None, name: str) -> Any:
