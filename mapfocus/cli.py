@@ -668,6 +668,27 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_robustness(args: argparse.Namespace) -> int:
+    from mapfocus.experiments.robustness import robustness_table
+
+    # Read-only; a --code-hash prefix matching no run is a StoreError (exit 1).
+    rows = _store_rows(args.db, "robustness", None, args.code_hash)
+    if not rows:
+        return EXIT_USAGE if rows is None else EXIT_INVALID
+    # No baseline, several code hashes, ...: RobustnessError, exit 1.
+    text = robustness_table(rows, baseline=args.baseline, code_hash=args.code_hash,
+                            stall_s=args.stall)
+    if args.output:
+        from mapfocus.outputs import make_parent
+
+        with open(make_parent(args.output), "w", encoding="utf-8") as f:
+            f.write(text)
+        print(f"wrote {args.output}")
+    else:
+        print(text, end="")
+    return EXIT_OK
+
+
 def _cmd_store_check(args: argparse.Namespace) -> int:
     from pathlib import Path
 
@@ -1007,6 +1028,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--code-hash", default=None, metavar="PREFIX",
                    help="only the runs of this code hash")
     p.set_defaults(func=_cmd_report)
+
+    p = sub.add_parser("robustness", help="a Markdown table: each fault scenario against the "
+                                          "fault-free runs (completion, stalls, paired times)")
+    p.add_argument("db", metavar="DB", help="a results store written by mapfocus experiment")
+    p.add_argument("--baseline", default="foraging", metavar="NAME",
+                   help="the fault-free scenario's name (default: foraging)")
+    p.add_argument("-o", "--output", default=None, metavar="FILE.md",
+                   type=file_arg("robustness.md"), help="write the table here instead of "
+                   "printing it")
+    p.add_argument("--stall", type=_duration, default=60.0, metavar="S",
+                   help="a timed-out run idle for more than S simulated seconds at its end "
+                        "counts as a stall (default: 60)")
+    p.add_argument("--code-hash", default=None, metavar="PREFIX",
+                   help="only the runs of this code hash (needed when the store holds several)")
+    p.set_defaults(func=_cmd_robustness)
 
     p = sub.add_parser("store", help="check a results DB, or salvage a damaged one")
     ssub = p.add_subparsers(dest="store", required=True, metavar="ACTION")

@@ -409,6 +409,18 @@ OURS = [
     _c("report-o-empty", "report {DB} -o ''", "--output", "empty path"),
     _c("report-o-trailing-slash", "report {DB} -o {T}/reports/", "--output", "name a file"),
     _c("report-o-unicode-dir", "report {DB} -o {UNI}", "--output", "is a folder"),
+    # robustness
+    _c("robustness-no-db", "robustness", "required"),
+    _c("robustness-missing", "robustness {T}/missing.sqlite", "no results store"),
+    _c("robustness-empty-file", "robustness {EMPTY}", "empty"),
+    _c("robustness-foreign-db", "robustness {FOREIGN}", "foreign.sqlite"),
+    _c("robustness-no-baseline", "robustness {DB} --baseline nope",
+       "no runs of the baseline scenario 'nope'"),
+    _c("robustness-code-hash-none", "robustness {DB} --code-hash deadbeef", "deadbeef"),
+    _c("robustness-stall-nan", "robustness {DB} --stall nan", "--stall", "finite"),
+    _c("robustness-stall-zero", "robustness {DB} --stall 0", "--stall", "> 0"),
+    _c("robustness-o-dir", "robustness {DB} -o {DIR}", "--output", "is a folder"),
+    _c("robustness-o-readonly", "robustness {DB} -o {RO}/r.md", "--output", "not writable"),
     # store
     _c("store-no-action", "store", "required", "ACTION"),
     _c("store-unknown-action", "store repair {DB}", "invalid choice"),

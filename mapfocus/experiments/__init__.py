@@ -10,6 +10,8 @@ What is here
     * :mod:`mapfocus.experiments.report` -- the Markdown report and the
       paper's claims tested; :mod:`mapfocus.experiments.figures` -- the
       numbers behind each figure, handed to :mod:`mapfocus.viz.figures` to draw.
+    * :mod:`mapfocus.experiments.robustness` -- the fault scenarios against
+      the fault-free runs: completion, stalls, paired completion times.
     * :mod:`mapfocus.experiments.reproduce` -- sweep, figures and report in one call.
 
 What it may import
