@@ -468,6 +468,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if blocked:  # before the run, not after its minutes
         print(f"mapfocus run: error: argument --out: {blocked}", file=sys.stderr)
         return EXIT_USAGE
+    needed = scenario.task.supporters + 1
+    if args.robots is not None and args.robots < needed and scenario.items.count > 0:
+        # validate warns of it in the file (team-too-small); --robots says it here
+        print(f"mapfocus run: warning: a team of {args.robots} robot"
+              f"{'s' if args.robots != 1 else ''} can never carry an item: the carry rule "
+              f"needs {needed} (the holder and task.supporters = {scenario.task.supporters})",
+              file=sys.stderr)
     limit = scenario.time_limit if args.time_limit is None else args.time_limit
     if limit < scenario.dt:  # not one step: nothing would be simulated
         print(f"mapfocus run: error: argument --time-limit: {limit:g} s is shorter than one "

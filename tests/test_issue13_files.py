@@ -265,3 +265,32 @@ def test_an_impossible_crowd_is_refused_without_drawing_every_body() -> None:
     problem = layout.check(crowd)
     assert problem is not None and problem.reason == "cannot place 20000 robots in the arena"
     assert time.perf_counter() - started < 1.0  # 10,000 draws per robot took minutes
+
+
+def test_run_with_too_few_robots_for_the_carry_rule_warns(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """``validate`` warns of a team too small to carry (team-too-small);
+    ``run --robots 1`` makes such a team on the command line and says so too,
+    then runs (a warning, not an error)."""
+    from mapfocus.cli import main
+
+    shipped = str(ROOT / "scenarios" / "foraging.yaml")
+    assert main(["run", shipped, "--robots", "1", "--time-limit", "1",
+                 "--quiet", "--json"]) == 0
+    err = capsys.readouterr().err
+    assert "warning: a team of 1 robot can never carry an item" in err
+    assert main(["run", shipped, "--robots", "2", "--time-limit", "1",
+                 "--quiet", "--json"]) == 0
+    assert "can never carry" not in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("noise", [1e308, math.inf, math.nan, -1.0])
+def test_a_sensor_spec_built_in_python_refuses_an_unusable_noise(noise: float) -> None:
+    """The file's schema bounds noise at NOISE_MAX; a spec built in Python is
+    refused the same way at once, not as an overflow in the simulator."""
+    from mapfocus.lang.scenario import NOISE_MAX, GpsSpec, RangeSpec
+
+    for spec in (GpsSpec, RangeSpec):
+        with pytest.raises(ValueError, match="sensor noise must be in"):
+            spec(noise=noise)
+        assert spec(noise=NOISE_MAX).noise == NOISE_MAX

@@ -67,6 +67,7 @@ from mapfocus.model.perception import DEFAULT_FOV_DEGREES, CameraSpec
 __all__ = [
     "CAPABILITIES",
     "CORNERS",
+    "NOISE_MAX",
     "SCENARIO_SCHEMA",
     "SCENARIO_VERSIONS",
     "AblationSpec",
@@ -131,6 +132,9 @@ class GpsSpec:
     period: float = 0.1
     noise: float = 0.0
 
+    def __post_init__(self) -> None:
+        _check_noise(self.noise)
+
 
 @dataclass(frozen=True)
 class GripperSpec:
@@ -149,6 +153,20 @@ class RangeSpec:
     range: float = 1.0
     period: float = 0.05
     noise: float = 0.0
+
+    def __post_init__(self) -> None:
+        _check_noise(self.noise)
+
+
+#: The largest sensor noise (sd, m) a scenario may declare (see ``_NOISE``).
+NOISE_MAX = 1000.0
+
+
+def _check_noise(noise: float) -> None:
+    """A spec built in Python (not from a file, which the schema checks) with
+    a noise the simulator cannot use: refused here, not as an overflow later."""
+    if not 0.0 <= noise <= NOISE_MAX:  # NaN fails too
+        raise ValueError(f"sensor noise must be in [0, {NOISE_MAX:g}] m, not {noise!r}")
 
 
 @dataclass(frozen=True)
@@ -518,7 +536,7 @@ _POINT = List(_number(), min_len=2, max_len=2)
 _POSITIVE, _NON_NEGATIVE = _number(gt=0), _number(ge=0)
 # A sensor's noise (sd, m): 1 km is already no measurement at all, and far
 # larger ones (1e300) overflow the simulator's arithmetic into inf and NaN.
-_NOISE = _number(ge=0, le=1000)
+_NOISE = _number(ge=0, le=NOISE_MAX)
 # Periods and delays (s) at most 1e6 (11.6 days, longer than any run): the
 # runtimes count time in integer nanoseconds, and 1e300 s overflows them.
 _PERIOD, _DELAY = _number(gt=0, le=1e6), _number(ge=0, le=1e6)
