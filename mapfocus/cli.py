@@ -766,22 +766,9 @@ def _unit_float_list(text: str) -> list[float]:
 
 
 def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    value = _int_arg(text)
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1: {value}")
-    return value
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not value > 0 or value == float("inf"):  # also refuses nan, and 1e999
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0: {value}")
     return value
 
 
@@ -1014,7 +1001,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="team sizes instead of the preset's: a range 2-10 and/or a list 2,4,6")
     p.add_argument("--seeds", type=_seed_list, default=None, metavar="SEEDS",
                    help="seeds instead of the preset's: N (1..N), a range A-B or a list 3,5")
-    p.add_argument("--time-limit", type=_positive_float, default=None, metavar="T",
+    p.add_argument("--time-limit", type=_duration, default=None, metavar="T",
                    help="simulated seconds per run instead of the preset's")
     p.add_argument("--workers", type=_workers, default=None, metavar="N",
                    help="runs at once (default: one per core)")

@@ -93,6 +93,7 @@ class FaultSchedule:
         self._running: dict[str, tuple[str | None, str | None]] = {}
         #: Whether any fault acts on links (the radio asks :meth:`link` then).
         self.has_links = any(f.kind in ("link", "partition") for f in faults)
+        #: Whether any fault waits for a trigger (the world then reports who holds what).
         self.has_triggers = any(f.trigger is not None for f in faults)
 
     # -- what the team tells ---------------------------------------------------------

@@ -251,7 +251,9 @@ class SimWorld:
         """Start and end the faults due now; a robot newly stopped drops its item."""
         assert self.faults is not None
         before = self.faults.halted
-        holding = {rid: r.held for rid, r in self._robots.items()}
+        # Only a trigger reads who holds what: no per-step dict of every robot otherwise.
+        holding = ({rid: r.held for rid, r in self._robots.items()}
+                   if self.faults.has_triggers else {})
         self._events += self.faults.update(self._tick, holding, delivered)
         for rid in sorted(self.faults.halted - before):
             robot = self._robots[rid]
