@@ -368,3 +368,43 @@ def test_idle_at_end_tells_a_stall_from_a_team_still_acting() -> None:
     stalled = run_scenario(_faulted("all_down: {kind: stop, all: true, at: 5}", base),
                            time_limit=20.0).summary()
     assert stalled["idle_at_end_s"] == pytest.approx(15.0, abs=0.11)
+
+
+# The supporter's (or leader's) patience in the shipped foraging behaviours
+# (behaviours/foraging.yaml): ``mate_lost`` seconds of silence from the
+# partner end the cooperation; partners send a heartbeat every ``heartbeat``
+# seconds, so the silence began up to that long before the fault.
+MATE_LOST, HEARTBEAT = 5.0, 1.25
+
+
+@pytest.mark.parametrize("name", ["leader-stopped", "supporter-stopped"])
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_the_partner_of_a_stopped_robot_gives_it_up_within_its_timeout(
+        tmp_path: Path, name: str, seed: int) -> None:
+    """Issue 13 point 2: the partner of a robot stopped mid-carry gives it up
+    once it has been silent ``mate_lost`` seconds (counted from its last
+    heartbeat, so up to a heartbeat before the fault; a tick or two late at
+    most), and goes on: a supporter returns to searching, a leader still
+    holding its item calls for help again. The run summary records the
+    release (``partner_release``), which ``mapfocus robustness`` counts."""
+    sc = dataclasses.replace(load_scenario(ROOT / "scenarios" / "faults" / f"{name}.yaml"),
+                             seed=seed)
+    result = run_scenario(sc, out_dir=tmp_path, time_limit=60.0)
+    trace = [json.loads(line) for line in (tmp_path / "trace.jsonl").read_text().splitlines()]
+    records = result.summary()["partner_release"]
+    assert records, "the fault found nobody's partner to stop"
+    for rec in records:
+        assert MATE_LOST - HEARTBEAT <= rec["after_s"] <= MATE_LOST + 0.25, rec
+        back, who = rec["at_s"] + rec["after_s"], rec["partner"]
+        if name == "leader-stopped":
+            decided = [r["state"] for r in trace if r["type"] == "decision"
+                       and r["robot"] == who and abs(r["t"] - back) <= 0.15]
+            assert "searching" in decided, (rec, decided)
+        else:
+            calls = [r["t"] for r in trace if r["type"] == "step" and back <= r["t"] <= back + 2
+                     for e in r["events"] if e.startswith(f"send {who}#") and "help_call" in e]
+            assert calls, rec
+
+
+def test_a_fault_free_run_records_no_partner_release(tmp_path: Path) -> None:
+    assert run_scenario(SCENARIO, time_limit=20.0).summary()["partner_release"] == []

@@ -22,7 +22,8 @@ LIMIT = 100.0
 
 def put(st: ResultStore, scenario: str, robots: int, seed: int, done: float | None, *,
         violations: int = 0, idle: float | None = 0.0, code: str = "k1",
-        strength: float = 1.0, extra: dict[str, Any] | None = None) -> None:
+        strength: float = 1.0, extra: dict[str, Any] | None = None,
+        release: list[dict[str, Any]] | None = None) -> None:
     """Store one synthetic run through the store's own API (as experiment does)."""
     params = {"robots": robots, "seed": seed, "focus": "on", "strength": strength,
               "extra": extra or {}}
@@ -33,6 +34,8 @@ def put(st: ResultStore, scenario: str, robots: int, seed: int, done: float | No
         "violations": violations, "delivered": 10 if done is not None else 3, "pucks": 10}
     if idle is not None:
         summary["idle_at_end_s"] = idle
+    if release is not None:
+        summary["partner_release"] = release
     key = RunKey("c-" + scenario, code, params_key(params))
     assert st.put(key, summary, provenance(started=1e9, finished=1e9 + 1, task_wall_s=1.0))
 
@@ -101,12 +104,47 @@ def test_markdown_cells(db: Path) -> None:
     assert rows[0][-1] == "completes >= 95%" and "setting" not in rows[0]
     cells = {(r[0], r[1]): r[2:] for r in rows[2:]}
     assert cells[("foraging (baseline)", "4")] == ["4", "3", "75.0%", "0", "0", "55.0", "—",
-                                                   "—", "no"]
+                                                   "—", "not recorded", "no"]
     assert cells[("faults-a", "4")] == ["4", "2", "50.0%", "3", "1", "70.0", "at least 40.0",
-                                        "3", "no"]
-    assert cells[("faults-b", "4")][-3:] == ["at most -10.0", "1", "yes"]
+                                        "3", "not recorded", "no"]
+    assert cells[("faults-b", "4")][-4:] == ["at most -10.0", "1", "not recorded", "yes"]
     assert cells[("faults-c", "4")] == ["1", "0", "0.0%", "0", "0 (+1 unknown)", "> 100",
-                                        "bounds unknown: 0.0", "1", "no"]
+                                        "bounds unknown: 0.0", "1", "not recorded", "no"]
+
+
+def test_partners_released(tmp_path: Path) -> None:
+    """Partners of stopped robots: released over recorded, the longest wait;
+    blank where no robot had a stopped partner; old runs said as such."""
+    def rec(after: float | None) -> dict[str, Any]:
+        return {"stopped": "r0", "partner": "r1", "at_s": 10.0, "after_s": after}
+
+    with ResultStore(tmp_path / "r.sqlite") as st:
+        put(st, "foraging", 4, 1, 50.0, release=[])
+        put(st, "foraging", 4, 2, 50.0, release=[])
+        put(st, "faults-s", 4, 1, 60.0, release=[rec(5.1)])
+        put(st, "faults-s", 4, 2, None, release=[rec(5.25), rec(None)])
+        put(st, "faults-old", 4, 1, 60.0)  # stored before partner_release existed
+        put(st, "faults-mixed", 4, 1, 60.0, release=[rec(4.0)])
+        put(st, "faults-mixed", 4, 2, 60.0)
+        rows = st.rows()
+    got = {ln.scenario: ln for ln in robustness_rows(rows)}
+    s = got["faults-s"]
+    assert (s.partners, s.released, s.release_max_s, s.release_unrecorded) == (3, 2, 5.25,
+                                                                                False)
+    text = robustness_table(rows)
+    cells = {r[0]: r[-2] for r in ([c.strip() for c in line.strip("|").split("|")]
+                                   for line in text.splitlines()[2:])}
+    assert cells == {"foraging (baseline)": "—", "faults-s": "2/3, max 5.2 s",
+                     "faults-old": "not recorded",
+                     "faults-mixed": "1/1, max 4.0 s (+ runs not recorded)"}
+
+
+def test_partner_release_mistyped(tmp_path: Path) -> None:
+    with ResultStore(tmp_path / "r.sqlite") as st:
+        put(st, "foraging", 4, 1, 50.0, release=[{"after_s": "soon"}])
+        rows = st.rows()
+    with pytest.raises(RobustnessError, match="partner_release"):
+        robustness_rows(rows)
 
 
 def test_stall_threshold(db: Path) -> None:

@@ -19,7 +19,12 @@ For each row:
   of the same seed, team size and setting (a censored run counts as its time
   limit), with the kind of bound that censoring makes it (:class:`Bound`) and
   how many seeds were paired (blank for the baseline itself);
-* the criterion of the leader-stopped fault: completion rate >= 95%.
+* the criterion of the leader-stopped fault: completion rate >= 95%;
+* partners released: of the robots that had a robot as partner when a fault
+  stopped it (the run summary's ``partner_release``), how many gave it up
+  before the run ended, and the longest time they took: the supporter's
+  return to searching within its timeout (blank with no such partner;
+  "not recorded" for runs stored before the field existed).
 
 A *setting* is what else a run was keyed by: focus, focus strength, ablation
 label, compute rate and the other overrides (``extra``). Runs of different
@@ -42,10 +47,11 @@ those runs are different experiments).
 ...         run("loss", 1, 60.0), run("loss", 2, None, idle=80.0)]
 >>> print(robustness_table(rows))  # doctest: +NORMALIZE_WHITESPACE
 | scenario | robots | runs | completed | completion rate | refused violations | stalls |
-  median completion (s) | paired Δ median (s) | seeds paired | completes >= 95% |
-|---|---|---|---|---|---|---|---|---|---|---|
-| foraging (baseline) | 4 | 2 | 2 | 100.0% | 0 | 0 | 45.0 | — | — | yes |
-| loss | 4 | 2 | 1 | 50.0% | 0 | 1 | 60.0 | at least 35.0 | 2 | no |
+  median completion (s) | paired Δ median (s) | seeds paired | partners released |
+  completes >= 95% |
+|---|---|---|---|---|---|---|---|---|---|---|---|
+| foraging (baseline) | 4 | 2 | 2 | 100.0% | 0 | 0 | 45.0 | — | — | not recorded | yes |
+| loss | 4 | 2 | 1 | 50.0% | 0 | 1 | 60.0 | at least 35.0 | 2 | not recorded | no |
 <BLANKLINE>
 """
 
@@ -126,6 +132,12 @@ class RobustnessRow:
     paired_median_s: float | None
     paired_bound: Bound
     seeds_paired: int
+    #: Partners of stopped robots, those that gave them up, the longest wait
+    #: (s), and whether any run of the line predates ``partner_release``.
+    partners: int = 0
+    released: int = 0
+    release_max_s: float | None = None
+    release_unrecorded: bool = False
 
     @property
     def rate(self) -> float:
@@ -191,6 +203,11 @@ def _mistyped(row: Row) -> str | None:
     for name in ("completion_s", "idle_at_end_s", "violations"):
         if row.get(name) is not None and not number(row[name]):
             return f"{name} {row[name]!r}, not a number"
+    release = row.get("partner_release")
+    if release is not None and not (isinstance(release, list) and all(
+            isinstance(r, Mapping) and (r.get("after_s") is None or number(r["after_s"]))
+            for r in release)):
+        return f"partner_release {release!r}, not a list of release records"
     return None
 
 
@@ -255,19 +272,30 @@ def _stalls(cell: Sequence[Row], stall_s: float) -> tuple[int, int]:
     return stalls, unknown
 
 
+def _releases(cell: Sequence[Row]) -> tuple[int, int, float | None, bool]:
+    """Partners of stopped robots, those released, the longest wait, and
+    whether a run lacks the record (see the module's docstring)."""
+    records = [rec for r in cell for rec in (r.get("partner_release") or ())]
+    waits = [float(rec["after_s"]) for rec in records if rec.get("after_s") is not None]
+    unrecorded = any(r.get("partner_release") is None for r in cell)
+    return len(records), len(waits), max(waits, default=None), unrecorded
+
+
 def _line(cell: Sequence[Row], base: Sequence[Row], *, is_base: bool, label: str,
           stall_s: float) -> RobustnessRow:
     first = cell[0]
     t, e = times(cell, "completion_s")
     median, bound, paired = _paired(cell, base)
     stalls, unknown = _stalls(cell, stall_s)
+    partners, released, longest, unrecorded = _releases(cell)
     return RobustnessRow(
         scenario=str(first["scenario"]), robots=int(first["robots"]), setting=label,
         baseline=is_base, runs=len(cell), completed=int(e.sum()),
         violations=sum(int(r.get("violations") or 0) for r in cell), stalls=stalls,
         stalls_unknown=unknown, median_s=stats.km_median(t, e),
         limit_s=min(float(r["time_limit_s"]) for r in cell), paired_median_s=median,
-        paired_bound=bound, seeds_paired=paired)
+        paired_bound=bound, seeds_paired=paired, partners=partners, released=released,
+        release_max_s=longest, release_unrecorded=unrecorded)
 
 
 def robustness_rows(rows: Iterable[Row], *, baseline: str = DEFAULT_BASELINE,
@@ -316,7 +344,16 @@ def _cells(line: RobustnessRow, with_setting: bool) -> list[str]:
     seeds = "—" if line.baseline else str(line.seeds_paired)
     return [name, *([line.setting] if with_setting else []), str(line.robots), str(line.runs),
             str(line.completed), f"{100.0 * line.rate:.1f}%", str(line.violations), stalls,
-            median, paired, seeds, "yes" if line.meets_criterion else "no"]
+            median, paired, seeds, _released_cell(line), "yes" if line.meets_criterion else "no"]
+
+
+def _released_cell(line: RobustnessRow) -> str:
+    """``released/partners, max X s``; blank without partners."""
+    if line.partners == 0:
+        return "not recorded" if line.release_unrecorded else "—"
+    longest = "" if line.release_max_s is None else f", max {_seconds(line.release_max_s)} s"
+    return f"{line.released}/{line.partners}{longest}" + (
+        " (+ runs not recorded)" if line.release_unrecorded else "")
 
 
 def robustness_table(rows: Iterable[Row], *, baseline: str = DEFAULT_BASELINE,
@@ -328,7 +365,7 @@ def robustness_table(rows: Iterable[Row], *, baseline: str = DEFAULT_BASELINE,
     header = ["scenario", *(["setting"] if with_setting else []), "robots", "runs",
               "completed", "completion rate", "refused violations", "stalls",
               "median completion (s)", "paired Δ median (s)", "seeds paired",
-              "completes >= 95%"]
+              "partners released", "completes >= 95%"]
     body = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     body += ["| " + " | ".join(_cells(ln, with_setting)) + " |" for ln in lines]
     return "\n".join(body) + "\n"

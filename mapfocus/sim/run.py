@@ -92,6 +92,11 @@ class RunResult:
     #: moved :data:`ACTING_DISTANCE` or sent a message: a run that times out
     #: with this near 0 had robots still acting; a large one is a stall.
     idle_at_end_s: float = 0.0
+    #: For each robot a fault stopped while another robot had it as partner:
+    #: ``{"stopped", "partner", "at_s", "after_s"}``, ``after_s`` the simulated
+    #: seconds until the partner gave it up (its cooperative behaviour's
+    #: timeout, issue 13's recovery), None if it still had not at the end.
+    partner_release: list[dict[str, Any]] = field(default_factory=list)
     files: list[str] = field(default_factory=list)
 
     def summary(self) -> dict[str, Any]:
@@ -109,6 +114,7 @@ class RunResult:
             "time_limit_s": self.time_limit_s, "compute_rate": sc.compute.rate,
             "ablation": sc.ablation.label, "focus_exempt": list(sc.ablation.focus_exempt),
             "decision_work": self.decision_work, "idle_at_end_s": self.idle_at_end_s,
+            "partner_release": [dict(r) for r in self.partner_release],
         }
 
 
@@ -244,6 +250,11 @@ class _Loop:
         self.last_acting = world.now
         self.anchors: dict[str, tuple[float, float]] = {}
         self.sent = 0
+        #: Robots stopped so far, and (stopped, partner) -> the release record
+        #: of partners that have not given the stopped robot up yet.
+        self.halted: frozenset[str] = frozenset()
+        self.waiting: dict[tuple[str, str], dict[str, Any]] = {}
+        self.released: list[dict[str, Any]] = []
 
     def step(self) -> None:
         t = self.world.now
@@ -259,6 +270,8 @@ class _Loop:
         if halted:  # only then: other steps are as they were
             record["stopped"] = sorted(halted)
         self._watch(record["robots"], halted)
+        if self.waiting or halted != self.halted:
+            self._partners(halted)
         self.trace.write({"type": "step", **record, "events": self.world.take_events()})
 
     def _watch(self, rows: list[list[Any]], halted: frozenset[str]) -> None:
@@ -277,6 +290,22 @@ class _Loop:
         if acting:
             self.sent, self.last_acting = sent, self.world.now
             self.anchors = {row[0]: (row[1], row[2]) for row in rows}
+
+    def _partners(self, halted: frozenset[str]) -> None:
+        """Note who had a newly stopped robot as partner, and when each gave it up."""
+        members, now = self.team.members, self.world.now
+        for rid in sorted(halted - self.halted):
+            for mid, m in members.items():
+                if mid not in halted and m.ctx.partner == rid:
+                    record = {"stopped": rid, "partner": mid, "at_s": round(now, 9),
+                              "after_s": None}
+                    self.waiting[(rid, mid)] = record
+                    self.released.append(record)
+        self.halted = halted
+        for (rid, mid), record in list(self.waiting.items()):
+            if members[mid].ctx.partner != rid:
+                record["after_s"] = round(now - record["at_s"], 9)
+                del self.waiting[(rid, mid)]
 
     def _decision(self, t: float, rid: str, d: Decision) -> None:
         self.work += d.work
@@ -357,7 +386,8 @@ def _result(sc: Scenario, world: SimWorld, loop: _Loop, sha: str, wall: float,
         sim_time_s=round(world.now, 9), wall_s=round(wall, 3), timed_out=not done,
         messages=world.radio.sent, behaviour_switches=loop.switches,
         violations=world.violations, trace_sha256=sha, steps=world.tick, time_limit_s=limit,
-        decision_work=loop.work, idle_at_end_s=round(world.now - loop.last_acting, 9))
+        decision_work=loop.work, idle_at_end_s=round(world.now - loop.last_acting, 9),
+        partner_release=loop.released)
 
 
 def _open(out: Path | None, name: str) -> Any:
