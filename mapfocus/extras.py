@@ -11,6 +11,7 @@ extra          packages                                   needed by
 ``sim``        pymunk, tqdm                               ``mapfocus run``
 ``viz``        matplotlib                                 pictures, figures
 ``experiments`` dask[distributed], pyarrow, scipy, tqdm   sweeps, reports
+``monitor``    pyzmq                                      ``run --monitor``
 ``dev``        all of them, and the test tools
 =============  =========================================  =================
 
@@ -43,6 +44,7 @@ EXTRA_OF = {
     "distributed": "experiments",
     "pyarrow": "experiments",
     "scipy": "experiments",
+    "zmq": "monitor",
 }
 """The extra that brings each optional top-level package."""
 
