@@ -389,7 +389,9 @@ def test_the_partner_of_a_stopped_robot_gives_it_up_within_its_timeout(
     release (``partner_release``), which ``mapfocus robustness`` counts."""
     sc = dataclasses.replace(load_scenario(ROOT / "scenarios" / "faults" / f"{name}.yaml"),
                              seed=seed)
-    result = run_scenario(sc, out_dir=tmp_path, time_limit=60.0)
+    # These seeds' faults start at 7-15 s and the partner lets go 4-5 s later:
+    # 25 s hold the release and what follows it.
+    result = run_scenario(sc, out_dir=tmp_path, time_limit=25.0)
     trace = [json.loads(line) for line in (tmp_path / "trace.jsonl").read_text().splitlines()]
     records = result.summary()["partner_release"]
     assert records, "the fault found nobody's partner to stop"
