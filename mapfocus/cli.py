@@ -387,6 +387,108 @@ def _cmd_graph(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_export_xml(args: argparse.Namespace) -> int:
+    """``mapfocus export-xml``: BehaviorTree.CPP format-4 XML of a robot's tree
+    (a rule file with a selector, or a scenario's robot) or of a behaviour
+    file's HLB and CB roles."""
+    from mapfocus.bt import btcpp
+    from mapfocus.lang.rules import load_rules
+
+    rules_file, robot = _xml_source(args)
+    rules = load_rules(rules_file)
+    if args.behaviour is None and (robot is not None or rules.selector is not None):
+        from mapfocus.robot.compiler import robot_spec
+
+        if rules.selector is None:
+            _graph_error(rules_file, "no-selector", f"--robot {robot}: {rules_file} has no "
+                         "selector, so no robot tree", "export its behaviours: drop --robot")
+        label = robot or "robot"
+        trees = [(label, robot_spec(rules, label))]
+    else:
+        trees = btcpp.behaviour_trees(rules.behaviours, args.behaviour, path=rules_file)
+    text = btcpp.export_xml(trees) + "\n"
+    if args.output is None:
+        sys.stdout.write(text)
+        return EXIT_OK
+    from mapfocus.outputs import make_parent
+
+    with open(make_parent(args.output), "w", encoding="utf-8") as f:
+        f.write(text)
+    print(f"wrote {args.output} ({len(trees)} tree{'s' if len(trees) != 1 else ''}, "
+          f"main {trees[0][0]!r})")
+    return EXIT_OK
+
+
+def _xml_source(args: argparse.Namespace) -> tuple[str, str | None]:
+    """The rule or behaviour file ``export-xml`` reads and the robot named (a
+    scenario stands for the rule file of ``--robot``, a robot type or id)."""
+    from mapfocus.diagnostics import Diagnostics, did_you_mean
+    from mapfocus.lang.yamlsource import MapNode, load_yaml
+
+    if args.robot is not None and args.behaviour is not None:
+        _graph_error(args.file, "export-choice", "give --robot or --behaviour, not both", None)
+    root = load_yaml(args.file, diagnostics=Diagnostics(), keep_whole=True)
+    kind_node = root.get("kind") if isinstance(root, MapNode) else None
+    if getattr(kind_node, "value", None) != "scenario":
+        return args.file, args.robot
+    from mapfocus.lang.scenario import load_scenario
+
+    scenario = load_scenario(args.file)
+    types = sorted(scenario.robot_types)
+    robots = {r.id: r.type for r in scenario.robots()}
+    if args.robot is None:
+        _graph_error(args.file, "export-scenario", "a scenario places robots running rule "
+                     "files: name one with --robot",
+                     f"robot types: {', '.join(types)}; robot ids: {', '.join(sorted(robots))}",
+                     getattr(kind_node, "mark", None))
+    robot_type = robots.get(args.robot, args.robot)
+    if robot_type not in scenario.robot_types:
+        _graph_error(args.file, "unknown-robot", f"--robot {args.robot}: the scenario has no "
+                     f"robot type or robot id '{args.robot}'",
+                     did_you_mean(args.robot, [*types, *robots]) or
+                     f"robot types: {', '.join(types)}; robot ids: {', '.join(sorted(robots))}",
+                     None)
+    if args.behaviour is not None:
+        return scenario.rules_for(robot_type), None
+    return scenario.rules_for(robot_type), args.robot
+
+
+#: The largest XML file ``import-xml`` reads.
+_MAX_XML_BYTES = 4 << 20
+
+
+def _cmd_import_xml(args: argparse.Namespace) -> int:
+    """``mapfocus import-xml``: a BehaviorTree.CPP format-4 tree as a behaviour file."""
+    from mapfocus.bt import btcpp
+    from mapfocus.diagnostics import Mark
+
+    try:
+        with open(args.file, "rb") as f:
+            data = f.read(_MAX_XML_BYTES + 1)
+    except OSError as exc:
+        print(f"mapfocus import-xml: error: cannot read {args.file}: {exc.strerror or exc}",
+              file=sys.stderr)
+        return EXIT_INVALID
+    if len(data) > _MAX_XML_BYTES:
+        _graph_error(args.file, "btcpp-too-big", f"larger than {_MAX_XML_BYTES >> 20} MiB",
+                     None, Mark(args.file))
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[:exc.start].count(b"\n") + 1
+        _graph_error(args.file, "btcpp-xml", "not UTF-8 text", None, Mark(args.file, line))
+    out = btcpp.import_xml(text, args.file, imports=args.imports)
+    if args.output is None:
+        sys.stdout.write(out)
+        return EXIT_OK
+    from mapfocus.outputs import make_parent
+
+    with open(make_parent(args.output), "w", encoding="utf-8") as f:
+        f.write(out)
+    print(f"wrote {args.output} (check it with: mapfocus validate {args.output})")
+    return EXIT_OK
+
+
 def _protocol_graph(args: argparse.Namespace, rules: Any) -> Any:
     """The automaton of ``--protocol NAME[:ROLE]`` (the first role by default)."""
     from mapfocus.diagnostics import did_you_mean
@@ -480,10 +582,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print(f"mapfocus run: error: argument --time-limit: {limit:g} s is shorter than one "
               f"time step of the scenario (dt = {scenario.dt:g} s)", file=sys.stderr)
         return EXIT_USAGE
+    observers = _run_observers(args, scenario)
+    if isinstance(observers, str):
+        print(f"mapfocus run: error: {observers}", file=sys.stderr)
+        return EXIT_USAGE
     try:
         with _Progress(limit, quiet=args.quiet) as progress:
             result = run_scenario(scenario, out_dir=args.out, time_limit=args.time_limit,
-                                  progress=progress, engine=args.engine)
+                                  progress=progress, engine=args.engine, observers=observers)
     except LayoutError as exc:
         if args.robots is None and args.items is None:
             raise  # the file's own counts do not fit: invalid input, as main() says
@@ -492,6 +598,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print(f"mapfocus run: error: {exc} (ask for fewer with --robots / --items)",
               file=sys.stderr)
         return EXIT_USAGE
+    result.files += [f for o in observers for f in getattr(o, "files", [])]
     failed = _write_run_pictures(args.out, args.animate, result) if args.out else None
     if args.json:
         print(json.dumps(result.summary(), sort_keys=True))
@@ -501,6 +608,77 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print(f"mapfocus run: error: {failed}", file=sys.stderr)
         return EXIT_INVALID
     return EXIT_OK
+
+
+def _run_observers(args: argparse.Namespace, scenario: Any) -> list[Any] | str:
+    """The watchers of a run (``--monitor``, ``--btlog``, ``--pace``:
+    :mod:`mapfocus.sim.monitor`), or why the flags do not go together."""
+    if args.btlog and not args.out:
+        return "--btlog needs --out DIR"
+    if args.bind is not None and args.monitor is None:
+        return "--bind needs --monitor"
+    if args.bind is not None and not args.bind.strip():
+        return "argument --bind: an address is needed (127.0.0.1, * or a host's address)"
+    if args.btlog and os.path.lexists(os.path.join(args.out, "btlog")) and \
+            not os.path.isdir(os.path.join(args.out, "btlog")):
+        return (f"argument --out: '{os.path.join(args.out, 'btlog')}' is a file: the run "
+                f"writes its .btlog files in that folder")
+    if args.monitor is None and not args.btlog and args.pace is None:
+        return []
+    from mapfocus.sim.monitor import BtlogRecorder, GrootMonitor, Pacer
+
+    observers: list[Any] = []
+    if args.monitor is not None:
+        robots = len(list(scenario.robots()))
+        if args.monitor + 2 * robots - 1 > 65535:
+            return (f"argument --monitor: {robots} robots need ports {args.monitor} to "
+                    f"{args.monitor + 2 * robots - 1}, past 65535: choose a base port of at "
+                    f"most {65536 - 2 * robots}")
+        observers.append(GrootMonitor(args.monitor, host=args.bind or "127.0.0.1",
+                                      notice=_run_notice))
+    if args.btlog:
+        observers.append(BtlogRecorder(args.out))
+    pace = args.pace if args.pace is not None else 1.0 if args.monitor is not None else None
+    if pace is not None:
+        observers.append(Pacer(pace))
+    return observers
+
+
+def _cmd_monitor(args: argparse.Namespace) -> int:
+    """``mapfocus monitor``: the terminal team view (:mod:`mapfocus.bt.teamview`)."""
+    import time
+
+    from mapfocus.bt.groot2 import MonitorError
+    from mapfocus.bt.teamview import connect_team, team_snapshot, watch
+
+    clients = connect_team(args.host, args.base, args.robots, timeout=args.timeout)
+    robots = watch(clients)
+    clear = "\x1b[H\x1b[2J" if sys.stdout.isatty() else ""
+    try:
+        while True:
+            try:
+                text = team_snapshot(robots)
+            except MonitorError:
+                if args.once:
+                    raise
+                print("mapfocus monitor: the run stopped answering (it has ended)",
+                      file=sys.stderr)
+                return EXIT_OK
+            head = (f"mapfocus monitor: {len(robots)} robot{'s' if len(robots) != 1 else ''}"
+                    f" on {args.host}, ports {args.base} to {args.base + 2 * len(robots) - 1}")
+            print(f"{clear}{head}\n\n{text}", flush=True)
+            if args.once:
+                return EXIT_OK
+            time.sleep(args.interval)
+            if not clear:
+                print()
+    finally:
+        for c in clients:
+            c.close()
+
+
+def _run_notice(text: str) -> None:
+    print(f"mapfocus run: {text}", file=sys.stderr)
 
 
 def _run_outputs_blocked(out: str | None, animate: str | None) -> str | None:
@@ -909,7 +1087,31 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--engine", choices=("fast", "reference"), default="fast",
                    help="the simulation engine: fast (default) or reference, the slow "
                         "per-robot path the fast one is tested against (the same trace)")
+    p.add_argument("--monitor", type=_port, nargs="?", const=1667, default=None,
+                   metavar="BASE", help="serve every robot's tree to Groot2 while the run "
+                   "steps: robot k on ports BASE+2k and BASE+2k+1 (default BASE: 1667)")
+    p.add_argument("--bind", metavar="ADDR", default=None,
+                   help="the address the monitor listens on (default: 127.0.0.1, this "
+                        "machine only; * for every interface)")
+    p.add_argument("--pace", type=_finite_positive, default=None, metavar="X",
+                   help="X simulated seconds per wall second (default: 1 with --monitor, "
+                        "else as fast as possible)")
+    p.add_argument("--btlog", action="store_true",
+                   help="also write a Groot2 .btlog per robot to DIR/btlog/ (needs --out)")
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("monitor", help="watch a running 'run --monitor' team in the terminal")
+    p.add_argument("base", type=_port, nargs="?", default=1667, metavar="BASE",
+                   help="the base port the run serves on (default: 1667)")
+    p.add_argument("--robots", type=_team_size, default=None, metavar="N",
+                   help="how many robots (default: as many as answer, from BASE on)")
+    p.add_argument("--host", default="127.0.0.1", help="where the run is (default: 127.0.0.1)")
+    p.add_argument("--once", action="store_true", help="print one snapshot and exit")
+    p.add_argument("--interval", type=_finite_positive, default=0.5, metavar="S",
+                   help="seconds between two refreshes (default: 0.5)")
+    p.add_argument("--timeout", type=_finite_positive, default=2.0, metavar="S",
+                   help="seconds to wait for a robot's answer (default: 2)")
+    p.set_defaults(func=_cmd_monitor)
 
     p = sub.add_parser("metrics", help="list the registered locality metrics")
     p.add_argument("--json", action="store_true")
@@ -939,6 +1141,30 @@ def build_parser() -> argparse.ArgumentParser:
                         "first role by default")
     p.add_argument("--title", default=None)
     p.set_defaults(func=_cmd_graph)
+
+    p = sub.add_parser("export-xml", help="a robot's tree, or a behaviour file's HLB and CB "
+                                          "roles, as BehaviorTree.CPP format-4 XML (Groot2)")
+    p.add_argument("file", metavar="FILE", help="a rule file (with a selector: a robot's "
+                   "whole tree), a behaviour file, or a scenario (with --robot)")
+    which = p.add_mutually_exclusive_group()
+    which.add_argument("--robot", metavar="ID", default=None,
+                       help="the robot whose compiled tree to export: for a scenario one of "
+                            "its robot types or ids (checked); for a rule file the tree's label")
+    which.add_argument("--behaviour", metavar="NAME", default=None,
+                       help="export only this HLB, CB (its roles) or LLB")
+    p.add_argument("-o", "--output", default=None, type=file_arg("tree.xml"),
+                   help="OUT.xml (default: standard output)")
+    p.set_defaults(func=_cmd_export_xml)
+
+    p = sub.add_parser("import-xml", help="a BehaviorTree.CPP format-4 tree as a mapfocus "
+                                          "behaviour file (YAML)")
+    p.add_argument("file", metavar="FILE.xml")
+    p.add_argument("-o", "--output", default=None, type=file_arg("behaviours.yaml"),
+                   help="OUT.yaml (default: standard output)")
+    p.add_argument("--imports", metavar="FILE", nargs="+", default=[],
+                   help="files for the behaviour file's imports: (those declaring the "
+                        "protocols and messages its actions name), as paths from OUT.yaml")
+    p.set_defaults(func=_cmd_import_xml)
 
     p = sub.add_parser("primitives",
                        help="the reference: every action, condition function, locality "
@@ -1050,6 +1276,23 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("new", metavar="NEW", help="the new store to write (must not exist)")
     s.set_defaults(func=_cmd_store_salvage)
     return parser
+
+
+def _port(text: str) -> int:
+    """A base port: an integer in [1, 65534] (a Groot2 server takes it and the next).
+
+    >>> _port("1667")
+    1667
+    >>> _port("65535")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: a base port is in [1, 65534] (it and the next are used), not 65535
+    """
+    value = _int_arg(text)
+    if not 1 <= value <= 65534:
+        raise argparse.ArgumentTypeError(
+            f"a base port is in [1, 65534] (it and the next are used), not {value}")
+    return value
 
 
 def _unit_float(text: str) -> float:

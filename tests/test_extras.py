@@ -53,6 +53,7 @@ def test_validate_and_graphs_as_data_need_no_extra(tmp_path: Path) -> None:
 @pytest.mark.parametrize(("args", "extra", "package"), [
     (("run", "scenarios/foraging.yaml"), "sim", "pymunk"),
     (("graph", "behaviours/foraging.yaml", "-o", "{tmp}/g.svg"), "viz", "matplotlib"),
+    (("monitor", "--once"), "monitor", "zmq"),
 ])
 def test_a_command_without_its_extra_says_so_in_one_line(
         tmp_path: Path, args: tuple[str, ...], extra: str, package: str) -> None:
@@ -69,9 +70,10 @@ def test_the_core_dependencies_are_the_four_and_each_extra_brings_its_packages()
     assert names == ["networkx", "numpy", "py-trees", "pyyaml"]
     extras = project["optional-dependencies"]
     for package, extra in EXTRA_OF.items():
-        wanted = {"PIL": "matplotlib", "distributed": "dask"}.get(package, package)
+        wanted = {"PIL": "matplotlib", "distributed": "dask",
+                  "zmq": "pyzmq"}.get(package, package)
         assert any(d.startswith(wanted) for d in extras[extra]), (package, extra)
-    assert "mapfocus[sim,viz,experiments]" in extras["dev"]
+    assert "mapfocus[sim,viz,experiments,monitor]" in extras["dev"]
 
 
 def test_require_and_missing_extra() -> None:

@@ -237,6 +237,32 @@ OURS = [
        "arena.png", "is a folder"),
     _c("run-unknown-flag", "run {S} --team 3", "unrecognized arguments"),
     _c("run-two-scenarios", "run {S} {S}", "unrecognized arguments"),
+    # run: the Groot2 monitor, .btlog, pacing (issue 14)
+    _c("run-monitor-port-0", "run {S} --monitor 0 " + TINY, "--monitor", "[1, 65534]"),
+    _c("run-monitor-port-huge", "run {S} --monitor 70000 " + TINY, "--monitor", "[1, 65534]"),
+    _c("run-monitor-port-word", "run {S} --monitor groot " + TINY, "--monitor",
+       "not an integer"),
+    _c("run-monitor-team-past-65535", "run {S} --monitor 65533 " + TINY, "--monitor",
+       "past 65535"),
+    _c("run-monitor-bad-address", "run {S} --monitor 1667 --bind 300.1.1.1 " + TINY,
+       "cannot listen on 300.1.1.1"),
+    _c("run-monitor-empty-address", "run {S} --monitor --bind '' " + TINY, "--bind",
+       "an address is needed"),
+    _c("run-bind-without-monitor", "run {S} --bind 0.0.0.0 " + TINY, "--bind needs --monitor"),
+    _c("run-pace-0", "run {S} --pace 0 " + TINY, "--pace", "finite number > 0"),
+    _c("run-pace-negative", "run {S} --pace -2 " + TINY, "--pace", "finite number > 0"),
+    _c("run-pace-nan", "run {S} --pace nan " + TINY, "--pace", "finite number > 0"),
+    _c("run-pace-inf", "run {S} --pace inf " + TINY, "--pace", "finite number > 0"),
+    _c("run-btlog-without-out", "run {S} --btlog " + TINY, "--btlog needs --out"),
+    _c("run-btlog-folder-is-a-file", "run {S} --btlog --out {BTLOGFILE} " + TINY, "--out",
+       "btlog", "is a file"),
+    _c("monitor-port-0", "monitor 0 --once", "[1, 65534]"),
+    _c("monitor-port-word", "monitor groot --once", "not an integer"),
+    _c("monitor-robots-0", "monitor --robots 0 --once", "--robots", "[1, 100000]"),
+    _c("monitor-interval-0", "monitor --interval 0 --once", "--interval", "finite number > 0"),
+    _c("monitor-timeout-nan", "monitor --timeout nan --once", "--timeout", "finite number > 0"),
+    _c("monitor-nobody-there", "monitor 9 --once --timeout 0.2", "no Groot2 server answers",
+       "tcp://127.0.0.1:9"),
     # metrics, schema
     _c("metrics-extra-arg", "metrics extra", "unrecognized arguments"),
     _c("metrics-unknown-flag", "metrics --yaml", "unrecognized arguments"),
@@ -274,6 +300,21 @@ OURS = [
     _c("graph-o-trailing-slash", "graph {R} -o {DIR}/", "--output", "is a folder"),
     _c("graph-o-unicode-parent-file", "graph {R} -o {UNI}/fichier.txt/g.svg", "--output",
        "cannot be made"),
+    # export-xml, import-xml (issue 14)
+    _c("export-xml-missing", "export-xml {T}/missing.yaml", "missing.yaml"),
+    _c("export-xml-binary", "export-xml {BIN}", "yaml-not-text"),
+    _c("export-xml-scenario-no-robot", "export-xml {S}", "export-scenario", "--robot"),
+    _c("export-xml-unknown-robot", "export-xml {S} --robot r99", "unknown-robot", "r99"),
+    _c("export-xml-unknown-behaviour", "export-xml {B} --behaviour GET-ITM", "GET-ITEM"),
+    _c("export-xml-both", "export-xml {B} --robot r1 --behaviour GET-ITEM", "not allowed"),
+    _c("export-xml-o-dir", "export-xml {R} -o {DIR}", "--output", "is a folder, not a file"),
+    _c("export-xml-focus-only", "export-xml {RF}", "nothing-to-export"),
+    _c("import-xml-missing", "import-xml {T}/missing.xml", "cannot read"),
+    _c("import-xml-binary", "import-xml {BIN}", "btcpp-xml"),
+    _c("import-xml-yaml", "import-xml {R}", "btcpp-xml", "not well-formed"),
+    _c("import-xml-empty", "import-xml {TXT}", "btcpp-xml"),
+    _c("import-xml-o-dir", "import-xml {R} -o {DIR}", "--output", "is a folder, not a file"),
+    _c("import-xml-no-file", "import-xml", "the following arguments are required"),
     # primitives
     _c("primitives-missing", "primitives {T}/missing.yaml", "file-unreadable"),
     _c("primitives-empty", "primitives {EMPTY}", "yaml-empty"),
@@ -491,6 +532,8 @@ def places(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Places]:
     (tmp / "pics" / "arena.png").mkdir(parents=True)
     (tmp / "figs" / "fig6.png").mkdir(parents=True)
     (tmp / "csv" / "runs.csv").mkdir(parents=True)
+    (tmp / "btl").mkdir()
+    (tmp / "btl" / "btlog").write_text("not a folder", encoding="utf-8")
     with sqlite3.connect(tmp / "foreign.sqlite") as con:
         con.execute("CREATE TABLE invoices (id INTEGER PRIMARY KEY, total REAL)")
         con.execute("INSERT INTO invoices (total) VALUES (9.5)")
@@ -511,7 +554,7 @@ def places(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Places]:
         "T": str(tmp), "TXT": str(tmp / "notes.txt"), "DIR": str(tmp / "adir"),
         "EMPTY": str(tmp / "empty.sqlite"), "BIN": str(tmp / "binary.bin"), "UNI": str(uni),
         "TRACEDIR": str(tmp / "out"), "PICSDIR": str(tmp / "pics"),
-        "FIGSDIR": str(tmp / "figs"), "CSVDIR": str(tmp / "csv"),
+        "FIGSDIR": str(tmp / "figs"), "CSVDIR": str(tmp / "csv"), "BTLOGFILE": str(tmp / "btl"),
         "FOREIGN": str(tmp / "foreign.sqlite"), "DB": str(db),
         "RO": _readonly_place(tmp), "FIFO": fifo,
     })

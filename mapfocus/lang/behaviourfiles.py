@@ -698,7 +698,9 @@ class Expander:
             if d.tree is None:  # reported where it was parsed
                 return None
             inner = self._node(d.tree, scope, f"hlb.{d.name}.tree")
-            return None if inner is None else _named(inner, d.name)
+            # The call is kept (never compared) so that exporters show a subtree.
+            return None if inner is None else _named(inner, d.name,
+                                                     spec.SubtreeCall(d.name, dict(bindings)))
         return self._cb_role_tree(d, scope)
 
     def _bind(self, d: BehaviourDef, args: Mapping[str, Any], at: Mark, *,
@@ -1251,14 +1253,14 @@ class Expander:
         return tree
 
 
-def _named(node: spec.Node, name: str) -> spec.Node:
+def _named(node: spec.Node, name: str, call: spec.SubtreeCall | None = None) -> spec.Node:
     if isinstance(node, spec.Composite):
         return spec.Composite(name, node.kind, node.children, node.memory, node.policy,
-                              node.synchronise, node.mark)
+                              node.synchronise, node.mark, call)
     if isinstance(node, spec.Decorator):
-        return spec.Decorator(name, node.kind, node.child, node.param, node.mark)
+        return spec.Decorator(name, node.kind, node.child, node.param, node.mark, call)
     if isinstance(node, spec.Leaf):
-        return spec.Leaf(name, node.kind, node.key, node.params, node.mark)
+        return spec.Leaf(name, node.kind, node.key, node.params, node.mark, call)
     return node
 
 

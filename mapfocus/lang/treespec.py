@@ -33,6 +33,7 @@ __all__ = [
     "LeafKind",
     "Node",
     "ParallelPolicy",
+    "SubtreeCall",
     "count_nodes",
 ]
 
@@ -65,6 +66,25 @@ DECORATOR_PARAMS: Mapping[str, str] = {"retry": "attempts", "repeat": "times",
 
 
 @dataclass(frozen=True)
+class SubtreeCall:
+    """Where an HLB was expanded inline: the behaviour and the arguments it was
+    bound to (defaults included).
+
+    Spec nodes carry it in ``call`` (``compare=False``, like ``mark``: equality,
+    builds and traces ignore it), so that an exporter can show the HLB as a
+    subtree again (:mod:`mapfocus.bt.btcpp`'s ``<SubTree ID>``).
+
+    >>> a = Leaf("W", "action", "wander")
+    >>> b = Leaf("W", "action", "wander", call=SubtreeCall("W", {}))
+    >>> a == b, b.call.behaviour
+    (True, 'W')
+    """
+
+    behaviour: str
+    args: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
 class Node:
     """Base of spec nodes: a display name and where it was written."""
 
@@ -87,6 +107,8 @@ class Leaf(Node):
     key: str
     params: Mapping[str, Any] = field(default_factory=dict)
     mark: Mark | None = field(default=None, compare=False)
+    #: The HLB this node is the root of, when it is one (never compared).
+    call: SubtreeCall | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
@@ -97,6 +119,8 @@ class Decorator(Node):
     child: Node
     param: float | int | None = None
     mark: Mark | None = field(default=None, compare=False)
+    #: The HLB this node is the root of, when it is one (never compared).
+    call: SubtreeCall | None = field(default=None, compare=False)
 
     def walk(self) -> Iterator[Node]:
         yield self
@@ -117,6 +141,8 @@ class Composite(Node):
     policy: ParallelPolicy = "success_on_all"
     synchronise: bool = True
     mark: Mark | None = field(default=None, compare=False)
+    #: The HLB this node is the root of, when it is one (never compared).
+    call: SubtreeCall | None = field(default=None, compare=False)
 
     def walk(self) -> Iterator[Node]:
         yield self

@@ -14,6 +14,9 @@ What is here
     * :mod:`mapfocus.sim.demo` -- ``mapfocus demo``: one robot's data flow.
     * :mod:`mapfocus.sim.run` -- ``mapfocus run``: a scenario run to its end,
       its trace and summary; :mod:`mapfocus.sim.trace` -- the trace's digest.
+    * :mod:`mapfocus.sim.monitor` -- watching a run without changing it: a
+      Groot2 server per robot (``--monitor``), ``.btlog`` files (``--btlog``),
+      pacing (``--pace``).
 
     Every world here is a :class:`mapfocus.model.world.World`; their cameras
     and range scanners are the model's (:mod:`mapfocus.model.perception`),

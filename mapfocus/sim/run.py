@@ -46,10 +46,10 @@ import gc
 import json
 import math
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, Protocol
 
 from mapfocus.lang.rules import RuleSet, load_rules
 from mapfocus.lang.scenario import Scenario
@@ -58,8 +58,8 @@ from mapfocus.robot.team import Team, TeamOptions, check_engine
 from mapfocus.sim.trace import TraceDigest, trace_line
 from mapfocus.sim.world import SimWorld
 
-__all__ = ["ACTING_DISTANCE", "SNAPSHOT_AT", "RunResult", "focus_snapshot", "format_summary",
-           "frozen_heap", "load_team_rules", "run_scenario"]
+__all__ = ["ACTING_DISTANCE", "SNAPSHOT_AT", "RunObserver", "RunResult", "focus_snapshot",
+           "format_summary", "frozen_heap", "load_team_rules", "run_scenario"]
 
 #: Seconds of simulated time at which the focus snapshot (Fig. 5) is taken by default.
 SNAPSHOT_AT = 60.0
@@ -156,6 +156,22 @@ class _Trace:
             self.sink.write(line + "\n")
 
 
+class RunObserver(Protocol):
+    """Watches a run without changing it (:mod:`mapfocus.sim.monitor`: the
+    Groot2 servers of ``--monitor``, ``--btlog``, ``--pace``).
+
+    ``start`` is called once the team is built, ``step(t)`` after every
+    step (``t``: the simulated time the step's trees ticked at), ``close``
+    when the run ends, however it ends. An observer reads the team only.
+    """
+
+    def start(self, team: Team[SimWorld], rules: dict[str, RuleSet]) -> None: ...
+
+    def step(self, t: float) -> None: ...
+
+    def close(self) -> None: ...
+
+
 def load_team_rules(scenario: Scenario) -> dict[str, RuleSet]:
     """Each robot's rule set (every distinct file loaded once), by robot id."""
     cache: dict[str, RuleSet] = {}
@@ -172,17 +188,20 @@ def run_scenario(scenario: Scenario, *, out_dir: str | Path | None = None,
                  time_limit: float | None = None, snapshot_robot: str | None = None,
                  snapshot_at: float = SNAPSHOT_AT,
                  progress: Callable[[float, int], None] | None = None,
-                 engine: str = "fast") -> RunResult:
+                 engine: str = "fast", observers: Sequence[RunObserver] = ()) -> RunResult:
     """Run ``scenario`` to completion or its time limit (``time_limit``
     overrides the scenario's); write ``trace.jsonl`` and ``focus.json`` (one
     robot's world model and focused map at ``snapshot_at`` s, or at the end
     if sooner) to ``out_dir`` if given. ``progress(sim_time, delivered)``
     is called about once per simulated second. ``engine`` is ``fast`` or
     ``reference`` (:data:`~mapfocus.robot.team.ENGINES`): the same trace, the
-    reference slower (it is what the fast one is tested against)."""
+    reference slower (it is what the fast one is tested against).
+    ``observers`` watch the run (:class:`RunObserver`): the same trace with
+    or without them."""
     limit = scenario.time_limit if time_limit is None else time_limit
     world = SimWorld(scenario, engine=check_engine(engine))
-    team = Team.build(load_team_rules(scenario), world, seed=scenario.seed,
+    rules = load_team_rules(scenario)
+    team = Team.build(rules, world, seed=scenario.seed,
                       options=TeamOptions.for_scenario(scenario, engine=engine))
     watched = snapshot_robot or min(team.members)
     if watched not in team.members:
@@ -190,7 +209,7 @@ def run_scenario(scenario: Scenario, *, out_dir: str | Path | None = None,
     out = Path(out_dir) if out_dir is not None else None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-    with frozen_heap(), _open(out, "trace.jsonl") as sink:
+    with frozen_heap(), _open(out, "trace.jsonl") as sink, _watching(observers, team, rules):
         wall0 = time.perf_counter()
         trace = _Trace(sink)
         trace.write(_header(scenario, world, limit))
@@ -198,7 +217,10 @@ def run_scenario(scenario: Scenario, *, out_dir: str | Path | None = None,
         snap: dict[str, Any] | None = None
         every = max(1, round(1.0 / scenario.dt))
         while not world.complete and world.now < limit - scenario.dt * 1e-6:
+            t = world.now
             loop.step()
+            for observer in observers:
+                observer.step(t)
             if snap is None and world.now >= snapshot_at - 1e-9:
                 snap = focus_snapshot(team, watched)
             if progress is not None and world.tick % every == 0:
@@ -213,6 +235,17 @@ def run_scenario(scenario: Scenario, *, out_dir: str | Path | None = None,
         (out / "focus.json").write_text(json.dumps(snap, indent=1, sort_keys=True) + "\n")
         result.files = [str(out / "trace.jsonl"), str(out / "focus.json")]
     return result
+
+
+@contextlib.contextmanager
+def _watching(observers: Sequence[RunObserver], team: Team[SimWorld],
+              rules: dict[str, RuleSet]) -> Iterator[None]:
+    """Start the observers; close every one started, however the run ends."""
+    with contextlib.ExitStack() as stack:
+        for observer in observers:
+            observer.start(team, rules)
+            stack.callback(observer.close)
+        yield
 
 
 @contextlib.contextmanager
@@ -297,8 +330,8 @@ class _Loop:
         for rid in sorted(halted - self.halted):
             for mid, m in members.items():
                 if mid not in halted and m.ctx.partner == rid:
-                    record = {"stopped": rid, "partner": mid, "at_s": round(now, 9),
-                              "after_s": None}
+                    record: dict[str, Any] = {"stopped": rid, "partner": mid,
+                                              "at_s": round(now, 9), "after_s": None}
                     self.waiting[(rid, mid)] = record
                     self.released.append(record)
         self.halted = halted

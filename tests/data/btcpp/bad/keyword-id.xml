@@ -1,0 +1,3 @@
+<root BTCPP_format="4">
+  <BehaviorTree ID="sequence"><catch_item/></BehaviorTree>
+</root>
