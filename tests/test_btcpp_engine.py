@@ -29,6 +29,10 @@ import random
 from collections.abc import Callable
 from typing import Any
 
+# The real engine (behaviortreepy) is in the dev extras: imported, not
+# importorskip'd, so a missing one fails the suite instead of skipping the
+# comparison it exists for.
+import behaviortreepy as bt
 import py_trees
 import pytest
 from hypothesis import given
@@ -39,8 +43,6 @@ from mapfocus.bt import btcpp
 from mapfocus.bt.build import build_tree, walk
 from mapfocus.bt.clock import SimClock
 from mapfocus.lang.treespec import Composite, Decorator, Leaf, Node, SubtreeCall
-
-bt = pytest.importorskip("behaviortreepy")
 
 STATUSES = ("SUCCESS", "FAILURE", "RUNNING")
 Script = Callable[[int, int], str]  # (walk index of a leaf, tick) -> status

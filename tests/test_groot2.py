@@ -19,20 +19,19 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+# pyzmq and the real engine (behaviortreepy) are in the dev extras: imported,
+# not importorskip'd, so a missing one fails the suite instead of skipping the
+# comparison with BT.CPP's own publisher.
+import behaviortreepy as bt
 import py_trees
 import pytest
+import zmq
 from py_trees.common import Status
 
-from mapfocus.bt import btcpp
+from mapfocus.bt import btcpp, groot2
 from mapfocus.bt.btlog import BtlogError, BtlogWriter, read_btlog
 from mapfocus.bt.build import build_tree, walk
-from mapfocus.lang.treespec import Composite, Decorator, Leaf, Node, SubtreeCall
-
-zmq = pytest.importorskip("zmq")
-bt = pytest.importorskip("behaviortreepy")
-
-from mapfocus.bt import groot2  # noqa: E402  (needs zmq)
-from mapfocus.bt.groot2 import (  # noqa: E402
+from mapfocus.bt.groot2 import (
     Groot2Client,
     Groot2Server,
     RequestType,
@@ -42,7 +41,8 @@ from mapfocus.bt.groot2 import (  # noqa: E402
     decode_transitions,
     encode_request_header,
 )
-from mapfocus.cli import main  # noqa: E402
+from mapfocus.cli import main
+from mapfocus.lang.treespec import Composite, Decorator, Leaf, Node, SubtreeCall
 
 SCENARIO = "scenarios/foraging.yaml"
 VALID_CODES = {0, 1, 2, 3, 4, 11, 12, 13}
