@@ -12,6 +12,7 @@ extra          packages                                   needed by
 ``viz``        matplotlib                                 pictures, figures
 ``experiments`` dask[distributed], pyarrow, scipy, tqdm   sweeps, reports
 ``monitor``    pyzmq                                      ``run --monitor``
+``mcap``       mcap                                       ``run --mcap``
 ``dev``        all of them, and the test tools
 =============  =========================================  =================
 
@@ -45,6 +46,7 @@ EXTRA_OF = {
     "pyarrow": "experiments",
     "scipy": "experiments",
     "zmq": "monitor",
+    "mcap": "mcap",
 }
 """The extra that brings each optional top-level package."""
 

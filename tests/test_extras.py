@@ -73,7 +73,9 @@ def test_the_core_dependencies_are_the_four_and_each_extra_brings_its_packages()
         wanted = {"PIL": "matplotlib", "distributed": "dask",
                   "zmq": "pyzmq"}.get(package, package)
         assert any(d.startswith(wanted) for d in extras[extra]), (package, extra)
-    assert "mapfocus[sim,viz,experiments,monitor]" in extras["dev"]
+    # dev brings every extra: a list of what the tests import
+    assert f"mapfocus[{','.join(sorted(set(EXTRA_OF.values()), key=list(extras).index))}]" \
+        in extras["dev"]
 
 
 def test_require_and_missing_extra() -> None:
