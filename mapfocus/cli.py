@@ -586,11 +586,23 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if isinstance(observers, str):
         print(f"mapfocus run: error: {observers}", file=sys.stderr)
         return EXIT_USAGE
+    if args.out:  # every --out run keeps its state log (mapfocus.sim.statelog)
+        from mapfocus.sim.statelog import StateLogger
+
+        observers.append(StateLogger(args.out))
+    if args.mcap:  # an MCAP file for Foxglove (mapfocus.sim.mcaplog; needs the mcap extra)
+        from mapfocus.outputs import make_parent
+        from mapfocus.sim.mcaplog import McapRecorder
+
+        observers.append(McapRecorder(make_parent(args.mcap)))
+    live = _live_page(args, observers)  # its port is taken (or refused) before the run
     try:
         with _Progress(limit, quiet=args.quiet) as progress:
             result = run_scenario(scenario, out_dir=args.out, time_limit=args.time_limit,
                                   progress=progress, engine=args.engine, observers=observers)
     except LayoutError as exc:
+        if live is not None:
+            live.close()
         if args.robots is None and args.items is None:
             raise  # the file's own counts do not fit: invalid input, as main() says
         # Counts asked for on the command line that do not fit: a bad option
@@ -598,15 +610,79 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print(f"mapfocus run: error: {exc} (ask for fewer with --robots / --items)",
               file=sys.stderr)
         return EXIT_USAGE
+    except BaseException:
+        if live is not None:
+            live.close()
+        raise
     result.files += [f for o in observers for f in getattr(o, "files", [])]
     failed = _write_run_pictures(args.out, args.animate, result) if args.out else None
     if args.json:
         print(json.dumps(result.summary(), sort_keys=True))
     else:
         print(format_summary(result))
+    if live is not None:
+        _live_finished(args, live, result)
     if failed:
         print(f"mapfocus run: error: {failed}", file=sys.stderr)
         return EXIT_INVALID
+    return EXIT_OK
+
+
+def _live_page(args: argparse.Namespace, observers: list[Any]) -> Any:
+    """``run --live``: the page's server, started (its feed added to
+    ``observers``), or None without ``--live``."""
+    if not args.live:
+        return None
+    from mapfocus.viz.replay.live import LivePage
+
+    live = LivePage(host=args.bind or "127.0.0.1", port=8765 if args.port is None else args.port)
+    observers.append(live.feed)
+    _run_notice(f"live page at {live.url}")
+    return live
+
+
+def _live_finished(args: argparse.Namespace, live: Any, result: Any) -> None:
+    """After a ``--live`` run: the page shows the finished run until Ctrl-C
+    (or ends now with ``--live-exit``)."""
+    try:
+        live.finished(result.summary(), args.out)
+        if not args.live_exit:
+            _run_notice(f"the finished run stays at {live.url} (Ctrl-C to stop)")
+            sys.stderr.flush()
+            sys.stdout.flush()
+            live.serve_until_interrupted()
+    finally:
+        live.close()
+
+
+def _cmd_replay(args: argparse.Namespace) -> int:
+    """``mapfocus replay DIR``: a run folder on a local page until Ctrl-C
+    (:mod:`mapfocus.viz.replay`)."""
+    from mapfocus.viz.replay.data import load_run
+    from mapfocus.viz.replay.server import ReplayServer
+
+    if not args.bind.strip():
+        print("mapfocus replay: error: argument --bind: an address is needed (127.0.0.1, * "
+              "or a host's address)", file=sys.stderr)
+        return EXIT_USAGE
+    server = ReplayServer(load_run(args.dir), host=args.bind, port=args.port)
+    try:
+        print(f"mapfocus replay: {args.dir} at {server.url} (Ctrl-C to stop)", flush=True)
+        if args.open:
+            import webbrowser
+
+            webbrowser.open(server.url)
+        if args.serve_for is None:
+            server.serve_forever()
+        else:  # scripts and tests: serve a while, then end
+            server.start()
+            import time
+
+            time.sleep(args.serve_for)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.close()
     return EXIT_OK
 
 
@@ -615,15 +691,17 @@ def _run_observers(args: argparse.Namespace, scenario: Any) -> list[Any] | str:
     :mod:`mapfocus.sim.monitor`), or why the flags do not go together."""
     if args.btlog and not args.out:
         return "--btlog needs --out DIR"
-    if args.bind is not None and args.monitor is None:
-        return "--bind needs --monitor"
+    if args.bind is not None and args.monitor is None and not args.live:
+        return "--bind needs --monitor or --live"
+    if not args.live and (args.port is not None or args.live_exit):
+        return f"{'--port' if args.port is not None else '--live-exit'} needs --live"
     if args.bind is not None and not args.bind.strip():
         return "argument --bind: an address is needed (127.0.0.1, * or a host's address)"
     if args.btlog and os.path.lexists(os.path.join(args.out, "btlog")) and \
             not os.path.isdir(os.path.join(args.out, "btlog")):
         return (f"argument --out: '{os.path.join(args.out, 'btlog')}' is a file: the run "
                 f"writes its .btlog files in that folder")
-    if args.monitor is None and not args.btlog and args.pace is None:
+    if args.monitor is None and not args.btlog and args.pace is None and not args.live:
         return []
     from mapfocus.sim.monitor import BtlogRecorder, GrootMonitor, Pacer
 
@@ -638,10 +716,24 @@ def _run_observers(args: argparse.Namespace, scenario: Any) -> list[Any] | str:
                                       notice=_run_notice))
     if args.btlog:
         observers.append(BtlogRecorder(args.out))
-    pace = args.pace if args.pace is not None else 1.0 if args.monitor is not None else None
+    watched = args.monitor is not None or args.live
+    pace = args.pace if args.pace is not None else 1.0 if watched else None
     if pace is not None:
         observers.append(Pacer(pace))
     return observers
+
+
+def _cmd_mcap(args: argparse.Namespace) -> int:
+    """``mapfocus mcap DIR -o FILE``: the MCAP file of a finished run's
+    ``--out`` folder, the bytes ``run --mcap`` writes (:mod:`mapfocus.sim.mcaplog`)."""
+    from mapfocus.outputs import make_parent
+    from mapfocus.sim.mcaplog import convert, message_counts
+
+    path = convert(args.dir, make_parent(args.output))
+    counts = message_counts(path)
+    print(f"mapfocus mcap: wrote {path}: {sum(counts.values())} messages on "
+          f"{len(counts)} channels")
+    return EXIT_OK
 
 
 def _cmd_monitor(args: argparse.Namespace) -> int:
@@ -688,7 +780,7 @@ def _run_outputs_blocked(out: str | None, animate: str | None) -> str | None:
     the files, and an MP4 without ffmpeg, found before the run."""
     if out is None:
         return None
-    names = ["trace.jsonl", "focus.json", "arena.png", "focus.png"]
+    names = ["trace.jsonl", "state.jsonl.gz", "focus.json", "arena.png", "focus.png"]
     names += [f"arena.{animate}"] if animate else []
     for name in names:
         if os.path.isdir(os.path.join(out, name)):
@@ -1080,7 +1172,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="comma-separated object types focus never filters (ablation)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--out", metavar="DIR", type=dir_arg, default=None,
-                   help="write trace.jsonl, focus.json and pictures here")
+                   help="write trace.jsonl, state.jsonl.gz, focus.json and pictures here")
     p.add_argument("--animate", choices=("gif", "mp4"), default=None,
                    help="also write an animation (needs --out)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -1098,7 +1190,36 @@ def build_parser() -> argparse.ArgumentParser:
                         "else as fast as possible)")
     p.add_argument("--btlog", action="store_true",
                    help="also write a Groot2 .btlog per robot to DIR/btlog/ (needs --out)")
+    p.add_argument("--mcap", metavar="FILE", type=file_arg("run.mcap"), default=None,
+                   help="also write an MCAP file of the run, for Foxglove or Lichtblick "
+                        "(docs/foxglove.md)")
+    p.add_argument("--live", action="store_true",
+                   help="serve the replay page while the run steps (at --pace, default 1), "
+                        "then the finished run until Ctrl-C")
+    p.add_argument("--port", type=_http_port, default=None, metavar="N",
+                   help="the live page's port (default: 8765; 0: any free port)")
+    p.add_argument("--live-exit", action="store_true",
+                   help="with --live: stop serving when the run ends")
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("replay", help="replay a run's --out folder on a local web page")
+    p.add_argument("dir", metavar="DIR", help="a run's folder (mapfocus run ... --out DIR)")
+    p.add_argument("--port", type=_http_port, default=8765, metavar="N",
+                   help="the port (default: 8765; 0: any free port)")
+    p.add_argument("--bind", metavar="ADDR", default="127.0.0.1",
+                   help="the address to listen on (default: 127.0.0.1, this machine only; "
+                        "* for every interface)")
+    p.add_argument("--open", action="store_true", help="open the page in a browser")
+    p.add_argument("--serve-for", type=_finite_positive, default=None, metavar="S",
+                   help="stop after S seconds (default: serve until Ctrl-C)")
+    p.set_defaults(func=_cmd_replay)
+
+    p = sub.add_parser("mcap", help="write the MCAP file (Foxglove, Lichtblick) of a run's "
+                       "--out folder")
+    p.add_argument("dir", metavar="DIR", help="a run's folder ('mapfocus run --out DIR')")
+    p.add_argument("-o", "--output", required=True, type=file_arg("run.mcap"),
+                   help="the MCAP file to write")
+    p.set_defaults(func=_cmd_mcap)
 
     p = sub.add_parser("monitor", help="watch a running 'run --monitor' team in the terminal")
     p.add_argument("base", type=_port, nargs="?", default=1667, metavar="BASE",
@@ -1292,6 +1413,22 @@ def _port(text: str) -> int:
     if not 1 <= value <= 65534:
         raise argparse.ArgumentTypeError(
             f"a base port is in [1, 65534] (it and the next are used), not {value}")
+    return value
+
+
+def _http_port(text: str) -> int:
+    """A web page's port: an integer in [0, 65535] (0: any free port).
+
+    >>> _http_port("0"), _http_port("8765")
+    (0, 8765)
+    >>> _http_port("65536")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: a port is in [0, 65535] (0: any free one), not 65536
+    """
+    value = _int_arg(text)
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"a port is in [0, 65535] (0: any free one), not {value}")
     return value
 
 

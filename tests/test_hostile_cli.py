@@ -263,6 +263,37 @@ OURS = [
     _c("monitor-timeout-nan", "monitor --timeout nan --once", "--timeout", "finite number > 0"),
     _c("monitor-nobody-there", "monitor 9 --once --timeout 0.2", "no Groot2 server answers",
        "tcp://127.0.0.1:9"),
+    # replay, run --live: the browser replay (issue 15)
+    _c("replay-missing-folder", "replay {T}/nothing", "no such folder"),
+    _c("replay-a-file", "replay {TXT}", "not a folder"),
+    _c("replay-not-a-run-folder", "replay {DIR}", "not a run folder", "no trace.jsonl"),
+    _c("replay-trace-is-a-folder", "replay {TRACEDIR}", "not a run folder"),
+    _c("replay-damaged-trace", "replay {BADRUN}", "trace.jsonl:1: damaged trace"),
+    _c("replay-no-folder", "replay", "the following arguments are required: DIR"),
+    _c("replay-port-huge", "replay {DIR} --port 70000", "--port", "[0, 65535]"),
+    _c("replay-port-word", "replay {DIR} --port web", "--port", "not an integer"),
+    _c("replay-empty-address", "replay {DIR} --bind ''", "--bind", "an address is needed"),
+    _c("replay-serve-for-0", "replay {DIR} --serve-for 0", "--serve-for", "finite number > 0"),
+    _c("run-port-without-live", "run {S} --port 8000 " + TINY, "--port needs --live"),
+    _c("run-live-exit-without-live", "run {S} --live-exit " + TINY, "--live-exit needs --live"),
+    _c("run-live-port-huge", "run {S} --live --port 70000 " + TINY, "--port", "[0, 65535]"),
+    _c("run-live-bad-address", "run {S} --live --port 0 --bind 300.1.1.1 " + TINY,
+       "cannot listen on 300.1.1.1"),
+    # run --mcap, mcap: MCAP files for Foxglove (issue 15)
+    _c("run-mcap-dir", "run {S} --mcap {DIR} " + TINY, "--mcap", "is a folder, not a file"),
+    _c("run-mcap-empty", "run {S} --mcap '' " + TINY, "--mcap", "empty path"),
+    _c("run-mcap-parent-file", "run {S} --mcap {TXT}/run.mcap " + TINY, "--mcap",
+       "cannot be made"),
+    _c("run-mcap-readonly", "run {S} --mcap {RO}/run.mcap " + TINY, "--mcap", "not writable"),
+    _c("mcap-no-output", "mcap {DIR}", "required", "--output"),
+    _c("mcap-no-folder", "mcap -o {T}/run.mcap", "required", "DIR"),
+    _c("mcap-missing-folder", "mcap {T}/nothing -o {T}/run.mcap", "nothing", "no such folder"),
+    _c("mcap-a-file", "mcap {TXT} -o {T}/run.mcap", "notes.txt", "not a folder"),
+    _c("mcap-not-a-run-folder", "mcap {DIR} -o {T}/run.mcap", "not a run's folder",
+       "no trace.jsonl"),
+    _c("mcap-trace-is-a-folder", "mcap {TRACEDIR} -o {T}/run.mcap", "no trace.jsonl"),
+    _c("mcap-o-dir", "mcap {DIR} -o {DIR}", "--output", "is a folder, not a file"),
+    _c("mcap-o-readonly", "mcap {DIR} -o {RO}/run.mcap", "--output", "not writable"),
     # metrics, schema
     _c("metrics-extra-arg", "metrics extra", "unrecognized arguments"),
     _c("metrics-unknown-flag", "metrics --yaml", "unrecognized arguments"),
@@ -534,6 +565,8 @@ def places(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Places]:
     (tmp / "csv" / "runs.csv").mkdir(parents=True)
     (tmp / "btl").mkdir()
     (tmp / "btl" / "btlog").write_text("not a folder", encoding="utf-8")
+    (tmp / "badrun").mkdir()
+    (tmp / "badrun" / "trace.jsonl").write_text('{"type": "header"}\n{junk\n', encoding="utf-8")
     with sqlite3.connect(tmp / "foreign.sqlite") as con:
         con.execute("CREATE TABLE invoices (id INTEGER PRIMARY KEY, total REAL)")
         con.execute("INSERT INTO invoices (total) VALUES (9.5)")
@@ -555,6 +588,7 @@ def places(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Places]:
         "EMPTY": str(tmp / "empty.sqlite"), "BIN": str(tmp / "binary.bin"), "UNI": str(uni),
         "TRACEDIR": str(tmp / "out"), "PICSDIR": str(tmp / "pics"),
         "FIGSDIR": str(tmp / "figs"), "CSVDIR": str(tmp / "csv"), "BTLOGFILE": str(tmp / "btl"),
+        "BADRUN": str(tmp / "badrun"),
         "FOREIGN": str(tmp / "foreign.sqlite"), "DB": str(db),
         "RO": _readonly_place(tmp), "FIFO": fifo,
     })

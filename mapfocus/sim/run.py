@@ -145,15 +145,19 @@ def format_summary(result: RunResult) -> str:
 class _Trace:
     """Streams trace lines to a digest and, optionally, a file."""
 
-    def __init__(self, sink: IO[str] | None) -> None:
+    def __init__(self, sink: IO[str] | None,
+                 taps: Sequence[Callable[[str], None]] = ()) -> None:
         self.digest = TraceDigest()
         self.sink = sink
+        self.taps = tuple(taps)
 
     def write(self, record: dict[str, Any]) -> None:
         line = trace_line(record)
         self.digest.add(line)
         if self.sink is not None:
             self.sink.write(line + "\n")
+        for tap in self.taps:  # a live page (run --live): the very lines of the file
+            tap(line)
 
 
 class RunObserver(Protocol):
@@ -163,6 +167,9 @@ class RunObserver(Protocol):
     ``start`` is called once the team is built, ``step(t)`` after every
     step (``t``: the simulated time the step's trees ticked at), ``close``
     when the run ends, however it ends. An observer reads the team only.
+    An observer that also has a ``trace_line(line)`` method is handed
+    every trace line (but the summary) as it is written, whether or not a
+    file is (:mod:`mapfocus.viz.replay.live`: ``run --live``).
     """
 
     def start(self, team: Team[SimWorld], rules: dict[str, RuleSet]) -> None: ...
@@ -211,7 +218,8 @@ def run_scenario(scenario: Scenario, *, out_dir: str | Path | None = None,
         out.mkdir(parents=True, exist_ok=True)
     with frozen_heap(), _open(out, "trace.jsonl") as sink, _watching(observers, team, rules):
         wall0 = time.perf_counter()
-        trace = _Trace(sink)
+        trace = _Trace(sink, [tap for o in observers
+                              if (tap := getattr(o, "trace_line", None)) is not None])
         trace.write(_header(scenario, world, limit))
         loop = _Loop(team, world, trace)
         snap: dict[str, Any] | None = None
