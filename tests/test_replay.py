@@ -349,7 +349,10 @@ def _browser() -> Iterator[tuple[Any, list[str]]]:
             route.continue_()
 
     with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=exe, args=["--no-sandbox"], headless=True)
+        # --disable-dev-shm-usage: a container's /dev/shm is often 64 MB, too
+        # small for chromium's renderer; no GPU in CI either.
+        browser = p.chromium.launch(executable_path=exe, headless=True, args=[
+            "--no-sandbox", "--disable-dev-shm-usage", "--disable-gpu"])
         try:
             page = browser.new_page(viewport={"width": 1280, "height": 900})
             page.route("**/*", guard)
