@@ -104,3 +104,36 @@ def test_small_data_is_untestable_not_reproduced() -> None:
     v = _verdicts(report(rows))
     assert v[2] == v[3] == v[4] == "NOT REPRODUCED"
     assert "Not testable" in report(rows)
+
+
+def test_ablation_contribution_interval_counts_the_shared_focus_off_runs_once() -> None:
+    """The contribution (advantage with the mechanism − without it) is the
+    ablated focus-on runs' restricted mean − the un-ablated ones': the
+    focus-off outcomes are the same on both sides and cancel, so its interval
+    comes from the two focus-on groups alone (issue 16: the report once took
+    the two advantages' variances, counting the focus-off runs' twice)."""
+    import math
+
+    from mapfocus.experiments import stats
+    from mapfocus.experiments.report import by_size, times
+
+    rows = synthetic_rows(seed=7, seeds=8, sizes=[2, 4], compute_rates=[None],
+                          focus_gain=0.5, ablations={"exempt-item": 0.0}, fail_rate=0.0)
+    text = report(rows)
+    line = next(ln for ln in text.splitlines() if ln.startswith("| exempt-item |"))
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    got = [float(x) for x in re.findall(r"-?\d+(?:\.\d+)?", cells[5])]  # completion
+    base = next(s for s in settings(rows) if s.on and s.off)
+    abl = next(s for s in settings(rows, ablation="exempt-item") if s.on)
+    tau = min(float(r["time_limit_s"]) for r in rows)
+    diffs, var, var_off = [], 0.0, 0.0
+    for k in (2, 4):
+        rm = [stats.km_restricted_mean(*times(by_size(g)[k], "completion_s"), tau=tau)
+              for g in (base.on, abl.on, base.off)]
+        diffs.append(rm[1].estimate - rm[0].estimate)
+        var += rm[0].se ** 2 + rm[1].se ** 2
+        var_off += rm[2].se ** 2
+    c, se = sum(diffs) / 2, math.sqrt(var) / 2
+    assert got == pytest.approx([c, c - 1.96 * se, c + 1.96 * se], abs=0.051)
+    # The old interval (off counted twice) was wider by the off runs' variance.
+    assert var_off > 0 and math.sqrt(var + 2 * var_off) / 2 > se

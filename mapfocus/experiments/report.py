@@ -491,6 +491,43 @@ def _mean_advantage(s: Setting, field: str, sizes: Sequence[int]) -> tuple[float
     return (float(np.mean([x for x, _ in d])), math.sqrt(sum(v for _, v in d)) / len(d))
 
 
+def _contribution(ablated: Setting, base: Setting, field: str,
+                  sizes: Sequence[int]) -> tuple[float, float]:
+    """A mechanism's contribution over ``sizes``: the advantage with it
+    (``base``, no ablation) minus the advantage without it (``ablated``), and
+    its standard error.
+
+    Both advantages subtract focus-off outcomes that are the same (with focus
+    off every object is local, so exempting a type changes nothing), so they
+    cancel: the contribution is the restricted mean of the ablated focus-on
+    runs minus that of the un-ablated ones, and its variance is theirs alone.
+    (Taking the difference of the two advantages' intervals, as the report
+    once did, counted the shared focus-off runs' variance twice.) Unpaired:
+    the seeds' shared layouts are not used.
+
+    >>> def run(seed, done, **kw):
+    ...     return {"robots": 4, "seed": seed, "completion_s": done, "timed_out": False,
+    ...             "time_limit_s": 100.0, **kw}
+    >>> off = tuple(run(s, t) for s, t in ((1, 45.0), (2, 55.0)))
+    >>> base = Setting("", None, 1.0, (run(1, 20.0), run(2, 30.0)), off)
+    >>> ablated = Setting("exempt-item", None, 1.0, (run(1, 40.0), run(2, 60.0)), off)
+    >>> c, se = _contribution(ablated, base, "completion_s", [4])
+    >>> c  # (50 - 25) - (50 - 50)
+    25.0
+    >>> rm = [stats.km_restricted_mean(*times(g.on, "completion_s"), tau=100.0)
+    ...       for g in (base, ablated)]
+    >>> math.isclose(se ** 2, rm[0].se ** 2 + rm[1].se ** 2)  # the focus-on groups' alone
+    True
+    """
+    tau = tau_of([*ablated.on, *ablated.off, *base.on, *base.off])
+    # _advantage(on, off) is RM(off) - RM(on): here RM(ablated on) - RM(base on).
+    per_size = _advantage(base.on, ablated.on, field, tau)
+    d = [per_size[k] for k in sizes if k in per_size]
+    if not d:
+        return math.nan, math.nan
+    return (float(np.mean([x for x, _ in d])), math.sqrt(sum(v for _, v in d)) / len(d))
+
+
 def _ablation_section(rows: Sequence[Row], h: str) -> list[str]:
     labels = sorted({ablation_label(r) for r in rows} - {""})
     if not labels:
@@ -502,8 +539,9 @@ def _ablation_section(rows: Sequence[Row], h: str) -> list[str]:
            "the comparison); both sides use the ablated runs' seeds only. Advantage: KM "
            "restricted mean off − on, averaged over the team sizes both runs share (s, "
            "positive = focus faster). Contribution of the mechanism = advantage with it "
-           "(no ablation) − advantage without it; 95% intervals from the restricted means' "
-           "variances (normal).", ""]
+           "(no ablation) − advantage without it, which is the ablated focus-on runs' "
+           "restricted mean − the un-ablated ones' (the focus-off outcomes cancel); 95% "
+           "intervals from the restricted means' variances (normal; unpaired).", ""]
     body = []
     for lab in labels:
         for s in settings(rows, ablation=lab):
@@ -527,8 +565,7 @@ def _ablation_section(rows: Sequence[Row], h: str) -> list[str]:
                 if b is None:
                     row.append("no un-ablated runs")
                 else:
-                    m, mse = _mean_advantage(b, field, shared)
-                    c, cse = m - a, math.hypot(mse, ase)
+                    c, cse = _contribution(s, b, field, shared)
                     row.append(_ci(c, c - 1.96 * cse, c + 1.96 * cse))
             body.append(row)
     return out + _table(["ablation", "compute rate", "strength", "team sizes",
