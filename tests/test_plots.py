@@ -238,3 +238,41 @@ def test_the_layer_packages_load_no_heavy_library() -> None:
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
                          text=True).stdout
     assert out.strip() == "[]"
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(1.0, 400.0), min_size=2, max_size=4),
+       st.lists(st.booleans(), min_size=4, max_size=4))
+def test_time_intervals_stay_within_zero_and_the_limit(done: list[float],
+                                                       censor: list[bool]) -> None:
+    """Fig. 6/7 intervals (issue 16): within [0, limit] for any sample, even
+    3 seeds, where the symmetric t interval leaves the support."""
+    from mapfocus.experiments import stats
+
+    limit = 400.0
+    ev = [not c for c in censor[:len(done)]]
+    rm = stats.km_restricted_mean([t if e else limit for t, e in zip(done, ev, strict=True)],
+                                  ev, tau=limit)
+    low, high = stats.rm_interval_in_support(rm)
+    if math.isnan(low):
+        return
+    assert 0.0 <= low <= rm.estimate <= high <= limit
+
+
+def test_fig6_of_three_seeds_draws_no_negative_time() -> None:
+    from mapfocus.experiments import stats
+    from mapfocus.experiments.report import settings as run_settings
+    from mapfocus.experiments.report import tau_of, times
+
+    rows = synthetic_rows(seed=3, seeds=3, sizes=[2, 4, 6], fail_rate=0.0)
+    spread = iter([5.0, 10.0, 390.0])  # 3 seeds far apart: the t interval goes below 0
+    for r in rows:
+        if r["robots"] == 2 and r["focus"] == "on":
+            r["first_delivery_s"] = next(spread)
+    s = next(x for x in run_settings(rows) if x.on and x.off)
+    tau = tau_of(list(s.on) + list(s.off))
+    two = [r for r in s.on if r["robots"] == 2]
+    assert stats.km_restricted_mean(*times(two, "first_delivery_s"), tau=tau).low < 0
+    series = plots._time_series(s, "first_delivery_s", tau)
+    assert all(0.0 <= lo <= y <= hi <= tau for ser in series
+               for lo, y, hi in zip(ser.low, ser.y, ser.high, strict=True))

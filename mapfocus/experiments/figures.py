@@ -14,8 +14,10 @@ itself.
 What the points are
     Times (first item home, mission completion) are right-censored at the
     time limit, so the points are **Kaplan-Meier restricted means** up to the
-    limit (the mean of ``min(T, limit)``) with their 95% t-based intervals;
-    without censoring that is the plain mean and its t interval. A point with
+    limit (the mean of ``min(T, limit)``) with 95% intervals built on the
+    logit of mean / limit (:func:`~mapfocus.experiments.stats.rm_interval_in_support`),
+    which stay between 0 and the limit (a symmetric t interval of 3 seeds
+    reached -200 s for a time to the first delivery). A point with
     censored runs is drawn hollow and labelled with the count ("3/30 cens."),
     since its true mean is higher than drawn. Behaviour switches per
     robot-minute are plain means with t intervals.
@@ -107,10 +109,13 @@ def _time_series(s: Setting, field: str, tau: float) -> list[IntervalSeries]:
         if not groups:
             continue
         means = [stats.km_restricted_mean(*times(rs, field), tau=tau) for rs in groups.values()]
+        # Intervals on the logit of mean / limit: a time cannot be drawn below 0
+        # or above the limit, as a symmetric t interval of 3 seeds once was.
+        bounds = [stats.rm_interval_in_support(r) for r in means]
         out.append(IntervalSeries(
             key=focus, label=LABELS[focus], color=COLORS[focus], x=list(groups),
-            y=[r.estimate for r in means], low=[r.low for r in means],
-            high=[r.high for r in means], censored=[(r.censored, r.n) for r in means],
+            y=[r.estimate for r in means], low=[lo for lo, _ in bounds],
+            high=[hi for _, hi in bounds], censored=[(r.censored, r.n) for r in means],
             dodge=_DODGE[focus], tag_above=focus == "on"))
     return out
 
@@ -123,7 +128,8 @@ def _times_plots(rows: Sequence[Row], out_dir: PathLike, name: str, field: str, 
         tau = tau_of(list(s.on) + list(s.off))
         fig = interval_figure(
             _time_series(s, field, tau), Labels(title, _TEAM_SIZE, ylabel), xticks=_sizes(s),
-            note=f"Kaplan-Meier restricted mean up to the {tau:g} s limit, 95% CI; {s.label}")
+            note=f"KM restricted mean to the {tau:g} s limit; 95% CI on logit(mean/limit), "
+                 f"within [0, limit]; {s.label}")
         paths += save_figure(fig, out_dir, _stem(name, s, len(sets) > 1))
     return paths
 

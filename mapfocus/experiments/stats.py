@@ -72,6 +72,7 @@ __all__ = [
     "km_restricted_mean",
     "mean_ci",
     "parity_test",
+    "rm_interval_in_support",
     "trend_test",
 ]
 
@@ -211,6 +212,37 @@ def km_restricted_mean(times: Sequence[float] | FloatArray,
     else:
         se, low, high = math.nan, math.nan, math.nan
     return RestrictedMean(estimate, se, low, high, n, int(np.count_nonzero(~e)), float(tau))
+
+
+def rm_interval_in_support(rm: RestrictedMean, *,
+                           confidence: float = 0.95) -> tuple[float, float]:
+    """A restricted mean's interval that stays within ``(0, tau)``.
+
+    ``E[min(T, tau)]`` lies between 0 and ``tau``, but the symmetric t
+    interval of :func:`km_restricted_mean` does not know it: three runs of
+    10, 20 and 30 s give ``[-4.8, 44.8]``. Here the interval is built on the
+    logit of ``estimate / tau`` (the delta method: its standard error is
+    ``se / (tau p (1 - p))``, the same t quantile) and mapped back, so both
+    ends stay inside the support; it is asymmetric, longer towards the
+    middle. An estimate at 0 or at ``tau`` (every run censored) has no width;
+    one run has no interval (``nan``).
+
+    >>> r = km_restricted_mean([10, 20, 30], tau=60)
+    >>> [round(x, 2) for x in rm_interval_in_support(r)]
+    [4.32, 45.79]
+    >>> rm_interval_in_support(km_restricted_mean([60, 60], [False, False], tau=60))
+    (60.0, 60.0)
+    """
+    if rm.n < 2 or math.isnan(rm.se):
+        return math.nan, math.nan
+    p = rm.estimate / rm.tau
+    if p <= 0.0 or p >= 1.0 or rm.se == 0.0:
+        return rm.estimate, rm.estimate
+    q = float(_sps.t.ppf(0.5 + confidence / 2.0, rm.n - 1))
+    half = q * rm.se / (rm.tau * p * (1.0 - p))
+    logit = math.log(p / (1.0 - p))
+    return (rm.tau / (1.0 + math.exp(-(logit - half))),
+            rm.tau / (1.0 + math.exp(-(logit + half))))
 
 
 def mean_ci(values: Sequence[float] | FloatArray, *,
