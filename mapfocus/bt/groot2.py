@@ -79,6 +79,7 @@ from typing import Any
 from py_trees.behaviour import Behaviour
 from py_trees.common import Status
 
+from mapfocus.bt.status import BTCPP_CODES, BTCPP_NAMES
 from mapfocus.errors import MapFocusError
 from mapfocus.extras import require
 
@@ -133,17 +134,9 @@ MAX_TRANSITIONS = 1000
 IDLE, RUNNING, SUCCESS, FAILURE, SKIPPED = 0, 1, 2, 3, 4
 #: The status buffer shows a node that became IDLE as IDLE_FROM + what it left.
 IDLE_FROM = 10
-STATUS_NAMES = {IDLE: "IDLE", RUNNING: "RUNNING", SUCCESS: "SUCCESS", FAILURE: "FAILURE",
-                SKIPPED: "SKIPPED"}
-
-#: py_trees -> BT.CPP. INVALID (never ticked, or stopped: py_trees' reset)
-#: is BT.CPP's IDLE; the three others have the same meaning in both.
-STATUS_CODES: Mapping[Status, int] = {
-    Status.SUCCESS: SUCCESS,
-    Status.FAILURE: FAILURE,
-    Status.RUNNING: RUNNING,
-    Status.INVALID: IDLE,
-}
+STATUS_NAMES = BTCPP_NAMES
+#: py_trees -> BT.CPP: :data:`mapfocus.bt.status.BTCPP_CODES`, the one table.
+STATUS_CODES = BTCPP_CODES
 
 
 class RequestType(enum.IntEnum):

@@ -75,6 +75,7 @@ from importlib import resources
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
 
+from mapfocus.bt.status import BTCPP_NAMES
 from mapfocus.errors import MapFocusError
 from mapfocus.extras import require
 from mapfocus.lang.rules import RuleSet
@@ -111,7 +112,7 @@ FOXGLOVE_SCHEMAS = {"foxglove.SceneUpdate": "SceneUpdate.json", "foxglove.Log": 
 # Log levels of foxglove.Log.
 DEBUG, INFO, WARNING, ERROR = 1, 2, 3, 4
 #: BT.CPP's status names, by code.
-STATUS_NAMES = {0: "IDLE", 1: "RUNNING", 2: "SUCCESS", 3: "FAILURE", 4: "SKIPPED"}
+STATUS_NAMES = BTCPP_NAMES
 
 
 class McapError(MapFocusError):

@@ -83,6 +83,7 @@ from typing import IO, TYPE_CHECKING, Any, NamedTuple, Protocol
 from py_trees.behaviour import Behaviour
 from py_trees.common import Status
 
+from mapfocus.bt.status import BTCPP_CODES
 from mapfocus.errors import HistoryTruncatedError, MapFocusError
 from mapfocus.lang.rules import RuleSet
 from mapfocus.model.space import Point
@@ -108,12 +109,8 @@ KEYFRAME_EVERY = 10.0
 XY_DIGITS = 3
 FLOAT_DIGITS = 3
 
-# py_trees -> BehaviorTree.CPP's NodeStatus. The same table as
-# mapfocus.bt.groot2.STATUS_CODES (a test checks it), written out here
-# because groot2 imports zmq: a plain ``run --out`` must not need the
-# monitor extra.
-_CODES: Mapping[Status, int] = {Status.INVALID: 0, Status.RUNNING: 1, Status.SUCCESS: 2,
-                                Status.FAILURE: 3}
+# py_trees -> BehaviorTree.CPP's NodeStatus: the one table (bt.status, no zmq).
+_CODES = BTCPP_CODES
 
 
 class StateLogError(MapFocusError):

@@ -23,8 +23,7 @@ import time
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
-from py_trees.common import Status
-
+from mapfocus.bt.status import BTCPP_CODES, BTCPP_NAMES
 from mapfocus.lang.rules import RuleSet
 from mapfocus.sim.run import focus_snapshot
 from mapfocus.viz.replay.data import RunData
@@ -41,8 +40,7 @@ __all__ = ["STATE_EVERY", "LiveFeed", "LivePage"]
 STATE_EVERY = 0.25
 #: Wall seconds a robot stays asked for after the page last asked.
 WANTED_FOR = 10.0
-_NAMES = {Status.INVALID: "IDLE", Status.RUNNING: "RUNNING", Status.SUCCESS: "SUCCESS",
-          Status.FAILURE: "FAILURE"}
+_NAMES = {s: BTCPP_NAMES[code] for s, code in BTCPP_CODES.items()}
 
 
 class LiveFeed:

@@ -24,13 +24,14 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from mapfocus.bt.status import BTCPP_NAMES
 from mapfocus.sim.statelog import STATE_FILE, StateLog, load_state
 
 __all__ = ["STATUS_NAMES", "open_state", "state_from_log", "tree_from_xml"]
 
 
 #: BehaviorTree.CPP's status codes, as the state log writes them.
-STATUS_NAMES = {0: "IDLE", 1: "RUNNING", 2: "SUCCESS", 3: "FAILURE"}
+STATUS_NAMES = BTCPP_NAMES
 # StateLog.at moves a cursor per robot: the server's threads take turns.
 _LOCK = threading.Lock()
 
