@@ -148,13 +148,20 @@ def test_the_trace_and_its_sha_do_not_change(tmp_path: Path,
     assert load_state(tmp_path / "out").end == 7.95
 
 
-def test_status_codes_are_groot2s() -> None:
-    """The state log writes its own copy of the py_trees -> BT.CPP table
-    (groot2 needs zmq); it must be that table."""
-    pytest.importorskip("zmq")
+def test_status_codes_are_groot2s_and_btcpps() -> None:
+    """The state log writes the one py_trees -> BT.CPP table (mapfocus.bt.status,
+    shared with the Groot2 monitor), and its codes are BehaviorTree.CPP's own
+    NodeStatus values (read from the real engine, not restated here)."""
+    import behaviortreepy as bt
+
     from mapfocus.bt.groot2 import STATUS_CODES
+    from mapfocus.bt.status import BTCPP_NAMES
 
     assert dict(_CODES) == dict(STATUS_CODES)
+    assert {name: code for code, name in BTCPP_NAMES.items()} == {
+        name: int(getattr(bt.NodeStatus, name).value) for name in BTCPP_NAMES.values()}
+    assert {s.name: BTCPP_NAMES[c] for s, c in _CODES.items()} == {
+        "INVALID": "IDLE", "RUNNING": "RUNNING", "SUCCESS": "SUCCESS", "FAILURE": "FAILURE"}
 
 
 def test_a_cut_gzip_file_reads_its_whole_lines(logged: tuple[Path, _Sampler, str],
