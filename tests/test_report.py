@@ -107,7 +107,7 @@ def test_small_data_is_untestable_not_reproduced() -> None:
 
 
 def test_ablation_contribution_interval_counts_the_shared_focus_off_runs_once() -> None:
-    """The contribution (advantage with the mechanism − without it) is the
+    """The unpaired contribution (advantage with the mechanism − without it) is the
     ablated focus-on runs' restricted mean − the un-ablated ones': the
     focus-off outcomes are the same on both sides and cancel, so its interval
     comes from the two focus-on groups alone (issue 16: the report once took
@@ -115,14 +115,10 @@ def test_ablation_contribution_interval_counts_the_shared_focus_off_runs_once() 
     import math
 
     from mapfocus.experiments import stats
-    from mapfocus.experiments.report import by_size, times
+    from mapfocus.experiments.report import _contribution, by_size, times
 
     rows = synthetic_rows(seed=7, seeds=8, sizes=[2, 4], compute_rates=[None],
                           focus_gain=0.5, ablations={"exempt-item": 0.0}, fail_rate=0.0)
-    text = report(rows)
-    line = next(ln for ln in text.splitlines() if ln.startswith("| exempt-item |"))
-    cells = [c.strip() for c in line.strip("|").split("|")]
-    got = [float(x) for x in re.findall(r"-?\d+(?:\.\d+)?", cells[5])]  # completion
     base = next(s for s in settings(rows) if s.on and s.off)
     abl = next(s for s in settings(rows, ablation="exempt-item") if s.on)
     tau = min(float(r["time_limit_s"]) for r in rows)
@@ -134,6 +130,65 @@ def test_ablation_contribution_interval_counts_the_shared_focus_off_runs_once() 
         var += rm[0].se ** 2 + rm[1].se ** 2
         var_off += rm[2].se ** 2
     c, se = sum(diffs) / 2, math.sqrt(var) / 2
-    assert got == pytest.approx([c, c - 1.96 * se, c + 1.96 * se], abs=0.051)
+    got = _contribution(abl, base, "completion_s", [2, 4])
+    assert got == pytest.approx((c, se))
     # The old interval (off counted twice) was wider by the off runs' variance.
     assert var_off > 0 and math.sqrt(var + 2 * var_off) / 2 > se
+
+
+def test_ablation_contribution_is_paired_by_seed_when_the_seeds_match() -> None:
+    """Issue 16: where the ablated and un-ablated runs share their seeds, the
+    contribution is estimated from per-seed differences (their layouts are the
+    same), with a t interval across seeds, and the table says "paired"."""
+    from mapfocus.experiments import stats
+
+    rows = synthetic_rows(seed=7, seeds=8, sizes=[2, 4], compute_rates=[None],
+                          focus_gain=0.5, ablations={"exempt-item": 0.0}, fail_rate=0.0)
+    text = report(rows)
+    line = next(ln for ln in text.splitlines() if ln.startswith("| exempt-item |"))
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert "paired" in cells[5] and "unpaired" not in cells[5]
+    got = [float(x) for x in re.findall(r"-?\d+(?:\.\d+)?", cells[5].split("paired")[0])]
+    tau = min(float(r["time_limit_s"]) for r in rows)
+
+    def restricted(r):
+        v = r["completion_s"]
+        return tau if v is None else min(float(v), tau)
+
+    on = {(r["robots"], r["seed"]): restricted(r) for r in rows
+          if r["focus"] == "on" and not r["ablation"]}
+    ab = {(r["robots"], r["seed"]): restricted(r) for r in rows
+          if r["focus"] == "on" and r["ablation"]}
+    seeds = sorted({sd for _, sd in ab})
+    assert len(seeds) == 8
+    per_seed = [sum(ab[(k, sd)] - on[(k, sd)] for k in (2, 4)) / 2 for sd in seeds]
+    m, lo, hi = stats.mean_ci(per_seed)
+    assert got == pytest.approx([m, lo, hi], abs=0.051)
+
+
+def test_paired_secondary_tests_are_reported_beside_the_primary_ones() -> None:
+    """Issue 16: the paired-by-seed tests declared in docs/experiments.md appear
+    under claims 1 and 2 and as a paired map, and never change a verdict."""
+    from mapfocus.experiments import report as rep
+
+    rows = synthetic_rows(seed=3, seeds=10, sizes=[2, 4, 6], compute_rates=[None],
+                          focus_gain=0.3, fail_rate=0.0)
+    text = report(rows)
+    assert text.count("Secondary, paired by seed") == 2  # claims 1 and 2
+    assert "Paired by seed (secondary, declared in advance)" in text
+    assert "Mission completion time, paired" in text
+    s = next(s for s in settings(rows) if s.on and s.off)
+    tau = rep.tau_of(list(s.on) + list(s.off))
+    # the verdicts are those of the primary tests alone
+    no_pairs = rep.Setting(s.ablation, s.compute_rate, s.strength, s.on,
+                           tuple(dict(r, seed=int(r["seed"]) + 1000) for r in s.off))
+    assert rep.paired_differences(no_pairs.on, no_pairs.off, "completion_s", tau) == {}
+    assert [c.reproduced for c in claims(s)] == [c.reproduced for c in claims(no_pairs)]
+    # the pooled paired test is the stratified signed-rank test of the differences
+    d = rep.paired_differences(s.on, s.off, "first_delivery_s", tau)
+    from mapfocus.experiments import stats
+    pooled = stats.signed_rank_test([v for k in sorted(d) for v in d[k].values()],
+                                    strata=[k for k in sorted(d) for _ in d[k]])
+    line = next(ln for c in claims(s) if c.number == 1 for ln in c.lines
+                if ln.startswith("Secondary"))
+    assert f"Pooled stratified signed-rank test: p = {rep._p(pooled.p_value)}" in line

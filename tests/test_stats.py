@@ -77,13 +77,22 @@ def test_restricted_mean_all_censored_is_the_limit() -> None:
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_gehan_without_censoring_is_mann_whitney(seed: int) -> None:
     rng = np.random.default_rng(seed)
-    x = np.round(rng.normal(10, 3, 9))  # rounding makes ties
-    y = np.round(rng.normal(12, 3, 11))
+    x = np.round(rng.normal(10, 3, 7))  # rounding makes ties
+    y = np.round(rng.normal(12, 3, 8))
     for alt in ("less", "greater", "two-sided"):
         r = stats.gehan_test(x, None, y, None, alternative=alt)
-        ref = sps.mannwhitneyu(x, y, alternative=alt, method="asymptotic",
-                               use_continuity=False)
-        assert r.p_value == pytest.approx(float(ref.pvalue), rel=1e-9)
+        # the exact p-value with ties: scipy's permutation test of the U statistic
+        ref = sps.mannwhitneyu(x, y, alternative=alt, method=sps.PermutationMethod(
+            n_resamples=math.inf))
+        # (two-sided: scipy doubles the smaller tail, this test takes |W| as extreme;
+        # that one is checked by enumeration in test_exact_stats.py)
+        assert r.exact
+        if alt != "two-sided":
+            assert r.p_value == pytest.approx(float(ref.pvalue), rel=1e-9)
+        # and z is the normal approximation's
+        asym = sps.mannwhitneyu(x, y, alternative=alt, method="asymptotic",
+                                use_continuity=False)
+        assert stats._p_value(r.z, alt) == pytest.approx(float(asym.pvalue), rel=1e-9)
         # W = #(x > y) - #(x < y) = 2 U - n_x n_y
         assert r.statistic == pytest.approx(2 * float(
             sps.mannwhitneyu(x, y, method="asymptotic").statistic) - x.size * y.size)
@@ -247,7 +256,10 @@ def test_gehan_p_values_lie_in_unit_interval(x: list[tuple[int, bool]],
     greater = stats.gehan_test([a for a, _ in x], [b for _, b in x], [a for a, _ in y],
                                [b for _, b in y], alternative="greater")
     if not math.isnan(less.z):
-        assert less.p_value + greater.p_value == pytest.approx(1.0)
+        # exact: P(W <= w) + P(W >= w) = 1 + P(W = w); normal: exactly 1
+        total = less.p_value + greater.p_value
+        assert total >= 1.0 - 1e-9 if less.exact else total == pytest.approx(1.0)
+        assert total <= 2.0 + 1e-9
 
 
 @given(st.lists(st.tuples(st.integers(2, 8), st.integers(1, 30), st.booleans()),

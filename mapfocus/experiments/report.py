@@ -50,6 +50,7 @@ __all__ = [
     "ablation_label",
     "claims",
     "group_rows",
+    "paired_differences",
     "report",
     "settings",
     "switches_per_robot_minute",
@@ -306,6 +307,71 @@ def _advantage(on: Sequence[Row], off: Sequence[Row], field: str, tau: float
     return out
 
 
+def paired_differences(on: Sequence[Row], off: Sequence[Row], field: str, tau: float
+                       ) -> dict[int, dict[int, float]]:
+    """Per team size, per seed with both runs: ``min(T_off, tau) - min(T_on, tau)``
+    (s; > 0 focus faster). A focus-on and a focus-off run of one seed share the
+    arena, the layout and the start, so their difference removes the seed's luck.
+
+    >>> on = [{"robots": 2, "seed": 1, "completion_s": 50.0}, {"robots": 2, "seed": 2,
+    ...        "completion_s": None}]
+    >>> off = [{"robots": 2, "seed": 1, "completion_s": 80.0}, {"robots": 2, "seed": 2,
+    ...         "completion_s": 90.0}, {"robots": 2, "seed": 3, "completion_s": 70.0}]
+    >>> paired_differences(on, off, "completion_s", tau=100.0)  # seed 2 on: censored at 100
+    {2: {1: 30.0, 2: -10.0}}
+    """
+    def restricted(rows: Sequence[Row]) -> dict[tuple[int, int], float]:
+        out = {}
+        for r in rows:
+            v = r.get(field)
+            out[(int(r["robots"]), int(r["seed"]))] = tau if v is None else min(float(v), tau)
+        return out
+
+    a, b = restricted(on), restricted(off)
+    res: dict[int, dict[int, float]] = {}
+    for key in sorted(set(a) & set(b)):
+        res.setdefault(key[0], {})[key[1]] = b[key] - a[key]
+    return res
+
+
+def _paired_claim1(s: Setting, tau: float, alpha: float) -> list[str]:
+    d = paired_differences(s.on, s.off, FIRST, tau)
+    if not d:
+        return []
+    sizes = sorted(d)
+    tests = [stats.signed_rank_test(list(d[k].values()), alternative="greater") for k in sizes]
+    adjusted = stats.holm([t.p_value for t in tests])
+    pooled = stats.signed_rank_test([v for k in sizes for v in d[k].values()],
+                                    strata=[k for k in sizes for _ in d[k]],
+                                    alternative="greater")
+    n_rej = sum(p < alpha for p in adjusted)
+    cells = []
+    for k, t, padj in zip(sizes, tests, adjusted, strict=True):
+        m, lo, hi = stats.mean_ci(list(d[k].values()))
+        cells.append(f"{k}: {_ci(m, lo, hi)} (n={len(d[k])}, p={_p(t.p_value)}, "
+                     f"Holm {_p(padj)})")
+    holds = pooled.p_value < alpha and n_rej > len(sizes) / 2
+    return ["", "Secondary, paired by seed (declared in advance; never changes the verdict): "
+            "mean paired difference off − on of min(T, τ) with its t 95% interval and the "
+            "exact one-sided signed-rank test per size — " + "; ".join(cells) + ". Pooled "
+            f"stratified signed-rank test: p = {_p(pooled.p_value)}; Holm-adjusted per-size "
+            f"tests reject at {n_rej} of {len(sizes)} sizes; holds (paired): "
+            f"{'yes' if holds else 'no'}."]
+
+
+def _paired_claim2(s: Setting, tau: float, alpha: float) -> list[str]:
+    d = paired_differences(s.on, s.off, FIRST, tau)
+    sizes = [k for k in sorted(d) if len(d[k]) >= 2]
+    if len(sizes) < 3:
+        return []
+    means = [float(np.mean(list(d[k].values()))) for k in sizes]
+    var = [float(np.var(list(d[k].values()), ddof=1)) / len(d[k]) for k in sizes]
+    r = stats.contrast_trend(sizes, means, var, alternative="greater")
+    return ["", "Secondary, paired by seed (never changes the verdict): linear-trend "
+            f"contrast of the per-size mean paired differences: slope = {_f(r.slope, 2)} s per "
+            f"robot (SE {_f(r.se, 2)}), p one-sided = {_p(r.p_value)}."]
+
+
 def _claim1(s: Setting, tau: float, alpha: float) -> Claim:
     title = "Focus on brings the first item home sooner than focus off"
     on_s, off_s = by_size(s.on), by_size(s.off)
@@ -338,6 +404,7 @@ def _claim1(s: Setting, tau: float, alpha: float) -> Claim:
                  f"p = {_p(pooled.p_value)}; Holm-adjusted per-size tests reject at "
                  f"{n_rej} of {len(sizes)} team sizes (rule: pooled p < {alpha:g} and more "
                  "than half of the sizes).")
+    lines += _paired_claim1(s, tau, alpha)
     return Claim(1, title, ok, tuple(lines))
 
 
@@ -359,7 +426,7 @@ def _claim2(s: Setting, tau: float, alpha: float) -> Claim:
              f"(SE {_f(r.se, 2)}), z = {_f(r.z, 2)}, p one-sided = {_p(r.p_value)}; fitted "
              f"advantage at {max(sizes)} robots = {_f(at_max)} s; Spearman ρ (descriptive) = "
              f"{_f(r.spearman, 2)}. Rule: p < {alpha:g} and fitted advantage at the largest "
-             "team > 0.")
+             "team > 0.", *_paired_claim2(s, tau, alpha))
     return Claim(2, title, ok, lines)
 
 
@@ -475,7 +542,48 @@ def _map_section(rows: Sequence[Row], alpha: float, h: str) -> list[str]:
                 parts.append(f"no detectable difference at {_sizes(v['·'])}")
             summary.append(f"- {MEASURES[field].capitalize()}, {label}: " + "; ".join(parts)
                            + ".")
-    return [*out, "Where focus helps and where it hurts, in plain words:", "", *summary, ""]
+    return [*out, "Where focus helps and where it hurts, in plain words:", "", *summary, "",
+            *_paired_map(sets, alpha, h)]
+
+
+def _paired_map(sets: Sequence[Setting], alpha: float, h: str) -> list[str]:
+    """The secondary map: per cell the mean paired difference (seeds with both
+    runs) with its t interval, and the exact signed-rank tests (helps, hurts),
+    Holm across all cells."""
+    out = [f"{h}## Paired by seed (secondary, declared in advance)", "",
+           "Cell: mean over seeds of min(T_off, τ) − min(T_on, τ) (s) with its t 95% interval; "
+           "**helps** / **hurts** where the exact one-sided signed-rank test rejects after "
+           f"Holm across all cells (α = {alpha:g}). Never changes a verdict above.", ""]
+    for field in (COMPLETION, FIRST):
+        cells = []
+        for s in sets:
+            d = paired_differences(s.on, s.off, field, tau_of(list(s.on) + list(s.off)))
+            for k in sorted(d):
+                v = list(d[k].values())
+                cells.append((s, k, stats.mean_ci(v) if len(v) > 1 else (v[0],) * 3,
+                              stats.signed_rank_test(v, alternative="greater").p_value,
+                              stats.signed_rank_test(v, alternative="less").p_value))
+        if not cells:
+            continue
+        h_adj = stats.holm([c[3] for c in cells])
+        x_adj = stats.holm([c[4] for c in cells])
+        sizes = sorted({c[1] for c in cells})
+        body = []
+        for s in sets:
+            row = [rate_label(s.compute_rate), "—" if s.strength is None else f"{s.strength:g}"]
+            for k in sizes:
+                hit = [(c, ha, xa) for c, ha, xa in zip(cells, h_adj, x_adj, strict=True)
+                       if c[0] is s and c[1] == k]
+                if not hit:
+                    row.append("")
+                    continue
+                c, ha, xa = hit[0]
+                tag = "**helps**" if ha < alpha else "**hurts**" if xa < alpha else "·"
+                row.append(f"{_ci(*c[2])} {tag}")
+            body.append(row)
+        out += [f"{h}### {MEASURES[field].capitalize()}, paired", ""]
+        out += _table(["compute rate", "strength"] + [f"{k} robots" for k in sizes], body)
+    return out
 
 
 def _sizes(ks: Sequence[int]) -> str:
@@ -528,6 +636,40 @@ def _contribution(ablated: Setting, base: Setting, field: str,
     return (float(np.mean([x for x, _ in d])), math.sqrt(sum(v for _, v in d)) / len(d))
 
 
+def _paired_contribution(ablated: Setting, base: Setting, field: str,
+                         sizes: Sequence[int]) -> tuple[float, float, float, float] | None:
+    """The contribution paired by seed, when the ablated and the un-ablated
+    focus-on runs have the same seeds at every size of ``sizes``: per seed the
+    mean over the sizes of ``min(T_ablated, tau) - min(T_base, tau)``; the mean
+    of those, its t 95% interval and the two-sided exact signed-rank p. None
+    when the seeds differ (then the unpaired interval is used).
+
+    >>> def run(seed, done):
+    ...     return {"robots": 4, "seed": seed, "completion_s": done, "timed_out": False,
+    ...             "time_limit_s": 100.0}
+    >>> base = Setting("", None, 1.0, (run(1, 20.0), run(2, 30.0), run(3, 25.0)), ())
+    >>> abl = Setting("exempt-item", None, 1.0, (run(1, 40.0), run(2, 45.0), run(3, 50.0)), ())
+    >>> m, lo, hi, p = _paired_contribution(abl, base, "completion_s", [4])
+    >>> m, round(lo, 1), round(hi, 1), p        # differences 20, 15, 25; 3 pairs: p >= 1/4
+    (20.0, 7.6, 32.4, 0.25)
+    """
+    tau = tau_of([*ablated.on, *base.on])
+    d = paired_differences(base.on, ablated.on, field, tau)  # ablated - base, per seed
+    if not sizes or any(k not in d for k in sizes):
+        return None
+    seeds = set(d[sizes[0]])
+    for k in sizes:
+        want = {int(r["seed"]) for r in ablated.on if int(r["robots"]) == k}
+        have = {int(r["seed"]) for r in base.on if int(r["robots"]) == k}
+        if want != have or set(d[k]) != seeds:
+            return None
+    per_seed = [float(np.mean([d[k][sd] for k in sizes])) for sd in sorted(seeds)]
+    if len(per_seed) < 2:
+        return None
+    m, lo, hi = stats.mean_ci(per_seed)
+    return m, lo, hi, stats.signed_rank_test(per_seed, alternative="two-sided").p_value
+
+
 def _ablation_section(rows: Sequence[Row], h: str) -> list[str]:
     labels = sorted({ablation_label(r) for r in rows} - {""})
     if not labels:
@@ -540,8 +682,12 @@ def _ablation_section(rows: Sequence[Row], h: str) -> list[str]:
            "restricted mean off − on, averaged over the team sizes both runs share (s, "
            "positive = focus faster). Contribution of the mechanism = advantage with it "
            "(no ablation) − advantage without it, which is the ablated focus-on runs' "
-           "restricted mean − the un-ablated ones' (the focus-off outcomes cancel); 95% "
-           "intervals from the restricted means' variances (normal; unpaired).", ""]
+           "restricted mean − the un-ablated ones' (the focus-off outcomes cancel). Where "
+           "both have the same seeds at every shared size it is paired by seed (per seed, "
+           "the mean over sizes of the ablated minus the un-ablated run's min(T, τ); t 95% "
+           "interval over seeds, exact two-sided signed-rank p); otherwise unpaired (normal "
+           "interval from the restricted means' variances). Advantage intervals: normal, "
+           "from the restricted means' variances.", ""]
     body = []
     for lab in labels:
         for s in settings(rows, ablation=lab):
@@ -564,9 +710,13 @@ def _ablation_section(rows: Sequence[Row], h: str) -> list[str]:
                 row.append(_ci(a, a - 1.96 * ase, a + 1.96 * ase))
                 if b is None:
                     row.append("no un-ablated runs")
+                    continue
+                pc = _paired_contribution(s, b, field, shared)
+                if pc is not None:
+                    row.append(f"{_ci(*pc[:3])} paired, p = {_p(pc[3])}")
                 else:
                     c, cse = _contribution(s, b, field, shared)
-                    row.append(_ci(c, c - 1.96 * cse, c + 1.96 * cse))
+                    row.append(f"{_ci(c, c - 1.96 * cse, c + 1.96 * cse)} unpaired")
             body.append(row)
     return out + _table(["ablation", "compute rate", "strength", "team sizes",
                          "advantage, completion (s)", "contribution, completion (s)",

@@ -20,7 +20,11 @@ The building blocks
       when the censored time is not below the other's event time.
     * :func:`gehan_test` -- Gehan's generalized Wilcoxon test (Mantel's
       permutation variance), stratified when given strata. Without censoring
-      it *is* the Mann-Whitney test (normal approximation, tie corrected).
+      it *is* the Mann-Whitney test. Its p-value is exact (below) up to
+      :data:`EXACT_MAX_RUNS` runs per stratum.
+    * :func:`signed_rank_test` -- Wilcoxon's signed-rank test of paired
+      differences (a focus-on and a focus-off run of one seed share the
+      layout), stratified when given strata, its p-value exact.
     * :func:`trend_test` -- a linear rank statistic ``sum (x_i - mean x) U_i``
       of the Gehan scores ``U`` against a covariate (team size): a
       Jonckheere/Spearman-type trend test that handles censoring. Without
@@ -34,9 +38,17 @@ The building blocks
       team size).
     * :func:`holm` -- Holm's step-down adjustment.
 
-p-values use the normal approximation of each statistic's permutation
-distribution; with the 5 to 30 runs per point of these experiments that is
-accurate to about the second digit.
+Exact p-values
+    A rank statistic's permutation distribution is a distribution of sums of
+    integers (Gehan scores; doubled mid-ranks), so it is computed exactly by
+    dynamic programming over the attainable sums (:func:`subset_sum_counts`,
+    :func:`sign_flip_distribution`), stratified tests convolving the
+    strata's distributions. Gehan's test is exact when no stratum has more
+    than :data:`EXACT_MAX_RUNS` runs, the signed-rank test always; the trend
+    test (hundreds of runs) uses the normal approximation. With 3 seeds per
+    point the normal approximation gave p-values that no permutation of the
+    data can reach (three runs against three: the smallest exact one-sided
+    p-value is 1/20 = 0.05).
 """
 
 from __future__ import annotations
@@ -57,6 +69,7 @@ from scipy import stats as _sps  # type: ignore[import-untyped]  # noqa: E402
 from scipy.optimize import isotonic_regression as _isotonic  # type: ignore[import-untyped]  # noqa: E402
 
 __all__ = [
+    "EXACT_MAX_RUNS",
     "Alternative",
     "ContrastResult",
     "ParityResult",
@@ -73,10 +86,17 @@ __all__ = [
     "mean_ci",
     "parity_test",
     "rm_interval_in_support",
+    "sign_flip_distribution",
+    "signed_rank_test",
+    "subset_sum_counts",
     "trend_test",
 ]
 
 Alternative: TypeAlias = Literal["less", "greater", "two-sided"]
+
+#: Gehan's test is exact when every stratum has at most this many runs (the
+#: dynamic programme then takes well under a second); beyond, normal.
+EXACT_MAX_RUNS = 100
 FloatArray: TypeAlias = npt.NDArray[np.float64]
 BoolArray: TypeAlias = npt.NDArray[np.bool_]
 
@@ -308,6 +328,8 @@ class TestResult:
     n: tuple[int, ...]
     events: tuple[int, ...]
     medians: tuple[float | None, ...]
+    #: True when ``p_value`` is from the exact permutation distribution.
+    exact: bool = False
 
 
 def gehan_test(x_times: Sequence[float] | FloatArray, x_events: Sequence[bool] | BoolArray | None,
@@ -323,14 +345,14 @@ def gehan_test(x_times: Sequence[float] | FloatArray, x_events: Sequence[bool] |
     strata (e.g. team size) the scores are computed within each stratum and
     ``W`` and its variance are summed over strata (a stratified test: runs are
     only compared with runs of the same stratum). Without censoring this is the
-    Mann-Whitney test without continuity correction:
+    Mann-Whitney test:
 
     >>> r = gehan_test([1, 2, 3], None, [4, 5, 6, 7], None)
-    >>> r.statistic, round(r.p_value, 4)
-    (-12.0, 0.0169)
+    >>> r.statistic, r.exact, round(r.p_value, 4)       # 1 of the C(7, 3) = 35 labellings
+    (-12.0, True, 0.0286)
     >>> round(float(_sps.mannwhitneyu([1, 2, 3], [4, 5, 6, 7], alternative="less",
-    ...       method="asymptotic", use_continuity=False).pvalue), 4)
-    0.0169
+    ...       method="exact").pvalue), 4)
+    0.0286
 
     When there is no information (every pair unordered) ``p = 1``.
     """
@@ -343,6 +365,7 @@ def gehan_test(x_times: Sequence[float] | FloatArray, x_events: Sequence[bool] |
     if xs.size != xt.size or ys.size != yt.size:
         raise ValueError("strata differ in length from the times")
     w = var = 0.0
+    strata: list[tuple[FloatArray, int]] = []  # each stratum's scores and its n_x
     for stratum in sorted(set(xs.tolist()) | set(ys.tolist()), key=repr):
         mx, my = xs == stratum, ys == stratum
         n1, n2 = int(mx.sum()), int(my.sum())
@@ -352,12 +375,169 @@ def gehan_test(x_times: Sequence[float] | FloatArray, x_events: Sequence[bool] |
         big_n = n1 + n2
         w += float(u[:n1].sum())
         var += n1 * n2 / (big_n * (big_n - 1)) * float(np.sum(u * u))
+        strata.append((u, n1))
     z = w / math.sqrt(var) if var > 0 else math.nan
-    return TestResult(z, w, var, _p_value(z, alternative), alternative,
+    exact = var > 0 and all(u.size <= EXACT_MAX_RUNS for u, _ in strata)
+    if exact:
+        dist = _convolve_all([_sum_distribution(u, n1) for u, n1 in strata])
+        p = _tail(dist, round(w), alternative)
+    else:
+        p = _p_value(z, alternative)
+    return TestResult(z, w, var, p, alternative,
                       (int(xt.size), int(yt.size)),
                       (int(xe.sum()), int(ye.sum())),
                       (km_median(xt, xe) if xt.size else None,
-                       km_median(yt, ye) if yt.size else None))
+                       km_median(yt, ye) if yt.size else None), exact)
+
+
+# --------------------------------------------------------------------------- exact distributions
+
+#: A distribution of an integer statistic: (its smallest value, probabilities of
+#: that value and of each following integer).
+_Dist: TypeAlias = tuple[int, FloatArray]
+
+
+def subset_sum_counts(values: Sequence[int] | npt.NDArray[np.int64], k: int) -> dict[int, int]:
+    """How many ``k``-subsets of ``values`` (integers, by position) have each sum.
+
+    This is the permutation distribution of a two-sample rank statistic (the
+    sum of one sample's scores) up to its total ``C(N, k)``:
+
+    >>> subset_sum_counts([-1, 0, 1], 2)
+    {-1: 1, 0: 1, 1: 1}
+    >>> sum(subset_sum_counts([-2, 0, 2, -1, 1], 2).values())   # C(5, 2)
+    10
+    """
+    low, probs = _sum_distribution(np.asarray(values, dtype=np.float64), k)
+    total = math.comb(len(values), k)
+    return {low + i: round(p * total) for i, p in enumerate(probs.tolist()) if p > 0}
+
+
+def _sum_distribution(scores: FloatArray, k: int) -> _Dist:
+    """The distribution of the sum of a uniformly drawn ``k``-subset of ``scores``.
+
+    Dynamic programme over (subset size, sum): ``ways[j, s]`` = the share of
+    ``j``-subsets of the scores seen so far that sum to ``low + s``; adding a
+    score ``u`` moves every ``j``-subset to ``j + 1`` shifted by ``u``. Shares
+    (floats) rather than counts, since ``C(100, 50)`` overflows int64.
+    """
+    u = np.rint(scores).astype(np.int64)
+    if not np.array_equal(u, scores):
+        raise ValueError("exact distributions need integer scores")
+    low = int(u[u < 0].sum())
+    width = int(np.abs(u).sum()) + 1
+    ways = np.zeros((k + 1, width))
+    ways[0, -low] = 1.0
+    for n_seen, v in enumerate(u.tolist()):
+        top = min(k, n_seen + 1)
+        # j-subsets that take v, in place from the largest j down
+        shifted = np.zeros((top, width))
+        if v >= 0:
+            shifted[:, v:] = ways[:top, :width - v]
+        else:
+            shifted[:, :width + v] = ways[:top, -v:]
+        ways[1:top + 1] += shifted
+    counts = ways[k]
+    return low, counts / counts.sum()
+
+
+def sign_flip_distribution(ranks: Sequence[int] | npt.NDArray[np.int64]) -> dict[int, float]:
+    """The distribution of ``sum of the ranks whose sign is +`` when every
+    sign is + or - with probability 1/2 independently (Wilcoxon's signed-rank
+    statistic under the null, for integer -- e.g. doubled mid- -- ranks).
+
+    >>> sign_flip_distribution([1, 2])
+    {0: 0.25, 1: 0.25, 2: 0.25, 3: 0.25}
+    """
+    low, probs = _flip_distribution(np.asarray(ranks, dtype=np.int64))
+    return {low + i: float(p) for i, p in enumerate(probs.tolist()) if p > 0}
+
+
+def _flip_distribution(ranks: npt.NDArray[np.int64]) -> _Dist:
+    probs = np.zeros(int(ranks.sum()) + 1)
+    probs[0] = 1.0
+    for r in ranks.tolist():
+        nxt = probs * 0.5
+        nxt[r:] += probs[:probs.size - r] * 0.5
+        probs = nxt
+    return 0, probs
+
+
+def _convolve_all(dists: Sequence[_Dist]) -> _Dist:
+    low, probs = 0, np.ones(1)
+    for lo, p in dists:
+        low, probs = low + lo, np.convolve(probs, p)
+    return low, probs
+
+
+def _tail(dist: _Dist, observed: int, alternative: Alternative) -> float:
+    """P(statistic as extreme as ``observed``): ``less`` P(S <= obs), ``greater``
+    P(S >= obs), ``two-sided`` P(|S - E S| >= |obs - E S|)."""
+    low, probs = dist
+    values = np.arange(low, low + probs.size)
+    if alternative == "less":
+        p = float(probs[values <= observed].sum())
+    elif alternative == "greater":
+        p = float(probs[values >= observed].sum())
+    elif alternative == "two-sided":
+        mean = float(np.sum(values * probs))
+        dev = abs(observed - mean)
+        p = float(probs[np.abs(values - mean) >= dev - 1e-9].sum())
+    else:
+        raise ValueError(f"unknown alternative {alternative!r}")
+    return min(1.0, max(0.0, p))  # a sum of shares may round just past 1
+
+
+def signed_rank_test(differences: Sequence[float] | FloatArray, *,
+                     alternative: Alternative = "greater",
+                     strata: Sequence[object] | None = None) -> TestResult:
+    """Wilcoxon's signed-rank test of paired differences, exact.
+
+    ``alternative="greater"``: the differences tend to be positive. Zeros are
+    dropped (Wilcoxon's rule); tied ``|d|`` get mid-ranks (doubled, so that
+    they are integers: ``statistic`` is the sum of the positive differences'
+    ranks, in ranks). The p-value is the exact sign-flip probability; ``z``
+    (its standardized value, for reading) uses the null mean and variance.
+    With ``strata`` (e.g. team size) ranks are taken within each stratum and
+    the statistics summed, the null distribution being the convolution of
+    the strata's. Differences equal to within 1e-6 count as tied (run times
+    are sums of time steps, and their differences carry rounding).
+
+    >>> r = signed_rank_test([3.0, 5.0, 1.0, 4.0, -2.0])
+    >>> r.statistic, round(r.p_value, 4)                  # ranks 3+5+1+4 of 1..5
+    (13.0, 0.0938)
+    >>> round(float(_sps.wilcoxon([3.0, 5.0, 1.0, 4.0, -2.0], alternative="greater",
+    ...       method="exact").pvalue), 4)
+    0.0938
+    """
+    d = np.asarray(differences, dtype=np.float64).reshape(-1)
+    if not np.all(np.isfinite(d)):
+        raise ValueError("differences must be finite")
+    st = np.zeros(d.size, dtype=object) if strata is None else np.asarray(strata, dtype=object)
+    if st.size != d.size:
+        raise ValueError("strata differ in length from the differences")
+    stat2 = 0  # in doubled ranks
+    mean2 = var4 = 0.0
+    dists: list[_Dist] = []
+    n_used = 0
+    for stratum in sorted(set(st.tolist()), key=repr):
+        x = d[st == stratum]
+        x = x[np.abs(x) > 1e-6]
+        if x.size == 0:
+            continue
+        r2 = np.rint(2 * _sps.rankdata(np.round(np.abs(x), 6))).astype(np.int64)
+        stat2 += int(r2[x > 0].sum())
+        mean2 += float(r2.sum()) / 2
+        var4 += float(np.sum(r2.astype(np.float64) ** 2)) / 4
+        dists.append(_flip_distribution(r2))
+        n_used += int(x.size)
+    if not dists:
+        return TestResult(math.nan, 0.0, 0.0, 1.0, alternative, (int(d.size),), (0,), (None,),
+                          True)
+    z = (stat2 - mean2) / math.sqrt(var4) if var4 > 0 else math.nan
+    p = _tail(_convolve_all(dists), stat2, alternative)
+    return TestResult(z, stat2 / 2, var4 / 4, p, alternative, (int(d.size),), (n_used,),
+                      (None,), True)
 
 
 def trend_test(covariate: Sequence[float] | FloatArray, times: Sequence[float] | FloatArray,
