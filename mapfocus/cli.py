@@ -930,9 +930,21 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 def _cmd_report(args: argparse.Namespace) -> int:
     from mapfocus.experiments.report import report
 
-    rows = _store_rows(args.db, "report", args.content_hash, args.code_hash)
-    if not rows:
-        return EXIT_USAGE if rows is None else EXIT_INVALID
+    # Several stores (one per sweep) are read together: their runs keep their
+    # own (content, code) groups, and the verdict table spans them all.
+    rows: list[dict[str, Any]] = []
+    for db in args.db:
+        got = _store_rows(db, "report", *((args.content_hash, args.code_hash)
+                                           if len(args.db) == 1 else (None, None)))
+        if not got:
+            return EXIT_USAGE if got is None else EXIT_INVALID
+        rows += got
+    if not any((args.content_hash is None or str(r["content_hash"]).startswith(args.content_hash))
+               and (args.code_hash is None or str(r["code_hash"]).startswith(args.code_hash))
+               for r in rows):
+        print("mapfocus report: error: no run of these stores has the hashes given",
+              file=sys.stderr)
+        return EXIT_INVALID
     text = report(rows, content_hash=args.content_hash, code_hash=args.code_hash)
     if args.output:
         from mapfocus.outputs import make_parent
@@ -1361,7 +1373,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_plot)
 
     p = sub.add_parser("report", help="a Markdown report: tables and the paper's claims tested")
-    p.add_argument("db", metavar="DB", help="a results store written by mapfocus experiment")
+    p.add_argument("db", metavar="DB", nargs="+",
+                   help="results stores written by mapfocus experiment (one or more)")
     p.add_argument("-o", "--output", default=None, metavar="FILE.md", type=file_arg("report.md"),
                    help="write the report here instead of printing it")
     p.add_argument("--content-hash", default=None, metavar="PREFIX",

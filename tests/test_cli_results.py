@@ -36,6 +36,27 @@ def test_report_evaluates_every_claim(db: Path, capsys: pytest.CaptureFixture[st
     assert "REPRODUCED" in out
 
 
+def test_report_reads_several_stores_with_a_verdict_per_regime(
+        db: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Issue 16: one store per sweep; ``report A B`` gives the verdict table over
+    every regime (here a second store of another compute rate), and a hash
+    prefix that none of them has is an error, exit 1."""
+    other = tmp_path / "rate.sqlite"
+    assert main(["experiment", SCENARIO, "--team-sizes", "2,3,4", "--seeds", "1",
+                 "--focus", "on,off", "--time-limit", "8", "--workers", "1", "--quiet",
+                 "--vary", "compute_rate=1", "--db", str(other)]) == 0
+    capsys.readouterr()
+    assert main(["report", str(db), str(other)]) == 0
+    out = capsys.readouterr().out
+    assert "## Verdicts by regime" in out
+    table = out.split("## Verdicts by regime")[1].split("\n\n")[1].splitlines()
+    assert [ln.split("|")[2].strip() for ln in table[2:]] == [
+        "compute rate free, strength 1", "compute rate 1 units/s, strength 1"]
+    assert main(["report", str(db), str(other), "--code-hash", "zzzz"]) == 1
+    assert "no run of these stores has the hashes given" in capsys.readouterr().err
+    assert main(["report", str(db), str(tmp_path / "none.sqlite")]) == 2
+
+
 def test_missing_store_is_a_usage_error(tmp_path: Path,
                                         capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["report", str(tmp_path / "none.sqlite")]) == 2

@@ -62,8 +62,12 @@ def test_tables_behind_the_figures(effect_rows: list[dict[str, object]]) -> None
                     "Fig. 7 table: mission completion time (s)",
                     "Behaviour switches per robot-minute", "Focus advantage map"):
         assert heading in text
-    assert ("| robots | focus | n | censored | mean, censored at limit [95% CI] | KM median | "
-            "KM restricted mean [95% CI] |") in text
+    assert ("| robots | focus | n | censored | mean, censored at limit | KM median | "
+            "KM restricted mean [95% CI within 0..limit] |") in text
+    # issue 16: the tables' intervals are the figures', inside [0, limit]
+    ends = re.findall(r"^\| \d+ \| o(?:n|ff) \|.*\[(-?[\d.]+), (-?[\d.]+)\] \|$", text,
+                      flags=re.M)
+    assert ends and all(float(lo) >= 0.0 for lo, _ in ends)
     # one row per team size and focus in each time table
     assert len(re.findall(r"^\| 7 \| on \| 15 \|", text, flags=re.M)) == 3
     assert "Pooled stratified Gehan test" in text and "p Holm" in text
@@ -192,3 +196,23 @@ def test_paired_secondary_tests_are_reported_beside_the_primary_ones() -> None:
     line = next(ln for c in claims(s) if c.number == 1 for ln in c.lines
                 if ln.startswith("Secondary"))
     assert f"Pooled stratified signed-rank test: p = {rep._p(pooled.p_value)}" in line
+
+
+def test_runs_of_different_regimes_are_never_compared() -> None:
+    """Issue 16: overrides other than the time limit (background traffic,
+    dynamic items, metric variants) make a regime of their own: a setting per
+    regime, labelled with it, and focus-on runs are compared only with the
+    focus-off runs of their regime."""
+    from mapfocus.experiments.report import regime_of, verdict_table
+
+    quiet = synthetic_rows(seed=2, seeds=4, sizes=[2, 4, 6], compute_rates=[None])
+    loud = [dict(r, extra={"background_traffic.rate": 20.0}, completion_s=None,
+                 timed_out=True) if r["focus"] == "off" else
+            dict(r, extra={"background_traffic.rate": 20.0}) for r in
+            synthetic_rows(seed=3, seeds=4, sizes=[2, 4, 6], compute_rates=[None])]
+    ss = settings(quiet + loud)
+    assert [s.regime for s in ss] == [(), (("background_traffic.rate", "20.0"),)]
+    assert all(regime_of(r) == s.regime for s in ss for r in (*s.on, *s.off))
+    assert ss[1].label.endswith("background_traffic.rate 20.0")
+    assert len(verdict_table(quiet + loud)) > 4
+    assert verdict_table(quiet) == []  # one setting: its claims section says it all

@@ -35,6 +35,7 @@ trying the report without running a sweep).
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -51,10 +52,12 @@ __all__ = [
     "claims",
     "group_rows",
     "paired_differences",
+    "regime_of",
     "report",
     "settings",
     "switches_per_robot_minute",
     "times",
+    "verdict_table",
 ]
 
 Row: TypeAlias = Mapping[str, Any]
@@ -123,6 +126,9 @@ class Setting:
     strength: float | None
     on: tuple[Row, ...]
     off: tuple[Row, ...]
+    #: The other overrides the runs share (:func:`regime_of`): background
+    #: traffic, dynamic items, metric variants...; () for none.
+    regime: tuple[tuple[str, str], ...] = ()
 
     @property
     def label(self) -> str:
@@ -131,6 +137,7 @@ class Setting:
             parts.append(f"strength {self.strength:g}")
         if self.ablation:
             parts.append(f"ablation {self.ablation!r}")
+        parts += [f"{k} {v}" for k, v in self.regime]
         return ", ".join(parts)
 
     @property
@@ -141,7 +148,30 @@ class Setting:
             out += f"_strength-{self.strength:g}"
         if self.ablation:
             out += "_" + "".join(c if c.isalnum() or c in "-." else "-" for c in self.ablation)
+        for k, v in self.regime:
+            out += "_" + "".join(c if c.isalnum() or c in "-." else "-" for c in f"{k}-{v}")
         return out
+
+
+#: Overrides that are not a regime: the time limit (censoring), and those the
+#: report has fields for already.
+_NOT_REGIME = frozenset({"time_limit", "compute_rate", "focus_exempt", "ablation", "strength"})
+
+
+def regime_of(row: Row) -> tuple[tuple[str, str], ...]:
+    """The overrides of a run (its ``extra``) that make a regime, as sorted
+    ``(name, JSON value)`` pairs: runs of different regimes are never compared.
+
+    >>> regime_of({"extra": {"time_limit": 600.0, "background_traffic.rate": 20.0}})
+    (('background_traffic.rate', '20.0'),)
+    >>> regime_of({"extra": {}}), regime_of({})
+    ((), ())
+    """
+    extra = row.get("extra") or {}
+    if not isinstance(extra, Mapping):
+        return ()
+    return tuple(sorted((str(k), json.dumps(v, sort_keys=True)) for k, v in extra.items()
+                        if k not in _NOT_REGIME))
 
 
 def rate_label(rate: float | None) -> str:
@@ -179,9 +209,22 @@ def settings(rows: Iterable[Row], *, ablation: str | None = "") -> list[Setting]
     strength, else all of that rate (one per seed, team size and trace). An
     ablation run only with focus on is compared with the plain focus-off runs:
     with focus off every object is local, so exempting types changes nothing.
-    With ``ablation=None`` every label is included.
+    With ``ablation=None`` every label is included. Runs of different
+    regimes (:func:`regime_of`) are kept apart: one setting per regime.
     """
     rows = list(rows)
+    out = []
+    by_regime: dict[tuple[tuple[str, str], ...], list[Row]] = {}
+    for r in rows:
+        by_regime.setdefault(regime_of(r), []).append(r)
+    for regime in sorted(by_regime):
+        out += [dataclasses.replace(s, regime=regime)
+                for s in _settings(by_regime[regime], ablation)]
+    return out
+
+
+def _settings(rows: Sequence[Row], ablation: str | None) -> list[Setting]:
+    """:func:`settings` within one regime."""
     keys: set[tuple[str, float | None, float | None]] = set()
     for r in rows:
         if ablation is not None and ablation_label(r) != ablation:
@@ -265,11 +308,12 @@ def _time_table(setting: Setting, field: str, tau: float) -> list[str]:
             t, e = times(rs, field)
             rm = stats.km_restricted_mean(t, e, tau=tau)
             body.append([str(size), focus, str(len(rs)), str(int((~e).sum())),
-                         _ci(*stats.mean_ci(np.minimum(t, tau))), _median(t, e, tau),
-                         _ci(rm.estimate, rm.low, rm.high)])
+                         _f(float(np.mean(np.minimum(t, tau)))), _median(t, e, tau),
+                         _ci(rm.estimate, *stats.rm_interval_in_support(rm))])
     body.sort(key=lambda b: (int(b[0]), b[1]))
-    return _table(["robots", "focus", "n", "censored", "mean, censored at limit [95% CI]",
-                   "KM median", "KM restricted mean [95% CI]"], body)
+    # The interval is the figures' (logit of mean / limit), so it stays in [0, limit].
+    return _table(["robots", "focus", "n", "censored", "mean, censored at limit",
+                   "KM median", "KM restricted mean [95% CI within 0..limit]"], body)
 
 
 def _switch_table(setting: Setting) -> list[str]:
@@ -491,6 +535,7 @@ def _map_section(rows: Sequence[Row], alpha: float, h: str) -> list[str]:
     sets = [s for s in settings(rows) if s.on and s.off]
     if not sets:
         return []
+    regimes = any(s.regime for s in sets)
     out = [f"{h}# Focus advantage map", "",
            "Cell: KM restricted mean off − on (s; positive = focus faster), with **helps** / "
            "**hurts** where Gehan's one-sided test in that direction rejects after Holm "
@@ -515,7 +560,7 @@ def _map_section(rows: Sequence[Row], alpha: float, h: str) -> list[str]:
         body = []
         verdicts: dict[str, dict[str, list[int]]] = {}
         for s in sets:
-            row = [rate_label(s.compute_rate), "—" if s.strength is None else f"{s.strength:g}"]
+            row = _setting_cells(s, regimes)
             for k in sizes:
                 hit = [(c, ha, xa) for c, ha, xa in zip(cells, h_adj, x_adj, strict=True)
                        if c[0] is s and c[1] == k]
@@ -529,7 +574,7 @@ def _map_section(rows: Sequence[Row], alpha: float, h: str) -> list[str]:
             body.append(row)
         out.append(f"{h}## {MEASURES[field].capitalize()}")
         out.append("")
-        out += _table(["compute rate", "strength"] + [f"{k} robots" for k in sizes], body)
+        out += _table(_setting_header(regimes) + [f"{k} robots" for k in sizes], body)
         for label, v in verdicts.items():
             parts = []
             if v.get("helps"):
@@ -550,6 +595,7 @@ def _paired_map(sets: Sequence[Setting], alpha: float, h: str) -> list[str]:
     """The secondary map: per cell the mean paired difference (seeds with both
     runs) with its t interval, and the exact signed-rank tests (helps, hurts),
     Holm across all cells."""
+    regimes = any(s.regime for s in sets)
     out = [f"{h}## Paired by seed (secondary, declared in advance)", "",
            "Cell: mean over seeds of min(T_off, τ) − min(T_on, τ) (s) with its t 95% interval; "
            "**helps** / **hurts** where the exact one-sided signed-rank test rejects after "
@@ -570,7 +616,7 @@ def _paired_map(sets: Sequence[Setting], alpha: float, h: str) -> list[str]:
         sizes = sorted({c[1] for c in cells})
         body = []
         for s in sets:
-            row = [rate_label(s.compute_rate), "—" if s.strength is None else f"{s.strength:g}"]
+            row = _setting_cells(s, regimes)
             for k in sizes:
                 hit = [(c, ha, xa) for c, ha, xa in zip(cells, h_adj, x_adj, strict=True)
                        if c[0] is s and c[1] == k]
@@ -582,8 +628,19 @@ def _paired_map(sets: Sequence[Setting], alpha: float, h: str) -> list[str]:
                 row.append(f"{_ci(*c[2])} {tag}")
             body.append(row)
         out += [f"{h}### {MEASURES[field].capitalize()}, paired", ""]
-        out += _table(["compute rate", "strength"] + [f"{k} robots" for k in sizes], body)
+        out += _table(_setting_header(regimes) + [f"{k} robots" for k in sizes], body)
     return out
+
+
+def _setting_header(regimes: bool) -> list[str]:
+    return ["compute rate", "strength"] + (["regime"] if regimes else [])
+
+
+def _setting_cells(s: Setting, regimes: bool) -> list[str]:
+    cells = [rate_label(s.compute_rate), "—" if s.strength is None else f"{s.strength:g}"]
+    if regimes:
+        cells.append(", ".join(f"{k}={v}" for k, v in s.regime) or "—")
+    return cells
 
 
 def _sizes(ks: Sequence[int]) -> str:
@@ -674,7 +731,7 @@ def _ablation_section(rows: Sequence[Row], h: str) -> list[str]:
     labels = sorted({ablation_label(r) for r in rows} - {""})
     if not labels:
         return []
-    base = {(s.compute_rate, s.strength): s for s in settings(rows) if s.on and s.off}
+    base = {(s.compute_rate, s.strength, s.regime): s for s in settings(rows) if s.on and s.off}
     out = [f"{h}# Ablations", "",
            "Each label switches one mechanism off (exempting its object type from focus; "
            "with focus off every object is local already, so the plain focus-off runs are "
@@ -693,7 +750,7 @@ def _ablation_section(rows: Sequence[Row], h: str) -> list[str]:
         for s in settings(rows, ablation=lab):
             if not (s.on and s.off):
                 continue
-            b = base.get((s.compute_rate, s.strength))
+            b = base.get((s.compute_rate, s.strength, s.regime))
             if b is not None:  # the same seeds on both sides: the seeds' luck cancels
                 seeds = {r["seed"] for r in s.on}
                 b = dataclasses.replace(b, on=tuple(r for r in b.on if r["seed"] in seeds),
@@ -703,7 +760,7 @@ def _ablation_section(rows: Sequence[Row], h: str) -> list[str]:
             shared = sorted(set(by_size(s.on)) & set(by_size(s.off)))
             if b is not None:
                 shared = [k for k in shared if k in by_size(b.on) and k in by_size(b.off)]
-            row = [lab, rate_label(s.compute_rate),
+            row = [lab + "".join(f", {k}={v}" for k, v in s.regime), rate_label(s.compute_rate),
                    "—" if s.strength is None else f"{s.strength:g}", _sizes(shared)]
             for field in (COMPLETION, FIRST):
                 a, ase = _mean_advantage(s, field, shared)
@@ -768,6 +825,42 @@ def _group_report(rows: Sequence[Row], alpha: float, level: int) -> list[str]:
     return out
 
 
+def verdict_table(rows: Iterable[Row], *, alpha: float = 0.05) -> list[str]:
+    """The verdict of each claim in each regime: one Markdown row per group
+    ``(content_hash, code_hash)`` and un-ablated setting with both conditions
+    (compute rate, strength, other overrides), the paired secondary test of
+    claim 1 beside; [] when there is only one such setting (its claims
+    section says it all).
+
+    >>> from mapfocus.testing import synthetic_rows
+    >>> rows = synthetic_rows(seed=1, seeds=4, sizes=[2, 4, 6], compute_rates=[None, 5.0])
+    >>> print("\\n".join(verdict_table(rows)[2:4]))
+    | group | setting | runs | claim 1 | claim 2 | claim 3 | claim 4 | claim 1, paired (secondary) |
+    |---|---|---|---|---|---|---|---|
+    """
+    body = []
+    groups = group_rows(rows)
+    for i, g in enumerate(groups.values(), 1):
+        for s in settings(g):
+            if not (s.on and s.off):
+                continue
+            cs = claims(s, alpha=alpha)
+            paired = next((ln for c in cs if c.number == 1 for ln in c.lines
+                           if "holds (paired): " in ln), "")
+            held = paired.rpartition("holds (paired): ")[2].rstrip(".") or "—"
+            code = str(g[0]["code_hash"])[:10]
+            body.append([f"{i} (code {code})", s.label, str(len(s.on) + len(s.off)),
+                         *["REPRODUCED" if c.reproduced else "not reproduced" for c in cs],
+                         held])
+    if len(body) < 2:
+        return []
+    return ["## Verdicts by regime", "",
+            *_table(["group", "setting", "runs", "claim 1", "claim 2", "claim 3", "claim 4",
+                     "claim 1, paired (secondary)"], body),
+            "", "Each verdict is its regime's pre-registered test alone (docs/experiments.md); "
+            "a regime that reproduces a claim says nothing of the others.", ""]
+
+
 def report(rows: Iterable[Row], *, alpha: float = 0.05, content_hash: str | None = None,
            code_hash: str | None = None) -> str:
     """The Markdown report of ``rows`` (one flat dict per run).
@@ -787,6 +880,7 @@ def report(rows: Iterable[Row], *, alpha: float = 0.05, content_hash: str | None
            f"Tests, directions and rules fixed in advance in docs/experiments.md; α = {alpha:g}, "
            "one-sided, Holm across team sizes. Runs that hit the time limit are right-censored "
            "at it, never dropped.", ""]
+    out += verdict_table(rows, alpha=alpha)
     if len(groups) > 1:
         out += [f"**These rows come from {len(groups)} different (content hash, code hash) "
                 "groups. Results of different scenario/rule/behaviour files or of different "
