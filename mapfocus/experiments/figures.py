@@ -265,7 +265,8 @@ def _advantage_grid(sets: Sequence[Setting], sizes: Sequence[int],
 
 
 def advantage_map(rows: Sequence[Row], out_dir: PathLike) -> list[Path]:
-    """Heatmap of the focus advantage over team size x compute rate (and strength).
+    """Heatmap of the focus advantage over team size x compute rate (and strength,
+    and regime: background traffic, dynamic items...).
 
     Cell: Kaplan-Meier restricted mean off minus on (s); blue where focus is
     faster, red where it is slower. Left: completion, right: first item home.
@@ -274,10 +275,11 @@ def advantage_map(rows: Sequence[Row], out_dir: PathLike) -> list[Path]:
     if not sets:
         return []
     sizes = sorted({k for s in sets for k in set(by_size(s.on)) & set(by_size(s.off))})
-    ylabels = [rate_label(s.compute_rate) + ("" if s.strength is None
-                                             else f", str. {s.strength:g}") for s in sets]
+    ylabels = [rate_label(s.compute_rate)
+               + ("" if s.strength is None else f", str. {s.strength:g}")
+               + "".join(f", {k.rpartition('.')[2]} {v}" for k, v in s.regime) for s in sets]
     maps = [Heatmap(key=field, labels=Labels(f"Focus advantage: {what}", _TEAM_SIZE,
-                                             "compute rate (Selector work units/s), strength"),
+                                             "compute rate (work units/s), strength, regime"),
                     values=_advantage_grid(sets, sizes, field),
                     xticklabels=[str(k) for k in sizes], yticklabels=ylabels,
                     colorbar_label="off − on (s); > 0: focus faster")
