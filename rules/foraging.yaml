@@ -5,10 +5,15 @@ version: 1
 kind: rules
 imports: [focus.yaml, messages.yaml, ../behaviours/foraging.yaml]
 
+params:
+  # How old (s) a help call may be for the Selector to answer it; a scenario sets
+  # it with 'params: {help_call_age: 5}', a sweep with --vary params.help_call_age=...
+  help_call_age: {kind: float, default: 3, min: 0, doc: "s: the oldest help call answered"}
+
 conditions:
   holding: "me.holding != none"
   partnered: "me.partner != none"
-  help_called: "any communication where kind == 'help_call' and age < 3"
+  help_called: "any communication where kind == 'help_call' and age < $help_call_age"
 
 selector:
   initial: searching
@@ -21,7 +26,7 @@ selector:
           run: BRING-ITEM-TO-HOME
           role: supporter
           choose:
-            options: {type: communication, where: "kind == 'help_call' and age < 3"}
+            options: {type: communication, where: "kind == 'help_call' and age < $help_call_age"}
             utility: {closer: position}
         - {run: GET-ITEM}
       transitions:

@@ -119,7 +119,7 @@ def test_the_shipped_scaled_scenarios_are_the_bench_cases(robots: int) -> None:
     shipped = load_scenario(f"scenarios/foraging-{robots}.yaml")
     bench = sim.scaled(load_scenario(sim.SCENARIO), robots)
     differ = [f.name for f in dataclasses.fields(bench)
-              if getattr(bench, f.name) != getattr(shipped, f.name)]
+              if f.compare and getattr(bench, f.name) != getattr(shipped, f.name)]
     assert differ == ["path"]
 
 

@@ -31,7 +31,8 @@ REPO = Path(__file__).resolve().parent.parent
 CORPUS = Path(__file__).parent / "data" / "rules"
 GOLDEN = CORPUS / "expected.txt"
 HEADER = "version: 1\nkind: rules\n"
-SHIPPED_RULES = len(list((REPO / "rules").glob("*.yaml")))
+# `validate rules` checks the folder's files and its subfolders' (rules/variants/).
+SHIPPED_RULES = len(list((REPO / "rules").rglob("*.yaml")))
 
 # Hostile inputs generated here rather than stored (binary, or tens of kB).
 GENERATED: dict[str, bytes] = {
@@ -349,7 +350,7 @@ def test_cli_json_format_on_valid_rules(
     monkeypatch.chdir(REPO)
     assert main(["validate", "--format", "json", "rules"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    shipped = sorted(f"rules/{p.name}" for p in (REPO / "rules").glob("*.yaml"))
+    shipped = sorted(p.relative_to(REPO).as_posix() for p in (REPO / "rules").rglob("*.yaml"))
     assert doc == {"ok": True, "files": shipped, "errors": 0, "dropped": 0,
                    "diagnostics": []}
 
@@ -442,7 +443,7 @@ def test_cli_schema_is_valid_json(capsys: pytest.CaptureFixture[str]) -> None:
     assert doc["title"] == "mapfocus rule file"
     assert doc["required"] == ["version", "kind"]
     assert set(doc["properties"]) == {"version", "kind", "imports", "types", "messages", "focus",
-                                      "conditions", "selector", "variables"}
+                                      "conditions", "selector", "variables", "params"}
     assert doc["additionalProperties"] is False
     focus = doc["properties"]["focus"]
     assert set(focus["properties"]) == {"enabled", "strength", "default", "metrics"}

@@ -98,6 +98,7 @@ from typing import Any
 import py_trees
 
 from mapfocus.bt.build import walk
+from mapfocus.lang.scenario import SCALED_RADIO_RANGE as _SCALED_RADIO_RANGE
 from mapfocus.lang.scenario import Scenario, load_scenario
 from mapfocus.robot.team import Team, TeamOptions
 
@@ -125,7 +126,7 @@ SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "foraging.yaml"
 #: The team sizes of the full run (``--quick``: 4 and 10).
 ROBOTS: tuple[int, ...] = (4, 10, 100, 1000)
 #: The radio range (m) of the scaled scenarios (the shipped one reaches the whole arena).
-SCALED_RADIO_RANGE = 10.0
+SCALED_RADIO_RANGE = _SCALED_RADIO_RANGE
 #: Where the wall time goes, in the report's order (see the module docstring).
 CATEGORIES: tuple[str, ...] = ("physics", "world", "sensing", "modeling", "focusing",
                                "scheduling", "deciding", "ticking", "leaves", "team", "tracing")
@@ -142,7 +143,9 @@ _HOOKS = ("update", "initialise", "terminate")
 
 
 def scaled(scenario: Scenario, robots: int) -> Scenario:
-    """``scenario`` with ``robots`` robots, at its density when ``robots`` > 4.
+    """``scenario`` with ``robots`` robots, at its density when ``robots`` > 4
+    (the shipped team: ``scale_arena`` of
+    :meth:`~mapfocus.lang.scenario.Scenario.with_overrides`, which sweeps use too).
 
     >>> sc = scaled(load_scenario(SCENARIO), 100)
     >>> sc.name, sc.arena.width, sc.items.count, sc.radio.range, sc.arena.home_size
@@ -150,18 +153,12 @@ def scaled(scenario: Scenario, robots: int) -> Scenario:
     >>> scaled(load_scenario(SCENARIO), 4).radio.range is None
     True
     """
-    sc = scenario.with_overrides(robots=robots)
+    sc = scenario.with_overrides(robots=robots, scale_arena=True)
     if robots <= 4:
         return sc
-    k = math.sqrt(robots / 4)
-    arena = dataclasses.replace(sc.arena, width=sc.arena.width * k, height=sc.arena.height * k)
-    items = dataclasses.replace(sc.items, count=round(scenario.items.count * robots / 4),
-                                positions=None)
-    radio = dataclasses.replace(sc.radio, range=SCALED_RADIO_RANGE)
     # Named as the shipped scaled files are (scenarios/foraging-100.yaml): the
     # name is in the trace's header, so the case's digest is that file's run's.
-    return dataclasses.replace(sc, name=f"{scenario.name}-{robots}", arena=arena, items=items,
-                               radio=radio)
+    return dataclasses.replace(sc, name=f"{scenario.name}-{robots}")
 
 
 def default_duration(robots: int) -> float:

@@ -20,6 +20,8 @@ What is here
       (name, typed parameters, documentation) that files are checked against.
     * :mod:`mapfocus.lang.scenario` -- scenario files; and
       :mod:`mapfocus.lang.validate` -- ``mapfocus validate``.
+    * :mod:`mapfocus.lang.compute` -- the kinds of deliberation work and their
+      costs (a scenario's ``compute:`` section).
     * :mod:`mapfocus.lang.reference` -- everything files may name, described
       whole: ``mapfocus primitives`` and ``docs/reference.md``.
 

@@ -59,6 +59,7 @@ from mapfocus.lang.conditions import (
     Condition,
     ConditionView,
     FunctionRegistry,
+    WorkCounter,
     compile_condition,
 )
 from mapfocus.lang.conditions.checker import Ref, Typed
@@ -221,15 +222,18 @@ def compile_expr(value: ExprValue, types: Any, variables: Mapping[str, str] = _N
 
 class BoundExpr:
     """A compiled expression bound to one robot's view: :meth:`value` is its
-    value now (never raises; None when it has none)."""
+    value now (never raises; None when it has none). With a ``counter``
+    (bounded computation), every evaluation charges it one condition and the
+    objects its quantifiers and selections examine."""
 
-    __slots__ = ("condition", "view")
+    __slots__ = ("condition", "counter", "view")
 
-    def __init__(self, condition: Condition, view: ConditionView) -> None:
-        self.condition, self.view = condition, view
+    def __init__(self, condition: Condition, view: ConditionView,
+                 counter: WorkCounter | None = None) -> None:
+        self.condition, self.view, self.counter = condition, view, counter
 
     def value(self) -> Any:
-        return self.condition.evaluate(self.view)
+        return self.condition.evaluate(self.view, self.counter)
 
     @property
     def kind(self) -> str | None:

@@ -123,6 +123,12 @@ The work charged (bounded on-board computation)
 The work grows with the number of mates reasoned about (``|P|``) and of
 options in view (``|O|``): focusing the map shrinks both, which is how focus
 bounds the computation of section 3.5.
+
+Under bounded computation (a scenario's ``compute:`` section,
+:mod:`mapfocus.lang.compute`) the two counts are priced apart, as
+``game_evaluation`` and ``game_comparison``, and the decision that played
+the game (:meth:`~mapfocus.lang.selector.Decision.tally`) or the protocol's
+offer game in the tree charges them to the robot's one processor.
 """
 
 from __future__ import annotations

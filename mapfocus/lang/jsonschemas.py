@@ -38,6 +38,7 @@ from mapfocus.lang.focusspec import FOCUS
 from mapfocus.lang.kinds import FILE_KINDS, LAYERS, FileKind
 from mapfocus.lang.messagespec import MESSAGE_SCHEMA
 from mapfocus.lang.protocolspec import PROTOCOL
+from mapfocus.lang.ruleparams import PARAMS
 from mapfocus.lang.rules import SUPPORTED_VERSIONS, TOP_KEYS, TYPE_SCHEMA
 from mapfocus.lang.scenario import SCENARIO_SCHEMA, SCENARIO_VERSIONS
 from mapfocus.lang.schema import JSON_SCHEMA_DIALECT, JSONSchema, List, MapOf, Str
@@ -76,6 +77,9 @@ def _sections() -> dict[str, JSONSchema]:
         "selector": SELECTOR.to_json_schema(),
         "variables": {**VARIABLES.to_json_schema(),
                       "description": "per-robot variables: name -> {kind, default}"},
+        "params": {**PARAMS.to_json_schema(),
+                   "description": "rule parameters ($NAME in the conditions and the "
+                                  "Selector): name -> {kind, default}; a scenario sets them"},
         **{layer: MapOf(DEFINITIONS[layer]).to_json_schema() for layer in LAYERS},
         "protocols": {**MapOf(PROTOCOL).to_json_schema(),
                       "description": "coordination protocols: name -> roles and states"},

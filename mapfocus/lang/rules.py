@@ -54,6 +54,7 @@ from mapfocus.lang.plugins import Plugins, bundle
 from mapfocus.lang.protocolspec import check_never_sent, parse_protocols
 from mapfocus.lang.protocolspec import check_semantics as check_protocol
 from mapfocus.lang.protocolspec import check_structure as check_protocol_structure
+from mapfocus.lang.ruleparams import RuleParam, bind_text, merge_params, parse_params
 from mapfocus.lang.schema import (
     INVALID,
     List,
@@ -100,7 +101,7 @@ TYPE_SCHEMA = _TYPE
 _COMMON_KEYS = ("version", "kind", "imports", "types", "messages", "variables")
 #: The top-level keys each file kind may hold.
 TOP_KEYS: dict[str, tuple[str, ...]] = {
-    "rules": (*_COMMON_KEYS, "focus", "conditions", "selector"),
+    "rules": (*_COMMON_KEYS, "focus", "conditions", "selector", "params"),
     "behaviours": (*_COMMON_KEYS, *LAYERS, "protocols"),
 }
 
@@ -123,6 +124,10 @@ class RuleSet:
     # The ``focus:`` sections of the file and its imports, kept for the checks
     # that need every behaviour first (``behaviour_in`` names them).
     focus_nodes: list[Node] = field(default_factory=list)
+    #: Rule parameters (``params:``, :mod:`mapfocus.lang.ruleparams`), of this
+    #: file and its imports; ``param_values`` the value each was bound to.
+    params: dict[str, RuleParam] = field(default_factory=dict)
+    param_values: dict[str, Any] = field(default_factory=dict)
 
 
 def check_header(root: Node, path: str, sink: Diagnostics) -> str | None:
@@ -162,8 +167,11 @@ def check_header(root: Node, path: str, sink: Diagnostics) -> str | None:
 
 
 class _Loader:
-    def __init__(self, plugins: Plugins, sink: Diagnostics) -> None:
+    def __init__(self, plugins: Plugins, sink: Diagnostics,
+                 params: Mapping[str, Any] | None = None) -> None:
         self.plugins, self.sink = plugins, sink
+        #: Values for the top file's rule parameters (the scenario's), by name.
+        self.params = dict(params or {})
         # An import failed: references to what it would have declared are not
         # reported again as unknown (the import error says what is wrong).
         self.incomplete = False
@@ -219,6 +227,7 @@ class _Loader:
                 base = _merge_into(rules, imported, base, self.sink)
         self._sections(root, rules.types)
         parse_variables(root.get("variables"), self.sink, rules.variables)
+        parse_params(root.get("params"), self.sink, rules.params)
         if base is not None:
             rules.focus = base
         focus_node = root.get("focus")
@@ -234,12 +243,35 @@ class _Loader:
         if root.get("selector") is not None:
             rules.selector_node = root.get("selector")
         if top:
+            self._bind_params(rules, root)
             check_semantics(rules, self.sink, plugins=self.plugins,
                             incomplete=self.incomplete)
         # Warnings (metric-never-local) leave the file valid.
         if any(d.severity == "error" for d in self.sink.items[before:]):
             return None
         return rules
+
+    def _bind_params(self, rules: RuleSet, root: MapNode) -> None:
+        """The value of every rule parameter: its default, or the one given."""
+        from mapfocus.lang.ruleparams import check_param_value
+
+        values = {name: p.default for name, p in rules.params.items()}
+        for name in sorted(self.params):
+            decl = rules.params.get(name)
+            if decl is None:
+                self.sink.error(root.mark, "unknown-param",
+                                f"a value is given for parameter '{name}', which this rule "
+                                "file does not declare",
+                                hint=did_you_mean(name, rules.params) or "declared: "
+                                + (", ".join(sorted(rules.params)) or "none"),
+                                key_path=f"params.{name}")
+                continue
+            try:
+                values[name] = check_param_value(decl, self.params[name], f"params.{name}")
+            except ValueError as exc:
+                self.sink.error(decl.mark or root.mark, "param-type", str(exc),
+                                key_path=f"params.{name}")
+        rules.param_values = values
 
     def _named_conditions(self, root: MapNode, rules: RuleSet) -> None:
         node = root.get("conditions")
@@ -301,6 +333,7 @@ def _merge_into(rules: RuleSet, imported: RuleSet, base: FocusConfig | None,
                  "declared", sink)
     rules.conditions.update(imported.conditions)
     merge_variables(rules.variables, imported.variables, sink)
+    merge_params(rules.params, imported.params, sink)
     kept = {id(n) for n in rules.focus_nodes}  # by identity: a diamond import adds it once
     rules.focus_nodes.extend(n for n in imported.focus_nodes if id(n) not in kept)
     if imported.selector_node is not None:
@@ -375,8 +408,12 @@ def _check_semantics(rules: RuleSet, sink: Diagnostics, plugins: Plugins) -> Non
             seen_exprs.add(once)
             compile_expr(value, rules.types, variables, functions=functions, diagnostics=sink,
                          key_path=where, type_code=code)
-    named = {name: compile_expression(str(n.value), n, f"conditions.{name}", rules.types, sink,
-                                      functions=functions, variables=variables)
+    def bound(text: str, node: ScalarNode, where: str) -> Any:
+        """A rule-file condition: checked with the rule parameters' kinds,
+        run with their values written in (see :mod:`mapfocus.lang.ruleparams`)."""
+        return _compile_bound(text, node, where, rules, sink, functions, variables)
+
+    named = {name: bound(str(n.value), n, f"conditions.{name}")
              for name, n in rules.conditions.items()}
     if rules.behaviours.defs:
         # A focus-only file may name behaviours other files declare: checked
@@ -390,13 +427,30 @@ def _check_semantics(rules: RuleSet, sink: Diagnostics, plugins: Plugins) -> Non
             roles={n: tuple(d.roles) for n, d in rules.behaviours.defs.items()
                    if d.layer == "cb"},
             named=dict(rules.conditions),
-            compile=lambda text, node, where: compile_expression(
-                text, node, where, rules.types, sink, functions=functions,
-                variables=variables),
+            compile=bound,
             failed=frozenset(n for n, c in named.items() if c is None),
             types=rules.types.object_types,
         )
         rules.selector = parse_selector(rules.selector_node, ctx, sink)
+
+
+def _compile_bound(text: str, node: ScalarNode, where: str, rules: RuleSet,
+                   sink: Diagnostics, functions: FunctionRegistry,
+                   variables: Mapping[str, str]) -> Any:
+    """:func:`compile_expression` of a rule-file condition, which may read the
+    rule parameters (``$NAME``): checked as written (its mistakes located),
+    then, when it reads one, compiled again with the values in place."""
+    kinds = {name: p.kind for name, p in rules.params.items()}
+    compiled = compile_expression(text, node, where, rules.types, sink, params=kinds,
+                                  functions=functions, variables=variables)
+    if compiled is None or not compiled.params_used:
+        return compiled
+    quiet = Diagnostics()  # the text as written compiled: with literals, it does too
+    fixed = compile_expression(bind_text(text, rules.param_values), node, where, rules.types,
+                               quiet, functions=functions, variables=variables)
+    for d in quiet.items:  # pragma: no cover - a value the kind admits always compiles
+        sink.error(node.mark, d.code, d.message, key_path=where)
+    return fixed
 
 
 def _sent_by_trees(rules: RuleSet) -> set[str]:
@@ -579,27 +633,30 @@ def _merge_focus(base: FocusConfig, other: FocusConfig) -> FocusConfig:
 def check_rules(path: str | os.PathLike[str], sink: Diagnostics, *,
                 text: str | bytes | None = None, plugins: Plugins | None = None,
                 registry: MetricRegistry | None = None,
-                actions: ActionRegistry | None = None) -> RuleSet | None:
+                actions: ActionRegistry | None = None,
+                params: Mapping[str, Any] | None = None) -> RuleSet | None:
     """Load and check a rule or behaviour file; None (diagnostics in ``sink``) if invalid.
 
     ``plugins`` is what the files may name: actions, condition functions,
     locality metrics, and the object types every file starts from
     (:class:`~mapfocus.lang.plugins.Plugins`; default: the built-ins and the
     installed plugins). ``registry=`` (metrics) and ``actions=`` are
-    deprecated: pass a bundle.
+    deprecated: pass a bundle. ``params`` gives the file's rule parameters
+    values (:mod:`mapfocus.lang.ruleparams`; default: their defaults).
     """
     chosen = bundle(plugins, caller="check_rules", registry=registry, actions=actions)
-    return _Loader(chosen, sink).load(os.fspath(path), text)
+    return _Loader(chosen, sink, params).load(os.fspath(path), text)
 
 
 def load_rules(path: str | os.PathLike[str], *, plugins: Plugins | None = None,
                registry: MetricRegistry | None = None,
-               actions: ActionRegistry | None = None) -> RuleSet:
+               actions: ActionRegistry | None = None,
+               params: Mapping[str, Any] | None = None) -> RuleSet:
     """Load a rule file, raising :class:`~mapfocus.errors.ConfigError` if invalid
-    (``plugins``: as for :func:`check_rules`)."""
+    (``plugins`` and ``params``: as for :func:`check_rules`)."""
     sink = Diagnostics()
     chosen = bundle(plugins, caller="load_rules", registry=registry, actions=actions)
-    rules = check_rules(path, sink, plugins=chosen)
+    rules = check_rules(path, sink, plugins=chosen, params=params)
     if rules is None or sink.has_errors:
         raise ConfigError(sink.sorted() or [_generic(os.fspath(path))])
     return rules

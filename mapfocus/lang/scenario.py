@@ -32,6 +32,7 @@ from typing import Any, Literal, get_args
 from mapfocus.diagnostics import Diagnostic, Diagnostics, Mark, did_you_mean
 from mapfocus.errors import ConfigError
 from mapfocus.focus.metrics import MetricRegistry
+from mapfocus.lang.compute import DEFAULT_COSTS, WORK_KINDS, ComputeCosts
 from mapfocus.lang.faultspec import (
     FAULT_PARAMETERS,
     FAULTS_SCHEMA,
@@ -65,15 +66,21 @@ from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, SeqNode, load_ya
 from mapfocus.model.perception import DEFAULT_FOV_DEGREES, CameraSpec
 
 __all__ = [
+    "BACKGROUND_RATE_MAX",
     "CAPABILITIES",
     "CORNERS",
+    "DYNAMIC_RATE_MAX",
     "NOISE_MAX",
+    "RETENTION_MAX",
+    "SCALED_RADIO_RANGE",
     "SCENARIO_SCHEMA",
     "SCENARIO_VERSIONS",
     "AblationSpec",
     "ArenaSpec",
+    "BackgroundTrafficSpec",
     "ComputeSpec",
     "Corner",
+    "DynamicItemsSpec",
     "FaultSpec",
     "FocusSpec",
     "GpsSpec",
@@ -91,6 +98,10 @@ __all__ = [
     "load_scenario_text",
     "resolve_path",
 ]
+
+#: The radio range (m) of a scenario scaled to a larger team at its density
+#: (``scale_arena``; the shipped scenario's radio reaches the whole arena).
+SCALED_RADIO_RANGE = 10.0
 
 #: The capabilities a scenario declares per robot type: the devices a type may
 #: lack (``gripper: none``, ``camera: none``). Action manifests name them in
@@ -176,13 +187,63 @@ class RadioSpec:
     probability ``loss``; at most ``bandwidth`` messages per second sent per
     robot (None: unlimited; the excess waits in the device's queue). With
     ``beacon`` every message carries its sender's GPS fix (``position``), so
-    robots learn where their partners are even out of camera view."""
+    robots learn where their partners are even out of camera view. A robot's
+    radio receiver keeps each message ``retention`` s in the world model
+    (:class:`~mapfocus.sim.sensors.RadioSensor`; measured from when it was
+    sent), then deletes it."""
 
     range: float | None = None
     latency: float = 0.05
     loss: float = 0.0
     bandwidth: float | None = None
     beacon: bool = True
+    retention: float = 30.0
+
+
+@dataclass(frozen=True)
+class BackgroundTrafficSpec:
+    """Broadcasts from outside the team that no behaviour needs: ``rate``
+    messages per simulated second in all (Poisson arrivals, from a generator
+    of the run's seed of their own), of message kind ``kind``, each from one
+    of ``senders`` outside devices (ids ``bg:<k>``) at a point drawn
+    uniformly in the arena. The radio delivers them as it delivers the
+    team's (range from that point, latency, loss, and a receiver that is
+    stopped or deaf hears nothing; link and partition faults, which are
+    between team robots, do not apply). Rate 0: none, the run as without.
+
+    >>> BackgroundTrafficSpec().enabled, BackgroundTrafficSpec(rate=20.0).enabled
+    (False, True)
+    """
+
+    rate: float = 0.0
+    kind: str = "chatter"
+    senders: int = 8
+
+    @property
+    def enabled(self) -> bool:
+        return self.rate > 0
+
+
+@dataclass(frozen=True)
+class DynamicItemsSpec:
+    """Items that an outside process moves or takes away: each free item (on
+    the floor, not held, not inside the home area) is, per simulated second,
+    moved to a free place drawn uniformly in the arena with rate
+    ``relocate_rate`` and taken away for good with rate ``vanish_rate``
+    (independent exponential clocks, drawn from a generator of the run's
+    seed of its own). The mission is complete when every item is home or
+    gone. Both 0: items stay where they are, the run as without.
+
+    >>> DynamicItemsSpec().enabled, DynamicItemsSpec(vanish_rate=0.01).enabled
+    (False, True)
+    """
+
+    relocate_rate: float = 0.0
+    vanish_rate: float = 0.0
+
+    @property
+    def enabled(self) -> bool:
+        return self.relocate_rate > 0 or self.vanish_rate > 0
 
 
 @dataclass(frozen=True)
@@ -298,12 +359,16 @@ class FocusSpec:
 
 @dataclass(frozen=True)
 class ComputeSpec:
-    """Bounded on-board computing for the Selector: ``rate`` work units (the
-    conditions, objects and joint choices a decision counts) per simulated
-    second; a decision is committed only once its work is done, the current
-    behaviour running meanwhile. None: decisions take no time."""
+    """Bounded on-board computing: ``rate`` work units per simulated second of
+    each robot's one processor, which its Map Focuser, message handling,
+    behaviour tree and Selector share, and ``costs``, the units each kind of
+    work costs (:mod:`mapfocus.lang.compute`); a decision is committed only
+    once its work is done, after the background work charged meanwhile, the
+    current behaviour running meanwhile (:mod:`mapfocus.robot.compute`).
+    ``rate`` None: free computation (the default), nothing counted."""
 
     rate: float | None = None
+    costs: ComputeCosts = field(default_factory=ComputeCosts)
 
 
 @dataclass(frozen=True)
@@ -338,6 +403,19 @@ class Scenario:
     ablation: AblationSpec = field(default_factory=AblationSpec)
     #: The ``faults:`` section, by name (:mod:`mapfocus.lang.faultspec`).
     faults: tuple[FaultSpec, ...] = ()
+    #: ``background_traffic:``: broadcasts from outside the team.
+    background: BackgroundTrafficSpec = field(default_factory=BackgroundTrafficSpec)
+    #: ``dynamic_items:``: items that move or vanish on their own.
+    dynamic_items: DynamicItemsSpec = field(default_factory=DynamicItemsSpec)
+    #: ``params:``: values for the rule files' declared parameters, by name
+    #: (:mod:`mapfocus.lang.ruleparams`); sorted (name, value) pairs.
+    params: tuple[tuple[str, Any], ...] = ()
+    #: The rule parameters the team's rule files declare, by name, as the
+    #: loader found them (None: read from the rule files when asked, see
+    #: :meth:`rule_params`): kept so that overrides are checked against them
+    #: even once the files are gone (a sweep's bundle, materialized for a while).
+    declared_params: Mapping[str, Any] | None = field(default=None, compare=False,
+                                                      repr=False)
 
     def robots(self) -> tuple[RobotEntry, ...]:
         """Every robot of the team, sorted by id."""
@@ -357,8 +435,14 @@ class Scenario:
                        seed: int | None = None, focus: bool | None = None,
                        strength: float | None = None, time_limit: float | None = None,
                        compute_rate: float | None = None, ablation: str | None = None,
+                       compute_costs: Mapping[str, float] | None = None,
                        focus_exempt: tuple[str, ...] | list[str] | None = None,
-                       faults: Mapping[str, Mapping[str, Any]] | None = None) -> Scenario:
+                       faults: Mapping[str, Mapping[str, Any]] | None = None,
+                       radio_retention: float | None = None,
+                       background_rate: float | None = None,
+                       relocate_rate: float | None = None, vanish_rate: float | None = None,
+                       scale_arena: bool | None = None,
+                       params: Mapping[str, Any] | None = None) -> Scenario:
         """A copy with the command line's (or a sweep's) overrides applied.
 
         ``faults`` sets fault parameters, fault name -> parameter -> value
@@ -368,11 +452,37 @@ class Scenario:
         (:func:`~mapfocus.lang.faultspec.override_fault`), and every fault
         against the team the overrides leave.
 
+        ``scale_arena`` (``--set scale_arena=on``) keeps the scenario's
+        density when ``robots`` exceeds its team size ``n``, as ``mapfocus
+        bench sim`` does: the arena's sides times ``sqrt(robots / n)``, the
+        items times ``robots / n`` (rounded, placed at random), a radio range
+        of :data:`SCALED_RADIO_RANGE` m; home keeps its size. At ``robots <=
+        n`` it changes nothing.
+
+        ``radio_retention`` is ``radio.retention``, ``background_rate``
+        ``background_traffic.rate``, ``relocate_rate`` and ``vanish_rate``
+        those of ``dynamic_items``; ``params`` sets the rule files' declared
+        parameters by name (``--set params.help_call_age=5``), each checked
+        against its declaration (:meth:`override_types` gives their types).
+
+        ``compute_rate`` sets ``compute.rate`` (the declared costs kept) and
+        ``compute_costs`` changes costs by kind of work
+        (``--set compute_costs.object=0.5``; see :mod:`mapfocus.lang.compute`).
+
         Raises :class:`ValueError` for ``robots`` on a team given as an explicit
         member list, for out-of-range values, and for a fault parameter that
         is not one, or of a fault the scenario does not have.
+
+        >>> sc = Scenario("s").with_overrides(radio_retention=10, background_rate=5)
+        >>> sc.radio.retention, sc.background.rate
+        (10.0, 5.0)
+        >>> Scenario("s").with_overrides(vanish_rate=-1)
+        Traceback (most recent call last):
+        ...
+        ValueError: vanish_rate must be a number in [0, 100] (per item per second), not -1
         """
         sc = self
+        base_size = self.team.size
         if robots is not None:
             if robots < 1:
                 raise ValueError(f"--robots must be >= 1, not {robots}")
@@ -400,7 +510,12 @@ class Scenario:
         if compute_rate is not None:
             if not compute_rate > 0:
                 raise ValueError(f"--compute-rate must be > 0, not {compute_rate}")
-            sc = dataclasses.replace(sc, compute=ComputeSpec(float(compute_rate)))
+            sc = dataclasses.replace(sc, compute=dataclasses.replace(
+                sc.compute, rate=float(compute_rate)))
+        if compute_costs:
+            # compute_costs.object=0.5 (each kind's cost, checked: a finite number >= 0)
+            sc = dataclasses.replace(sc, compute=dataclasses.replace(
+                sc.compute, costs=sc.compute.costs.replaced(compute_costs)))
         if ablation is not None or focus_exempt is not None:
             ab = sc.ablation
             sc = dataclasses.replace(sc, ablation=AblationSpec(
@@ -408,7 +523,76 @@ class Scenario:
                 ab.focus_exempt if focus_exempt is None else tuple(sorted(focus_exempt))))
         if faults or (robots is not None and sc.faults):
             sc = sc._with_faults(_dotted(faults or {}))
+        sc = sc._with_load(radio_retention, background_rate, relocate_rate, vanish_rate,
+                           params)
+        return sc._at_density(base_size) if scale_arena else sc
+
+    def _at_density(self, base_size: int | None) -> Scenario:
+        """This scenario's team in an arena scaled to the density of a team
+        of ``base_size`` (see ``scale_arena`` in :meth:`with_overrides`).
+
+        >>> sc = Scenario("s").with_overrides(robots=16, scale_arena=True)
+        >>> sc.arena.width, sc.items.count, sc.radio.range
+        (20.0, 40, 10.0)
+        """
+        n = self.team.size
+        if base_size is None or n is None or n <= base_size:
+            return self
+        k = math.sqrt(n / base_size)
+        arena = dataclasses.replace(self.arena, width=self.arena.width * k,
+                                    height=self.arena.height * k)
+        items = dataclasses.replace(self.items, count=round(self.items.count * n / base_size),
+                                    positions=None)
+        radio = dataclasses.replace(self.radio, range=SCALED_RADIO_RANGE)
+        return dataclasses.replace(self, arena=arena, items=items, radio=radio)
+
+    def _with_load(self, retention: float | None, background: float | None,
+                   relocate: float | None, vanish: float | None,
+                   params: Mapping[str, Any] | None) -> Scenario:
+        """:meth:`with_overrides`' radio retention, message load, dynamic items
+        and rule parameters."""
+        sc = self
+        if retention is not None:
+            _bounded("radio_retention", retention, 0.0, RETENTION_MAX, "s", open_low=True)
+            sc = dataclasses.replace(sc, radio=dataclasses.replace(
+                sc.radio, retention=float(retention)))
+        if background is not None:
+            _bounded("background_rate", background, 0.0, BACKGROUND_RATE_MAX, "messages/s")
+            sc = dataclasses.replace(sc, background=dataclasses.replace(
+                sc.background, rate=float(background)))
+        for name, value in (("relocate_rate", relocate), ("vanish_rate", vanish)):
+            if value is not None:
+                _bounded(name, value, 0.0, DYNAMIC_RATE_MAX, "per item per second")
+                sc = dataclasses.replace(sc, dynamic_items=dataclasses.replace(
+                    sc.dynamic_items, **{name: float(value)}))
+        if params:
+            from mapfocus.lang.ruleparams import check_param_value
+
+            declared = sc.rule_params()
+            merged = dict(sc.params)
+            for name in sorted(params):
+                if name not in declared:
+                    hint = did_you_mean(name, declared)
+                    known = ", ".join(sorted(declared)) or "none"
+                    raise ValueError(f"params.{name}: no rule file of the team declares a "
+                                     f"parameter '{name}' ({hint or 'declared: ' + known})")
+                merged[name] = check_param_value(declared[name], params[name],
+                                                 f"params.{name}")
+            sc = dataclasses.replace(sc, params=tuple(sorted(merged.items())))
         return sc
+
+    def rule_params(self) -> dict[str, Any]:
+        """Every parameter the team's rule files declare
+        (:class:`~mapfocus.lang.ruleparams.RuleParam`), by name."""
+        if self.declared_params is not None:
+            return dict(self.declared_params)
+        out: dict[str, Any] = {}
+        if not self.robot_types:  # a scenario made in code, with no team to run rules
+            return out
+        for path in sorted({self.rules_for(e.type) for e in self.robots()}):
+            if os.path.isfile(path):
+                out.update(load_rules(path).params)
+        return out
 
     def override_types(self) -> dict[str, Any]:
         """Every fault parameter as a dotted override name, with its type
@@ -423,6 +607,12 @@ class Scenario:
         for fault in self.faults:
             for param, kind in FAULT_PARAMETERS.items():
                 out[f"faults.{fault.name}.{param}"] = kind
+        for kind in WORK_KINDS:  # compute_costs.KIND: the units one item of it costs
+            out[f"compute_costs.{kind}"] = float
+        from mapfocus.lang.ruleparams import PYTHON_TYPES
+
+        for name, decl in self.rule_params().items():
+            out[f"params.{name}"] = PYTHON_TYPES[decl.kind]
         return out
 
     def _vocabulary(self) -> Vocabulary:
@@ -457,6 +647,23 @@ class Scenario:
                                  f"the team has {len(roster)}")
         return dataclasses.replace(self, faults=faults)
 
+
+
+#: The longest radio retention (s) a scenario may declare: longer than any run.
+RETENTION_MAX = 1e6
+#: The largest background message rate (messages per simulated second).
+BACKGROUND_RATE_MAX = 10_000.0
+#: The largest rate (per item per simulated second) of relocation or vanishing.
+DYNAMIC_RATE_MAX = 100.0
+
+
+def _bounded(name: str, value: float, low: float, high: float, unit: str, *,
+             open_low: bool = False) -> None:
+    """Refuse an override outside ``[low, high]`` (``(low, high]`` if ``open_low``)."""
+    ok = (value > low if open_low else value >= low) and value <= high  # NaN fails
+    if not ok or isinstance(value, bool):
+        raise ValueError(f"{name} must be a number in {'(' if open_low else '['}{low:g}, "
+                         f"{high:g}] ({unit}), not {value!r}")
 
 
 def _dotted(faults: Mapping[str, Any]) -> dict[str, Any]:
@@ -497,9 +704,10 @@ def _bounds_text(gt: float | None, ge: float | None, le: float | None) -> str:
 
 
 def _number(*, gt: float | None = None, ge: float | None = None,
-            le: float | None = None) -> Custom[float]:
+            le: float | None = None, code: str = "range") -> Custom[float]:
     """A finite number (an int is accepted as a float) with open or closed bounds:
-    :class:`~mapfocus.lang.schema.Float` has closed ones only, and lets ``.inf`` through."""
+    :class:`~mapfocus.lang.schema.Float` has closed ones only, and lets ``.inf`` through.
+    A number out of bounds is reported with ``code``."""
     bounds = _bounds_text(gt, ge, le)
 
     def check(node: Node, sink: Diagnostics, key_path: str) -> float | Invalid:
@@ -514,7 +722,7 @@ def _number(*, gt: float | None = None, ge: float | None = None,
             message = f"expected a number {bounds}, got {shown}"
         else:
             return value
-        sink.error(node.mark, "range", message, key_path=key_path or None)
+        sink.error(node.mark, code, message, key_path=key_path or None)
         return INVALID
 
     json: dict[str, Any] = {"type": "number"}
@@ -593,9 +801,54 @@ _FOCUS = Map({
     "strength": Field(OneOf(Null, _number(ge=0, le=1)), default=_FC.strength,
                       doc="in [0, 1]; null: the rule set's"),
 }, name="focus")
+_COST_DOCS = {
+    "condition": "one condition evaluated (the Selector's, a tree's, an action's expression)",
+    "object": "one object examined by a quantifier or a selection, in reference order",
+    "game_evaluation": "one (player, option) utility a game evaluates",
+    "game_comparison": "one comparison of a game's algorithm (its sort and scan)",
+    "message": "one message the World Modeler takes in",
+    "focus_object": "one world-model object the Map Focuser evaluates, per pass (focus on)",
+}
+
+
+def _compute_number(code: str, *, what: str, null: bool) -> Custom[float | None]:
+    """A finite number, > 0 for the rate (``null``: or none) and >= 0 for a
+    cost, every mistake reported with ``code`` and what the value means."""
+    positive = null  # the rate must be > 0; a cost may be 0 (free)
+    bound = "> 0" if positive else ">= 0"
+
+    def check(node: Node, sink: Diagnostics, key_path: str) -> float | Invalid | None:
+        value = node.value if isinstance(node, ScalarNode) else node
+        if null and value is None:
+            return None
+        if isinstance(value, bool) or not isinstance(value, int | float) or not (
+                math.isfinite(value) and (value > 0 if positive else value >= 0)):
+            number = isinstance(value, int | float) and not isinstance(value, bool)
+            shown = f"{value:g}" if number else describe_node(node)
+            sink.error(node.mark, code, f"{what} must be a finite number {bound}"
+                       f"{' or null (free computation)' if null else ''}, got {shown}",
+                       key_path=key_path or None)
+            return INVALID
+        return float(value)
+
+    number: dict[str, Any] = {"type": "number",
+                              **({"exclusiveMinimum": 0} if positive else {"minimum": 0})}
+    json = {"anyOf": [{"type": "null"}, number]} if null else number
+    return Custom(check, name="number", json=json)
+
+
 _COMPUTE = Map({
-    "rate": Field(OneOf(Null, _POSITIVE), default=None,
-                  doc="Selector work units per simulated second; null: decisions are free"),
+    "rate": Field(_compute_number("compute-rate", what="the compute rate (work units per "
+                                  "simulated second)", null=True), default=None,
+                  doc="work units per simulated second of each robot's processor (shared by "
+                      "the Focuser, messages, the tree and the Selector); null: free "
+                      "computation"),
+    "costs": Field(Map({
+        kind: Field(_compute_number("compute-cost", what=f"compute cost '{kind}' (units per "
+                                    "item)", null=False),
+                    default=getattr(DEFAULT_COSTS, kind), doc=f"units per item: {doc}")
+        for kind, doc in _COST_DOCS.items()}, name="costs"),
+                   doc="work units per item of each kind of work (each 1 unless set)"),
 }, name="compute")
 _ABLATION = Map({
     "label": Field(Str(), default="", doc="the variant's name in summaries and reports"),
@@ -611,7 +864,33 @@ _RADIO = Map({
                        doc="messages per second sent per robot; null: unlimited"),
     "beacon": Field(Bool(), default=_RD.beacon,
                     doc="every message carries its sender's GPS fix"),
+    "retention": Field(_number(gt=0, le=RETENTION_MAX, code="radio-retention"),
+                       default=_RD.retention,
+                       doc="s a received message stays in the world model (from when it was "
+                           "sent), at most 1e6"),
 }, name="radio")
+_BG = BackgroundTrafficSpec()
+_BACKGROUND = Map({
+    "rate": Field(_number(ge=0, le=BACKGROUND_RATE_MAX, code="traffic-rate"), default=_BG.rate,
+                  doc="broadcasts per simulated second from outside the team, in all "
+                      "(Poisson arrivals); 0: none"),
+    "kind": Field(_MESSAGE_KIND, default=_BG.kind,
+                  doc="their message kind (the communication objects' 'kind'): one that no "
+                      "rule file of the team declares, so no behaviour reads it"),
+    "senders": Field(Int(min=1, max=10_000), default=_BG.senders,
+                     doc="outside devices they come from (ids bg:<k>), each message from a "
+                         "point drawn uniformly in the arena"),
+}, name="background traffic")
+_DYN = DynamicItemsSpec()
+_DYNAMIC = Map({
+    "relocate_rate": Field(_number(ge=0, le=DYNAMIC_RATE_MAX, code="dynamic-rate"),
+                           default=_DYN.relocate_rate,
+                           doc="per free item per simulated second: moved to a free place "
+                               "drawn uniformly in the arena"),
+    "vanish_rate": Field(_number(ge=0, le=DYNAMIC_RATE_MAX, code="dynamic-rate"),
+                         default=_DYN.vanish_rate,
+                         doc="per free item per simulated second: taken away for good"),
+}, name="dynamic items")
 _GPS = Map({
     "period": Field(_PERIOD, default=_G.period, doc="s"),
     "noise": Field(_NOISE, default=_G.noise, doc="Gaussian sd (m), at most 1000"),
@@ -743,6 +1022,11 @@ SCENARIO_SCHEMA = Map({
                   doc="either size and mix, or members"),
     "faults": Field(FAULTS_SCHEMA, doc="named faults: what goes wrong, when, to whom "
                                        "(stop, silence, blind, link, partition)"),
+    "background_traffic": Field(_BACKGROUND, doc="broadcasts from outside the team that no "
+                                                 "behaviour needs (the message load)"),
+    "dynamic_items": Field(_DYNAMIC, doc="items that an outside process moves or takes away"),
+    "params": Field(MapOf(AnyValue, key=_NAME),
+                    doc="values of the parameters the rule files declare ('params:'), by name"),
 }, name="mapfocus scenario file")
 
 
@@ -857,6 +1141,60 @@ class _Checker:
         self.control_periods()
         self.sensor_periods()
         self.faults()
+        self.background_kind()
+        self.rule_params()
+
+    def background_kind(self) -> None:
+        """``background_traffic.kind`` is no message a rule file of the team
+        declares: background messages carry no fields and are meant to be
+        what no behaviour needs, so one that posed as the team's own (a
+        ``help_call`` without its call or position) would be misread."""
+        traffic = self.v.get("background_traffic")
+        kind = _get(traffic, "kind") if isinstance(traffic, dict) and "kind" in traffic \
+            else _BG.kind
+        if not isinstance(traffic, dict) or not isinstance(kind, str) or not self.rule_sets \
+                or None in self.rule_sets.values():
+            return
+        declared = {k for rules in self.rule_sets.values() if rules is not None
+                    for k in rules.types.message_types}
+        if kind in declared:
+            self.error(("background_traffic", "kind"), "traffic-kind",
+                       f"background_traffic.kind is '{kind}', a message the team's rule files "
+                       "declare: background traffic is what no behaviour needs, and its "
+                       "messages carry no fields",
+                       hint=f"use a kind no rule file declares, e.g. '{_BG.kind}'")
+
+    def rule_params(self) -> None:
+        """Each ``params:`` value names a parameter a rule file of the team
+        declares, and is of its kind."""
+        from mapfocus.lang.ruleparams import check_param_value
+
+        given = self.v.get("params")
+        if not isinstance(given, dict) or not self.rule_sets or None in self.rule_sets.values():
+            return
+        declared = {k: p for rules in self.rule_sets.values() if rules is not None
+                    for k, p in rules.params.items()}
+        typed: dict[str, Any] = {}
+        self.v["params"] = typed  # the values as their declarations type them (_build)
+        for name, value in given.items():
+            if value is INVALID:
+                continue
+            decl = declared.get(name)
+            if decl is None:
+                known = ", ".join(sorted(declared))
+                self.error(("params", name), "unknown-param",
+                           f"no rule file of the team declares a parameter '{name}'",
+                           hint=did_you_mean(name, declared) or (
+                               f"declared: {known}" if known else
+                               "declare it under 'params:' in a rule file"))
+                continue
+            try:
+                typed[name] = check_param_value(decl, value, f"params.{name}")
+            except ValueError as exc:
+                node = _node_at(self.root, "params", name)
+                self.sink.error(node.mark if node is not None else self.root.mark,
+                                "param-type", str(exc), key_path=f"params.{name}",
+                                hint=f"declared at {decl.mark}" if decl.mark else None)
 
     def faults(self) -> None:
         """Each fault against the team, its robot types' devices and its rule files."""
@@ -1336,11 +1674,16 @@ def _build(path: str, v: dict[str, Any]) -> Scenario:
         robot_types=types, team=team,
         radio=RadioSpec(**v.get("radio", {})), task=_task(v.get("task", {})),
         focus=FocusSpec(**v.get("focus", {})),
-        compute=ComputeSpec(**v.get("compute", {})),
+        compute=ComputeSpec(v.get("compute", {}).get("rate"), ComputeCosts.from_mapping(
+            v.get("compute", {}).get("costs", {}))),
         ablation=AblationSpec(v.get("ablation", {}).get("label", ""), tuple(sorted(
             v.get("ablation", {}).get("focus_exempt", [])))),
         faults=build_faults(v.get("faults", {})),
+        background=BackgroundTrafficSpec(**v.get("background_traffic", {})),
+        dynamic_items=DynamicItemsSpec(**v.get("dynamic_items", {})),
+        params=tuple(sorted(v.get("params", {}).items())),
     )
+
 
 
 def _task(v: dict[str, Any]) -> TaskSpec:
@@ -1384,10 +1727,13 @@ def check_scenario(path: str | os.PathLike[str], sink: Diagnostics, *,
     if value is INVALID:  # pragma: no cover - the header check saw a mapping
         return None
     chosen = bundle(plugins, caller="check_scenario", registry=registry, actions=actions)
-    _Checker(root, path, value, sink, chosen).run()
+    checker = _Checker(root, path, value, sink, chosen)
+    checker.run()
     if sink.dropped > dropped or any(d.severity == "error" for d in sink.items[first:]):
         return None
-    return _build(path, value)
+    declared = {k: p for rules in checker.rule_sets.values() if rules is not None
+                for k, p in rules.params.items()}
+    return dataclasses.replace(_build(path, value), declared_params=declared)
 
 
 def load_scenario(path: str | os.PathLike[str], *, plugins: Plugins | None = None,

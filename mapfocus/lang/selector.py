@@ -41,7 +41,7 @@ import math
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Final, Protocol
+from typing import TYPE_CHECKING, Any, Final, Protocol
 
 import networkx as nx
 
@@ -61,6 +61,9 @@ from mapfocus.lang.schema import (
 )
 from mapfocus.lang.yamlsource import MapNode, Node, ScalarNode, SeqNode
 from mapfocus.model.objecttypes import ObjectType
+
+if TYPE_CHECKING:
+    from mapfocus.lang.compute import Work
 
 __all__ = [
     "CHOICE",
@@ -142,7 +145,12 @@ class Choice:
     players: CompiledCondition | None = None  # ``any robot where FILTER``
     utility: Callable[[Any, Any, Any], Any] | None = None  # fn(ctx, option, player)
 
-    def play(self, view: Any) -> tuple[str | None, int]:
+    def play(self, view: Any) -> tuple[str | None, Work]:
+        """My option (None: the game gives me none) and the work it took, by
+        kind: one ``object`` per option examined, one ``condition`` per
+        ``players:`` filter evaluated, and the solver's ``evaluations`` and
+        ``comparisons`` (:class:`~mapfocus.lang.game.Assignment`)."""
+        from mapfocus.lang.compute import Work
         from mapfocus.lang.conditions.evaluation import OneObjectView
         from mapfocus.lang.game import solve
         from mapfocus.model.space import Point, distance2d
@@ -150,10 +158,10 @@ class Choice:
         state = view.state
         if self.utility is not None:
             return self._play_expression(view)
-        work = 0
+        work = Work()
         options: dict[str, Point] = {}
         for obj in view.objects(self.type):
-            work += 1
+            work.objects += 1
             if self.where is not None and not self.where.test(OneObjectView(obj, state)):
                 continue
             where = obj.location if self.attribute == "location" else \
@@ -171,11 +179,12 @@ class Choice:
         players: dict[str, Point] = {state.robot_id: state.pose}
         mates, filtered = self._mates(view, senders)
         players.update((robot.id, robot.location) for robot in mates)
-        work += filtered
+        work.conditions += filtered
         result = solve(players, options,
                        lambda p, o: -distance2d(players[p], options[o]),
                        threshold=self.threshold)
-        return result.choice(state.robot_id), work + result.work
+        work.evaluations, work.comparisons = result.evaluations, result.comparisons
+        return result.choice(state.robot_id), work
 
     def _mates(self, view: Any, senders: set[Any]) -> tuple[list[Any], int]:
         """The mates I see that may play, in the view's order: located, not me,
@@ -196,18 +205,19 @@ class Choice:
             mates.append(robot)
         return mates, work
 
-    def _play_expression(self, view: Any) -> tuple[str | None, int]:
+    def _play_expression(self, view: Any) -> tuple[str | None, Work]:
         """The game with a utility expression: the same players and tie-breaks,
         options need no point, ``utility(p, o)`` is the expression's value."""
+        from mapfocus.lang.compute import Work
         from mapfocus.lang.conditions.evaluation import Ctx, OneObjectView
         from mapfocus.lang.game import solve
         from mapfocus.model.worldobject import WorldObject
 
         assert self.utility is not None
-        state, work = view.state, 0
+        state, work = view.state, Work()
         options = {}
         for obj in view.objects(self.type):
-            work += 1
+            work.objects += 1
             if self.where is None or self.where.test(OneObjectView(obj, state)):
                 options[obj.id] = obj
         if not options:
@@ -219,7 +229,7 @@ class Choice:
                                                timestamp=state.time, source="self")}
         mates, filtered = self._mates(view, senders)
         players.update((robot.id, robot) for robot in mates)
-        work += filtered
+        work.conditions += filtered
         ctx, fn = Ctx(view, None), self.utility
 
         def utility(p: str, o: str) -> float:
@@ -230,7 +240,8 @@ class Choice:
             return float(value)
 
         result = solve(players, options, utility, threshold=self.threshold)
-        return result.choice(state.robot_id), work + result.work
+        work.evaluations, work.comparisons = result.evaluations, result.comparisons
+        return result.choice(state.robot_id), work
 
 
 @dataclass(frozen=True)
@@ -294,12 +305,33 @@ class Decision:
     work_conditions: int
     work_objects: int
     choice: str | None = None     # the option the game gave me (``choose:``)
-    work_choices: int = 0         # joint choices evaluated by the game
+    work_choices: int = 0         # all the games' work: the four fields below
+    #: The games' work by kind: options examined, ``players:`` filters
+    #: evaluated, utilities evaluated and the solver's comparisons.
+    choice_objects: int = 0
+    choice_conditions: int = 0
+    choice_evaluations: int = 0
+    choice_comparisons: int = 0
 
     @property
     def work(self) -> int:
         """All the work counted: conditions, objects examined, joint choices."""
         return self.work_conditions + self.work_objects + self.work_choices
+
+    def tally(self) -> Work:
+        """The work by kind (:class:`~mapfocus.lang.compute.Work`), what the
+        costs of a scenario's ``compute:`` section price; its total is :attr:`work`.
+
+        >>> d = Decision("s", None, None, None, None, {}, 2, 5, None, 9, 3, 0, 2, 4)
+        >>> t = d.tally()
+        >>> t.conditions, t.objects, t.evaluations, t.comparisons, t.total == d.work
+        (2, 8, 2, 4, True)
+        """
+        from mapfocus.lang.compute import Work
+
+        return Work(self.work_conditions + self.choice_conditions,
+                    self.work_objects + self.choice_objects,
+                    self.choice_evaluations, self.choice_comparisons)
 
     @property
     def key(self) -> str:
@@ -340,20 +372,31 @@ class SelectorFSA:
                 self.state = t.to
                 break
         state = self.spec.states[self.state]
-        games = 0
+        games: Work | None = None
         for i, rule in enumerate(state.rules):
             if rule.when is not None and not holds(rule.when):
                 continue
             choice = None
             if rule.choose is not None:
                 choice, work = rule.choose.play(view)
-                games += work
+                if games is None:
+                    games = work
+                else:
+                    games.add(work)
                 if choice is None:
                     continue  # the game gives this role to a mate, not to me
             return Decision(self.state, rule.run, rule.role, i, fired, values,
-                            counter.conditions, counter.objects, choice, games)
+                            counter.conditions, counter.objects, choice, *_games(games))
         return Decision(self.state, None, None, None, fired, values, counter.conditions,
-                        counter.objects, None, games)
+                        counter.objects, None, *_games(games))
+
+
+def _games(work: Work | None) -> tuple[int, int, int, int, int]:
+    """``Decision``'s game fields: the total, then objects, conditions,
+    evaluations and comparisons."""
+    if work is None:
+        return 0, 0, 0, 0, 0
+    return (work.total, work.objects, work.conditions, work.evaluations, work.comparisons)
 
 
 # -- the grammar, declared once ------------------------------------------------------------

@@ -13,6 +13,8 @@ What is here
       brain: the Selector's automaton and a py_trees tree.
     * :mod:`mapfocus.robot.team` -- a team of compiled robots over any world
       that implements :class:`mapfocus.model.world.World`.
+    * :mod:`mapfocus.robot.compute` -- the one processor per robot that bounded
+      computation gives its Focuser, messages, tree and Selector to share.
 
 What it may import
     Every layer below it: :mod:`mapfocus.errors`, :mod:`mapfocus.diagnostics`,

@@ -36,6 +36,7 @@ from mapfocus.bt.status import FAILURE as _FAILURE
 from mapfocus.bt.status import RUNNING as _RUNNING
 from mapfocus.bt.status import SUCCESS as _SUCCESS
 from mapfocus.focus.metrics import Param
+from mapfocus.lang.compute import Work
 from mapfocus.lang.exprparams import BoundExpr
 from mapfocus.lang.manifests import ActionRegistry, builtin_params
 from mapfocus.lang.protocolspec import ProtocolDef
@@ -87,6 +88,10 @@ class RobotContext:
     # kinds of its variables: what its protocol sessions are made from.
     protocols: Mapping[str, ProtocolDef] = field(default_factory=dict)
     variable_kinds: Mapping[str, str] = field(default_factory=dict)
+    # The tally the robot's tree charges its deliberation to (conditions,
+    # objects examined, games) under bounded computation; None: free, nothing
+    # is counted (mapfocus.robot.compute).
+    work: Work | None = None
     _seq: int = field(default=0, init=False)
     _partner: str | None = field(default=None, init=False)
     # The behaviour the committed decision runs (None: idle); carried by every
@@ -255,7 +260,11 @@ class MoveToNearest(Action):
         self.type, self.speed, self.tolerance = type, speed, tolerance
 
     def update(self) -> Status:
-        target = _nearest(self.ctx.focused_map.of_type(self.type), self.ctx.state().pose)
+        objs = self.ctx.focused_map.of_type(self.type)
+        work = self.ctx.work
+        if work is not None:  # a selection: every object of the type is examined
+            work.objects += len(objs)
+        target = _nearest(objs, self.ctx.state().pose)
         if target is None:
             self.ctx.adapter.drive(0.0, 0.0)
             return _FAILURE

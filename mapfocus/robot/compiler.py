@@ -55,12 +55,14 @@ from mapfocus.robot.coop import RobotSessions
 __all__ = [
     "DECISION_KEY",
     "ConditionLeaf",
+    "CountedConditionLeaf",
     "DecisionCell",
     "DecisionIs",
     "Idle",
     "RobotBrain",
     "RobotView",
     "compile_robot",
+    "condition_leaf",
     "robot_spec",
 ]
 
@@ -133,9 +135,14 @@ class ConditionLeaf(LeanBehaviour):
     again when one of them changed: the same statuses for less work.
     Conditions reading the state are computed every tick (the state changes
     with every clock reading, so a kept result would hardly ever be reused).
+
+    Under bounded computation the leaf is a :class:`CountedConditionLeaf`
+    (:func:`condition_leaf` picks it), so that free computation pays nothing
+    for counting.
     """
 
-    __slots__ = ("_ctx", "_kept", "_kept_map", "_kept_versions", "_types", "condition", "view")
+    __slots__ = ("_ctx", "_kept", "_kept_map", "_kept_versions", "_types", "condition",
+                 "view")
 
     def __init__(self, name: str, condition: Condition, view: RobotView) -> None:
         super().__init__(name)
@@ -167,6 +174,60 @@ class ConditionLeaf(LeanBehaviour):
         status = _SUCCESS if self.condition.test(self.view) else _FAILURE
         self._kept, self._kept_map, self._kept_versions = status, fm, versions
         return status
+
+
+
+class CountedConditionLeaf(ConditionLeaf):
+    """A :class:`ConditionLeaf` under bounded computation: every tick charges
+    the robot's tally (``ctx.work``) what evaluating the condition in
+    reference order examines -- one condition and the objects its
+    quantifiers look at -- *also* when the result is a kept one: the work is
+    kept with the status and charged again, so keeping results saves real
+    time and changes nothing simulated. The statuses are the same."""
+
+    __slots__ = ("_kept_work", "_work")
+
+    def __init__(self, name: str, condition: Condition, view: RobotView) -> None:
+        super().__init__(name, condition, view)
+        work = self._ctx.work
+        if work is None:
+            raise MapFocusError(f"{name}: a counted condition needs the robot's work tally")
+        self._work: WorkCounter = work
+        #: The work of the kept result: (conditions, objects).
+        self._kept_work = (0, 0)
+
+    def update(self) -> Status:
+        work = self._work
+        types = self._types
+        if types is not None and self._kept is not None:
+            fm = self._ctx.focused_map
+            if not types or (fm is self._kept_map and self._versions(fm, types)
+                             == self._kept_versions):
+                work.conditions += self._kept_work[0]
+                work.objects += self._kept_work[1]
+                return self._kept
+        before = (work.conditions, work.objects)
+        status = _SUCCESS if self.condition.test(self.view, work) else _FAILURE
+        if types is not None:
+            fm = self._ctx.focused_map
+            self._kept_work = (work.conditions - before[0], work.objects - before[1])
+            self._kept = status
+            if types:
+                self._kept_map, self._kept_versions = fm, self._versions(fm, types)
+        return status
+
+    @staticmethod
+    def _versions(fm: FocusedMap, types: tuple[str, ...]) -> int | tuple[int, ...]:
+        return (fm.type_version(types[0]) if len(types) == 1 else
+                tuple([fm.type_version(t) for t in types]))
+
+
+def condition_leaf(name: str, condition: Condition, view: RobotView) -> ConditionLeaf:
+    """The condition leaf of a robot: counted when its context has a work tally
+    (bounded computation), else the plain leaf (free computation counts nothing)."""
+    if view.context.work is None:
+        return ConditionLeaf(name, condition, view)
+    return CountedConditionLeaf(name, condition, view)
 
 
 class DecisionCell:
@@ -313,7 +374,7 @@ def compile_robot(rules: RuleSet, ctx: RobotContext, *, lean: bool = True,
             if compiled is None:
                 raise ConfigError(sink.sorted())
             cache[key] = compiled
-        return ConditionLeaf(leaf.name, cache[key], view.with_params(params))
+        return condition_leaf(leaf.name, cache[key], view.with_params(params))
 
     exprs: dict[tuple[str, str | None, str], Condition] = {}
 
@@ -326,7 +387,7 @@ def compile_robot(rules: RuleSet, ctx: RobotContext, *, lean: bool = True,
             if compiled is None:
                 raise ConfigError(sink.sorted())
             exprs[key] = compiled
-        return BoundExpr(exprs[key], view.with_params(value.bindings))
+        return BoundExpr(exprs[key], view.with_params(value.bindings), ctx.work)
 
     root = build_tree(robot_spec(rules, ctx.robot_id, actions=plugins.actions),
                       make_leaf=make_leaf, clock=ctx.now, lean=lean)

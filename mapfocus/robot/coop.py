@@ -131,7 +131,7 @@ class RobotSessions:
                 raise MapFocusError(f"{self.ctx.robot_id}: no protocol '{name}' is declared")
             s = ProtocolSession(spec, self.ctx.robot_id, params=params,
                                 view=_RobotView(self.ctx), variables=self.ctx.variables,
-                                variable_kinds=self.ctx.variable_kinds)
+                                variable_kinds=self.ctx.variable_kinds, work=self.ctx.work)
             self.sessions[name] = s
             self.feeds[name] = _Feed(set())
         return s
@@ -346,6 +346,9 @@ class ProtocolAnswer(_ProtocolAction):
 
         result = solve(who, offers, utility)
         RobotSessions.of(self.ctx).work += result.work
+        if self.ctx.work is not None:  # bounded computation: the game is deliberation too
+            self.ctx.work.evaluations += result.evaluations
+            self.ctx.work.comparisons += result.comparisons
         choice = result.choice(self.ctx.robot_id)
         return choice, (utility(self.ctx.robot_id, choice) if choice else None)
 

@@ -61,7 +61,7 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
-from mapfocus.lang.conditions import Condition
+from mapfocus.lang.conditions import Condition, WorkCounter
 from mapfocus.lang.conditions.evaluation import ConditionView
 from mapfocus.lang.protocolspec import (
     TIMED_TRIGGERS,
@@ -337,7 +337,8 @@ class RoleMachine:
         compiled: Condition | None = e.compiled
         if compiled is None:
             return None  # never checked (a protocol built in code): no value
-        return compiled.evaluate(ProtocolView(self.session.view, self.params, msg, extra))
+        return compiled.evaluate(ProtocolView(self.session.view, self.params, msg, extra),
+                                 self.session.work)
 
     # -- firing ----------------------------------------------------------------------------
     def _fire(self, t: Transition, now: float, msg: Message | None = None,
@@ -457,6 +458,7 @@ class RoleMachine:
         if self.spec.bid is None or self.spec.bid.compiled is None:
             return None
         view = ProtocolView(self.session.view, self.params, offer, None, state)
+        # A bid is a utility: a game charges it as one game_evaluation per pair.
         value = self.spec.bid.compiled.evaluate(view)
         return float(value) if isinstance(value, int | float) else None
 
@@ -466,14 +468,17 @@ class ProtocolSession:
     the order the protocol declares them, sharing the robot's variables.
 
     ``params`` are the protocol's parameters with a CB's overrides;
-    ``view`` is what expressions read of the robot (None in pure tests)."""
+    ``view`` is what expressions read of the robot (None in pure tests);
+    ``work``, where its guards charge their evaluation under bounded
+    computation (None: free, nothing counted)."""
 
     def __init__(self, spec: ProtocolDef, robot_id: str, *,
                  params: Mapping[str, float] | None = None,
                  view: ConditionView | None = None,
                  variables: dict[str, Any] | None = None,
-                 variable_kinds: Mapping[str, str] | None = None) -> None:
-        self.spec, self.robot_id, self.view = spec, robot_id, view
+                 variable_kinds: Mapping[str, str] | None = None,
+                 work: WorkCounter | None = None) -> None:
+        self.spec, self.robot_id, self.view, self.work = spec, robot_id, view, work
         self.params: dict[str, float] = {**spec.params, **(params or {})}
         self.variables: dict[str, Any] = {} if variables is None else variables
         self.variable_kinds: Mapping[str, str] = variable_kinds or {}

@@ -55,6 +55,7 @@ import numpy as np
 from mapfocus.focus.config import FocusConfig
 from mapfocus.focus.focuser import MapFocuser
 from mapfocus.focus.small import FastMapFocuser
+from mapfocus.lang.compute import DEFAULT_COSTS, ComputeCosts, Work
 from mapfocus.lang.plugins import Plugins
 from mapfocus.lang.rules import RuleSet
 from mapfocus.lang.scenario import ControlSpec
@@ -66,6 +67,7 @@ from mapfocus.robot.actions import RobotContext
 from mapfocus.robot.adapter import RobotAdapter
 from mapfocus.robot.avoidance import AvoidingAdapter
 from mapfocus.robot.compiler import RobotBrain, compile_robot
+from mapfocus.robot.compute import MeteredFocuser, Processor, metered_sensors
 from mapfocus.runtime import PeriodicEntity
 from mapfocus.runtime.fast import FastRuntime
 from mapfocus.runtime.simulated import SimulatedRuntime
@@ -201,10 +203,13 @@ class TeamOptions:
     ``avoidance`` gives robots, by id, obstacle avoidance; ``lean`` picks the
     lean behaviour-tree build (:mod:`mapfocus.bt.lean`) over stock py_trees.
 
-    Computing: with a ``compute_rate`` (work units per second) each decision
-    takes ``decision.work / compute_rate`` seconds: the robot goes on
-    running its committed behaviour until the new decision is done (bounded
-    on-board computing); None: decisions are instantaneous.
+    Computing: with a ``compute_rate`` (work units per second) every robot
+    has one :class:`~mapfocus.robot.compute.Processor`, shared by its Map
+    Focuser, message handling, tree and Selector, each kind of work priced
+    by ``compute_costs``: a decision is committed once the processor has done
+    its work, after the background work charged meanwhile, and the robot goes
+    on running its committed behaviour until then (bounded on-board
+    computing); None: free computation, nothing counted.
 
     Engine: ``engine`` picks each robot's Map Focuser and (unless
     :meth:`Team.build` is given a ``runtime_factory``) its runtime: ``fast``
@@ -220,6 +225,7 @@ class TeamOptions:
     avoidance: Mapping[str, Avoidance] = field(default_factory=dict, hash=False)
     lean: bool = True
     compute_rate: float | None = None
+    compute_costs: ComputeCosts = DEFAULT_COSTS
     #: By robot id: physics steps between two decisions and between two ticks,
     #: and the focuser's period (robots left out: every step, ``focuser_period``).
     control: Mapping[str, tuple[int, int, float]] = field(default_factory=dict, hash=False)
@@ -245,7 +251,8 @@ class TeamOptions:
                                      cls.focuser_period if c.focus is None else c.focus)
         return cls(focus_on=scenario.focus.enabled, strength=scenario.focus.strength,
                    exempt=frozenset(scenario.ablation.focus_exempt), avoidance=avoidance,
-                   compute_rate=scenario.compute.rate, control=control, engine=engine)
+                   compute_rate=scenario.compute.rate, compute_costs=scenario.compute.costs,
+                   control=control, engine=engine)
 
     def focus_for(self, rules: RuleSet) -> FocusConfig:
         """The focus a robot running ``rules`` gets."""
@@ -299,10 +306,15 @@ class Team(Generic[W]):
     members: dict[str, Member]
     decisions: list[tuple[float, str, Decision]] = field(default_factory=list)
     record: bool = False
-    #: Selector work units per second (None: decisions take no time).
+    #: Work units per second of every robot's processor (None: free computation).
     compute_rate: float | None = None
-    #: Each robot's decision in the making: (decision, time it is done).
+    #: The units each kind of work costs.
+    compute_costs: ComputeCosts = DEFAULT_COSTS
+    #: Each robot's decision in the making: (decision, time it is done if no
+    #: more background work comes).
     pending: dict[str, tuple[Decision, float]] = field(default_factory=dict)
+    #: Each robot's processor (made at its first bounded step; see :meth:`processor`).
+    processors: dict[str, Processor] = field(default_factory=dict)
     #: By robot id: physics steps between two decisions and between two ticks
     #: (:class:`~mapfocus.lang.scenario.ControlSpec`); robots left out: every step.
     rates: dict[str, tuple[int, int]] = field(default_factory=dict)
@@ -338,7 +350,8 @@ class Team(Generic[W]):
                                    runtime_factory=runtime_factory, plugins=plugins)
         rates = {rid: (c[0], c[1]) for rid, c in opts.control.items() if rid in members}
         hooks: FaultHooks | None = getattr(world, "fault_hooks", None)
-        return cls(world, members, compute_rate=opts.compute_rate, rates=rates, hooks=hooks)
+        return cls(world, members, compute_rate=opts.compute_rate,
+                   compute_costs=opts.compute_costs, rates=rates, hooks=hooks)
 
     def step(self) -> list[tuple[str, Decision]]:
         """Sense and focus up to now, decide and tick every robot, move the world;
@@ -375,28 +388,53 @@ class Team(Generic[W]):
         self.steps = k + 1
         return decided
 
+    def processor(self, rid: str) -> Processor:
+        """Robot ``rid``'s processor (made on first use; it counts background
+        work when the robot was built with a rate, :func:`_member`)."""
+        proc = self.processors.get(rid)
+        if proc is None or proc.rate != self.compute_rate:
+            assert self.compute_rate is not None
+            proc = self.processors[rid] = Processor(
+                self.compute_rate, self.compute_costs, self.members[rid].ctx.work)
+        return proc
+
     def _bounded(self, rid: str, m: Member, t: float, *, deciding: bool = True,
                  ticking: bool = True) -> Decision | None:
-        """Commit the decision in the making once its work is done, start the
-        next one at once, and tick; the decision committed now, if any."""
-        assert self.compute_rate is not None
+        """Pay the background work charged since the last step, commit the
+        decision in the making once its work is done, start the next one at
+        once, and tick; the decision committed now, if any."""
+        proc = self.processor(rid)
+        proc.advance(t)
         committed = None
         pending = self.pending.get(rid)
-        if pending is not None and pending[1] <= t + 1e-9:
+        if pending is not None and proc.ready(t):
             m.brain.commit(pending[0])
+            proc.commit(t)
             committed, pending = pending[0], None
             del self.pending[rid]
         if pending is None and deciding:
             decision = m.brain.decide()
-            done = t + decision.work / self.compute_rate
-            if done <= t + 1e-9:  # no work: committed at once
+            done = proc.start(t, decision.tally())
+            if proc.ready(t):  # no work: committed at once
                 m.brain.commit(decision)
+                proc.commit(t)
                 committed = decision
             else:
                 self.pending[rid] = (decision, done)
         if ticking:
             m.brain.tick()
         return committed
+
+    def work(self) -> Work:
+        """All the work every robot's processor counted (empty when computation is free)."""
+        out = Work()
+        for proc in self.processors.values():
+            out.add(proc.total())
+        return out
+
+    def latencies(self) -> list[float]:
+        """The seconds from decide to commit of every committed decision, robot by robot."""
+        return [x for _, proc in sorted(self.processors.items()) for x in proc.latencies]
 
     def run(self, steps: int) -> None:
         for _ in range(steps):
@@ -432,12 +470,21 @@ def _member(rules: RuleSet, robot: RobotAdapter, k: int, *, seed: int, options: 
     adapter = robot if avoid is None else AvoidingAdapter(robot, focused, radius=avoid.radius,
                                                           gap=avoid.gap)
     ctx = RobotContext(rid, adapter, focused, np.random.default_rng([seed, k]))
+    focus = options.focus_for(rules)
     # ctx.state includes the partner the handshake set: partner metrics see it.
-    focuser = _FOCUSERS[options.engine](modeler.view, options.focus_for(rules), ctx.state,
+    focuser = _FOCUSERS[options.engine](modeler.view, focus, ctx.state,
                          period=options.control[rid][2] if rid in options.control
                          else options.focuser_period, name=f"focuser-{rid}",
                          focused_map=focused)
-    runtime = runtime_factory(modeler, robot.sensors(), [focuser])
+    sensors: Sequence[SensorProcessor] = robot.sensors()
+    entity: PeriodicEntity = focuser
+    if options.compute_rate is not None:
+        # Bounded computation: the tree, the radio and the focuser charge the
+        # robot's processor (free computation counts nothing and wraps nothing).
+        ctx.work = Work()
+        sensors = metered_sensors(sensors, ctx.work)
+        entity = MeteredFocuser(focuser, modeler.view, ctx.work, focus_on=not focus.off)
+    runtime = runtime_factory(modeler, sensors, [entity])
     return Member(modeler, focuser, runtime, ctx,
                   compile_robot(rules, ctx, lean=options.lean, plugins=plugins))
 

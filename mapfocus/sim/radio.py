@@ -20,6 +20,10 @@ draws come from one seeded generator, in robot-id and receiver-id order.
 
 :class:`FastRadio` is the same radio with a broadcast's range test done in
 numpy for all receivers at once (the simulator's fast engine).
+
+:class:`BackgroundTraffic` is the air's other users: broadcasts from devices
+outside the team (a scenario's ``background_traffic:``), put on the radio's
+deliveries as the team's are.
 """
 
 from __future__ import annotations
@@ -30,10 +34,14 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from mapfocus.lang.scenario import RadioSpec
+from mapfocus.lang.scenario import BackgroundTrafficSpec, RadioSpec
 from mapfocus.model.messages import Message
 
-__all__ = ["FastRadio", "Radio"]
+__all__ = ["BACKGROUND_PREFIX", "BackgroundTraffic", "FastRadio", "Radio"]
+
+#: Background senders are ``bg:<k>``: the colon keeps them apart from every
+#: robot id a scenario may declare (``[A-Za-z_][A-Za-z0-9_-]*``).
+BACKGROUND_PREFIX = "bg:"
 
 
 class Radio:
@@ -106,6 +114,12 @@ class Radio:
             events.append(f"duplicate {msg.key} -> {receiver}")
         for extra in extras:
             self._in_flight.setdefault(due + extra, []).append((receiver, msg))
+
+    def put_in_flight(self, receiver: str, msg: Message, tick: int) -> None:
+        """One delivery of a message from outside the team, sent at ``tick``:
+        due after the latency, as the team's are (no link faults: those are
+        between team robots)."""
+        self._in_flight.setdefault(tick + self.latency_ticks, []).append((receiver, msg))
 
     def due(self, tick: int) -> list[tuple[str, Message]]:
         """The deliveries arriving at ``tick``: (receiver, message), in order."""
@@ -241,4 +255,69 @@ class FastRadio(Radio):
                     arrive.append((r, msg))
         if arrive:
             self._in_flight.setdefault(tick + self.latency_ticks, []).extend(arrive)
+        return events
+
+
+class BackgroundTraffic:
+    """Broadcasts from outside the team, at ``spec.rate`` messages per second.
+
+    Every step, the number of messages sent is drawn from a Poisson law of
+    mean ``rate * dt`` (a Poisson process seen a step at a time); each comes
+    from one of ``spec.senders`` outside devices (``bg:<k>``, numbered on
+    its own), from a point drawn uniformly in the ``width`` x ``height``
+    arena, and carries no field (nothing a behaviour reads, no sender
+    position). It reaches every robot within the radio's range of that
+    point, each delivery lost with the radio's ``loss``, and arrives after
+    its latency through :meth:`Radio.put_in_flight`: the receiving robot's
+    radio sensor makes it a communication object located EveryWhere, as
+    any message. Every draw comes from ``rng``, a generator of its own (the
+    team's radio draws, and so its losses, are those of a run without), in
+    receiver-id order; both engines run this same code.
+
+    >>> radio = Radio(RadioSpec(range=3.0), dt=0.05, rng=np.random.default_rng(0))
+    >>> bg = BackgroundTraffic(BackgroundTrafficSpec(rate=100.0), dt=0.05, width=10.0,
+    ...                        height=10.0, rng=np.random.default_rng(1))
+    >>> events = bg.transmit(1, {"r0": (1.0, 1.0), "r1": (9.0, 9.0)}, radio, 0.05)
+    >>> bg.sent, events[0]
+    (7, 'send bg:5#1 chatter to *')
+    """
+
+    def __init__(self, spec: BackgroundTrafficSpec, *, dt: float, width: float, height: float,
+                 rng: np.random.Generator) -> None:
+        self.spec, self.dt, self.width, self.height, self.rng = spec, dt, width, height, rng
+        self.mean = spec.rate * dt
+        self._seq = [0] * spec.senders
+        self.sent = 0        # background messages sent
+        self.deliveries = 0  # put in flight (a receiver stopped or deaf still loses it)
+        self.lost = 0        # lost to range or loss
+
+    def transmit(self, tick: int, positions: Mapping[str, tuple[float, float]], radio: Radio,
+                 now: float) -> list[str]:
+        """This step's background messages, sent at ``now``: their events."""
+        rng = self.rng
+        count = int(rng.poisson(self.mean))
+        if count == 0:
+            return []
+        reach, loss = radio.spec.range, radio.spec.loss
+        receivers = sorted(positions)
+        events: list[str] = []
+        for _ in range(count):
+            k = int(rng.integers(self.spec.senders))
+            x, y = float(rng.uniform(0.0, self.width)), float(rng.uniform(0.0, self.height))
+            self._seq[k] += 1
+            msg = Message(self.spec.kind, f"{BACKGROUND_PREFIX}{k}", None, {}, now,
+                          self._seq[k])
+            self.sent += 1
+            events.append(f"send {msg.key} {msg.kind} to *")
+            for r in receivers:
+                rx, ry = positions[r]
+                if reach is not None and math.hypot(rx - x, ry - y) > reach:
+                    self.lost += 1
+                    events.append(f"lose {msg.key} -> {r} (range)")
+                elif loss > 0 and rng.random() < loss:
+                    self.lost += 1
+                    events.append(f"lose {msg.key} -> {r} (loss)")
+                else:
+                    self.deliveries += 1
+                    radio.put_in_flight(r, msg, tick)
         return events

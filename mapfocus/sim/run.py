@@ -88,6 +88,19 @@ class RunResult:
     steps: int
     time_limit_s: float = 0.0
     decision_work: int = 0  # work units of every decision computed, all robots
+    #: Under bounded computation only (None with free computation): the work
+    #: every robot's mind did (background, and decisions started), items by
+    #: kind (totals over robots),
+    #: priced in units, and the decisions' latency from decide to commit (of
+    #: those committed; a robot whose background work outgrows its processor
+    #: commits none, which the age of the oldest decision still in the making
+    #: at the end shows).
+    compute_work: dict[str, int] | None = None
+    compute_units: float | None = None
+    decision_latency_mean_s: float | None = None
+    decision_latency_max_s: float | None = None
+    decisions_committed: int | None = None
+    decision_pending_max_s: float | None = None
     #: Simulated seconds at the end in which no robot that was not stopped
     #: moved :data:`ACTING_DISTANCE` or sent a message: a run that times out
     #: with this near 0 had robots still acting; a large one is a stall.
@@ -98,6 +111,17 @@ class RunResult:
     #: timeout, issue 13's recovery), None if it still had not at the end.
     partner_release: list[dict[str, Any]] = field(default_factory=list)
     files: list[str] = field(default_factory=list)
+    #: Only in runs that enable them (a run without has the summary it had):
+    #: background messages sent (``background_traffic:``), and items that
+    #: vanished and relocations made (``dynamic_items:``).
+    background_messages: int | None = None
+    vanished: int | None = None
+    relocated: int | None = None
+    #: Communication objects per robot, in the world models and in the focused
+    #: maps, averaged over samples taken once per simulated second (what the
+    #: message load and the communication metric's cut are measured by).
+    communications_wm_mean: float = 0.0
+    communications_fm_mean: float = 0.0
 
     def summary(self) -> dict[str, Any]:
         """The run's summary: the fields of ``mapfocus run --json``."""
@@ -114,8 +138,38 @@ class RunResult:
             "time_limit_s": self.time_limit_s, "compute_rate": sc.compute.rate,
             "ablation": sc.ablation.label, "focus_exempt": list(sc.ablation.focus_exempt),
             "decision_work": self.decision_work, "idle_at_end_s": self.idle_at_end_s,
+            **self._compute_fields(),
             "partner_release": [dict(r) for r in self.partner_release],
+            "communications_wm_mean": self.communications_wm_mean,
+            "communications_fm_mean": self.communications_fm_mean,
+            **self._load_fields(),
         }
+
+    def _compute_fields(self) -> dict[str, Any]:
+        """The summary fields of bounded computation, if a rate is set:
+        ``work_<kind>`` (items, all robots), ``work_units`` (priced) and the
+        decision latency (s); a free run's summary has none of them."""
+        if self.compute_work is None:
+            return {}
+        return {**{f"work_{k}": v for k, v in self.compute_work.items()},
+                "work_units": self.compute_units,
+                "decision_latency_mean_s": self.decision_latency_mean_s,
+                "decision_latency_max_s": self.decision_latency_max_s,
+                "decisions_committed": self.decisions_committed,
+                "decision_pending_max_s": self.decision_pending_max_s}
+
+    def _load_fields(self) -> dict[str, Any]:
+        """The summary fields of background traffic and dynamic items, if enabled."""
+        sc = self.scenario
+        out: dict[str, Any] = {}
+        if sc.background.enabled:
+            out.update(background_rate=sc.background.rate,
+                       background_messages=self.background_messages)
+        if sc.dynamic_items.enabled:
+            out.update(relocate_rate=sc.dynamic_items.relocate_rate,
+                       vanish_rate=sc.dynamic_items.vanish_rate, vanished=self.vanished,
+                       relocated=self.relocated)
+        return out
 
 
 def format_summary(result: RunResult) -> str:
@@ -136,6 +190,13 @@ def format_summary(result: RunResult) -> str:
         f"  messages sent       {s['messages']}",
         f"  behaviour switches  {s['behaviour_switches']}",
         f"  refused violations  {s['violations']}",
+        *([f"  background sent     {s['background_messages']} "
+           f"({s['background_rate']:g} messages/s)"] if "background_messages" in s else []),
+        *([f"  items relocated     {s['relocated']}, vanished {s['vanished']}"]
+          if "vanished" in s else []),
+        *([f"  computation         {s['work_units']:g} units at {s['compute_rate']:g}/s, "
+           f"{s['decisions_committed']} decisions, latency {secs(s['decision_latency_mean_s'])}"
+           f" mean, {secs(s['decision_latency_max_s'])} max"] if "work_units" in s else []),
         f"  trace sha256        {s['trace_sha256']}",
     ]
     lines += [f"  wrote               {f}" for f in result.files]
@@ -180,13 +241,18 @@ class RunObserver(Protocol):
 
 
 def load_team_rules(scenario: Scenario) -> dict[str, RuleSet]:
-    """Each robot's rule set (every distinct file loaded once), by robot id."""
+    """Each robot's rule set (every distinct file loaded once), by robot id,
+    its rule parameters bound to the scenario's ``params:`` (each file gets
+    the values of the parameters it declares)."""
     cache: dict[str, RuleSet] = {}
     out: dict[str, RuleSet] = {}
+    given = dict(scenario.params)
     for entry in scenario.robots():
         path = scenario.rules_for(entry.type)
         if path not in cache:
-            cache[path] = load_rules(path)
+            rules = load_rules(path)
+            mine = {k: v for k, v in given.items() if k in rules.params}
+            cache[path] = load_rules(path, params=mine) if mine else rules
         out[entry.id] = cache[path]
     return out
 
@@ -296,6 +362,11 @@ class _Loop:
         self.halted: frozenset[str] = frozenset()
         self.waiting: dict[tuple[str, str], dict[str, Any]] = {}
         self.released: list[dict[str, Any]] = []
+        #: Communication objects counted (world models, focused maps) and the
+        #: robot-samples they were counted over (:meth:`_count_messages`).
+        self.comm_wm = self.comm_fm = 0
+        self.comm_samples = 0
+        self._sample_every = max(1, round(1.0 / world.dt))
 
     def step(self) -> None:
         t = self.world.now
@@ -314,6 +385,17 @@ class _Loop:
         if self.waiting or halted != self.halted:
             self._partners(halted)
         self.trace.write({"type": "step", **record, "events": self.world.take_events()})
+        if self.world.tick % self._sample_every == 0:
+            self._count_messages()
+
+    def _count_messages(self) -> None:
+        """Count every robot's communication objects, in its world model and in
+        its focused map (reads only: the run is the same with or without)."""
+        for m in self.team.members.values():
+            snapshot = m.modeler.view.snapshot()
+            self.comm_wm += sum(1 for o in snapshot.serial() if o.type == "communication")
+            self.comm_fm += len(m.ctx.focused_map.of_type("communication"))
+            self.comm_samples += 1
 
     def _watch(self, rows: list[list[Any]], halted: frozenset[str]) -> None:
         """Note the time if a robot acted this step (for ``idle_at_end_s``)."""
@@ -414,7 +496,12 @@ def _header(sc: Scenario, world: SimWorld, limit: float | None = None) -> dict[s
             "time_limit": float(sc.time_limit if limit is None else limit),
             # only with faults: a fault-free trace's header is as it was
             **({"faults": [{"name": f.name, "kind": f.kind} for f in sc.faults]}
-               if sc.faults else {})}
+               if sc.faults else {}),
+            # likewise only when enabled: a run without has the header it had
+            **({"background_traffic": dataclasses.asdict(sc.background)}
+               if sc.background.enabled else {}),
+            **({"dynamic_items": dataclasses.asdict(sc.dynamic_items)}
+               if sc.dynamic_items.enabled else {})}
 
 
 def _result(sc: Scenario, world: SimWorld, loop: _Loop, sha: str, wall: float,
@@ -428,7 +515,29 @@ def _result(sc: Scenario, world: SimWorld, loop: _Loop, sha: str, wall: float,
         messages=world.radio.sent, behaviour_switches=loop.switches,
         violations=world.violations, trace_sha256=sha, steps=world.tick, time_limit_s=limit,
         decision_work=loop.work, idle_at_end_s=round(world.now - loop.last_acting, 9),
-        partner_release=loop.released)
+        **_compute_result(loop.team),
+        partner_release=loop.released,
+        background_messages=None if world.background is None else world.background.sent,
+        vanished=len(world.vanished), relocated=world.relocated,
+        communications_wm_mean=round(loop.comm_wm / max(1, loop.comm_samples), 6),
+        communications_fm_mean=round(loop.comm_fm / max(1, loop.comm_samples), 6))
+
+
+def _compute_result(team: Team[SimWorld]) -> dict[str, Any]:
+    """:class:`RunResult`'s bounded-computation fields (none when computation is free)."""
+    if team.compute_rate is None:
+        return {}
+    work = team.work()
+    latencies = team.latencies()
+    now = team.world.now
+    waiting = [now - team.processor(rid).started for rid in sorted(team.pending)]
+    return {"compute_work": work.as_dict(),
+            "compute_units": round(team.compute_costs.price(work), 6),
+            "decision_latency_mean_s": round(sum(latencies) / len(latencies), 6)
+            if latencies else None,
+            "decision_latency_max_s": round(max(latencies), 6) if latencies else None,
+            "decisions_committed": len(latencies),
+            "decision_pending_max_s": round(max(waiting, default=0.0), 6)}
 
 
 def _open(out: Path | None, name: str) -> Any:

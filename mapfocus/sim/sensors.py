@@ -75,7 +75,7 @@ def sensors_for(robot: SimRobot) -> tuple[SensorProcessor, ...]:
     if robot.world.faults is not None:
         scan = _unless_blind(robot, "range", scan)
     ring = RangeScanners(robot.robot_id, scan, period=kind.range.period, radius=kind.radius)
-    radio = RadioSensor(robot, robot.world.dt)
+    radio = RadioSensor(robot, robot.world.dt, keep=robot.world.scenario.radio.retention)
     if kind.camera is None:
         return (ring, radio)
     frame = camera_frame if robot.world.engine == "reference" else camera_frame_fast
@@ -258,8 +258,9 @@ def _intention(m: Message) -> list[Op]:
 class RadioSensor:
     """Received messages, once each, as ``communication`` objects; a message
     that carries its sender's ``position`` also places that ``robot`` there
-    (told, source ``robot:<id>``). Messages older than ``keep`` s leave the
-    world model, so it does not grow with the traffic."""
+    (told, source ``robot:<id>``). Messages older than ``keep`` s (the
+    scenario's ``radio.retention``, 30 by default; age from when a message was
+    sent) leave the world model, so it does not grow with the traffic."""
 
     name = "radio"
     latency = 0.0

@@ -23,6 +23,20 @@ refused catch until the robot lets a step pass without trying). A
 supported item released in the home area is delivered: counted and
 removed; the mission is complete when no item is left.
 
+Dynamic items (a scenario's ``dynamic_items:``): after every step, each
+free item (on the floor, held by no robot, not inside the home area) is
+taken away (``vanish``) or moved to a free place drawn uniformly in the
+arena (``relocate``: inside the items' margin, outside the home area, clear
+of every robot and item) with the declared rates, per item per second; the
+trace records each (``vanish i3``, ``relocate i3 (x, y) -> (x', y')``). A
+vanished item is gone for good, so the mission is complete when every item
+is home or gone. Nothing tells the robots: a world model keeps an item where
+it was seen until its camera sees that place empty (the camera's forgetting,
+:class:`~mapfocus.model.perception.Camera`), or sees the item elsewhere.
+Background traffic (``background_traffic:``) is
+:class:`~mapfocus.sim.radio.BackgroundTraffic`, transmitted each step after
+the team's messages and delivered with them.
+
 The layout (where items and robots start) is the model layer's pure,
 seeded placement (:func:`mapfocus.model.layout.plan`), so ``mapfocus
 validate`` can tell a team that does not fit without building a world.
@@ -30,7 +44,8 @@ validate`` can tell a team that does not fit without building a world.
 Determinism: one seeded generator per purpose (layout, radio, and per robot
 GPS and range noise, keyed by the robot's rank in id order; the scenario's
 ``faults:`` their own, :data:`~mapfocus.sim.faults.FAULT_STREAM`, so a
-faulted run draws nothing the fault-free run would); every loop runs
+faulted run draws nothing the fault-free run would; background traffic and
+dynamic items theirs too, made only when enabled); every loop runs
 in id order; the trace's digest is over exact float reprs
 (:mod:`mapfocus.sim.trace`).
 
@@ -85,15 +100,18 @@ from mapfocus.model.space import Point
 from mapfocus.model.world import Delivery
 from mapfocus.sim.faults import FaultSchedule
 from mapfocus.sim.physics import FastPhysics, Physics
-from mapfocus.sim.radio import FastRadio, Radio
+from mapfocus.sim.radio import BackgroundTraffic, FastRadio, Radio
 from mapfocus.sim.sensors import sensors_for
 from mapfocus.sim.support import SupportLedger, carry_rule_kinds
 
 __all__ = ["ENGINES", "Delivery", "LayoutError", "SimRobot", "SimWorld", "cast_rays",
            "cast_rays_fast"]
 
-#: Generator streams of a scenario's seed, besides the layout's (``LAYOUT_STREAM``, 0).
-_RADIO, _GPS, _RANGE = 1, 2, 3
+#: Generator streams of a scenario's seed, besides the layout's (``LAYOUT_STREAM``, 0)
+#: and the faults' (4).
+_RADIO, _GPS, _RANGE, _BACKGROUND, _DYNAMIC = 1, 2, 3, 5, 6
+#: Draws of a free place for a relocated item before it is left where it is.
+_PLACE_TRIES = 100
 #: The simulation engines: the same world, computed per body or in batches.
 ENGINES: tuple[str, ...] = ("fast", "reference")
 
@@ -158,6 +176,16 @@ class SimWorld:
             for rid, r in self._robots.items()}
         if self.faults is not None:
             self._apply_faults([])  # faults at 0 s
+        #: Broadcasts from outside the team (None: the scenario declares none).
+        self.background: BackgroundTraffic | None = None
+        if sc.background.enabled:
+            self.background = BackgroundTraffic(
+                sc.background, dt=sc.dt, width=w, height=h,
+                rng=np.random.default_rng([sc.seed, _BACKGROUND]))
+        self._dynamic = (np.random.default_rng([sc.seed, _DYNAMIC])
+                         if sc.dynamic_items.enabled else None)
+        self.vanished: list[str] = []  # items taken away, in order
+        self.relocated = 0             # relocations made
 
     # -- queries -------------------------------------------------------------------
     @property
@@ -179,7 +207,8 @@ class SimWorld:
 
     @property
     def complete(self) -> bool:
-        """True when every item has been brought home."""
+        """True when every item has been brought home (or, with dynamic
+        items, taken away)."""
         return not self.physics.item_ids()
 
     def true_position(self, robot_id: str) -> tuple[float, float]:
@@ -290,6 +319,9 @@ class SimWorld:
                 self.physics.place(robot.held, robot.front())
         positions = {rid: self.physics.robot_position(rid) for rid in self._robots}
         self._events += self.radio.transmit(self._tick, positions, on_send=self.ledger.sent)
+        if self.background is not None:
+            self._events += self.background.transmit(self._tick, positions, self.radio,
+                                                     self.now)
         deaf = self.faults.deaf if self.faults is not None else {}
         for receiver, msg in self.radio.due(self._tick):
             if receiver in self.failed:
@@ -306,6 +338,67 @@ class SimWorld:
             robot.update_fix(self._tick)
         if self.faults is not None:
             self._apply_faults([d.robot for d in self.delivered[delivered:]])
+        if self._dynamic is not None:
+            self._move_items(self._dynamic)
+
+    def _move_items(self, rng: np.random.Generator) -> None:
+        """Dynamic items: each free item, by id, vanishes or is relocated with
+        the declared rates (one uniform draw per free item per step: below
+        ``p_vanish`` it vanishes, below ``p`` it is relocated, where ``p =
+        1 - exp(-(relocate + vanish) dt)`` is the chance that either clock
+        rings within the step)."""
+        spec, physics = self.scenario.dynamic_items, self.physics
+        free = [i for i in sorted(physics.item_ids())
+                if i not in self._holder and not self.in_home(*physics.item_position(i))]
+        if not free:
+            return
+        rate = spec.relocate_rate + spec.vanish_rate
+        p = -math.expm1(-rate * self.dt)
+        p_vanish = p * spec.vanish_rate / rate
+        for item, u in zip(free, rng.random(len(free)).tolist(), strict=True):
+            if u < p_vanish:
+                physics.remove_item(item)
+                self.ledger.drop_item(item)
+                self.vanished.append(item)
+                self._events.append(f"vanish {item}")
+            elif u < p:
+                self._relocate(item, rng)
+
+    def _relocate(self, item: str, rng: np.random.Generator) -> None:
+        """Move ``item`` to a free place drawn uniformly (see :meth:`_free_place`)."""
+        place = self._free_place(item, rng)
+        if place is None:  # a crowded arena: the item stays, and the trace says so
+            self._events.append(f"relocate {item} (no free place)")
+            return
+        ox, oy = self.physics.item_position(item)
+        # Off the floor and back, as a grasp and a drop are (both engines'
+        # physics then read the body afresh: a move between steps is exact).
+        self.physics.hold(item)
+        self.physics.drop(item, place)
+        self.relocated += 1
+        self._events.append(f"relocate {item} ({ox!r}, {oy!r}) -> ({place[0]!r}, {place[1]!r})")
+
+    def _free_place(self, item: str, rng: np.random.Generator) -> tuple[float, float] | None:
+        """A point drawn uniformly inside the items' margin, outside the home
+        area, that touches no robot and no other item; None after
+        :data:`_PLACE_TRIES` draws that all did."""
+        sc = self.scenario
+        r, inset = sc.items.radius, sc.items.margin + sc.items.radius
+        w, h = sc.arena.width, sc.arena.height
+        x0, y0, x1, y1 = self.home_box
+        others = [self.physics.item_position(i) for i in self.physics.item_ids() if i != item]
+        bodies = [(self.physics.robot_position(rid), rb.kind.radius + r)
+                  for rid, rb in self._robots.items()]
+        bodies += [(p, 2 * r) for p in others]
+        lo_x, hi_x, lo_y, hi_y = min(inset, w / 2), max(w - inset, w / 2), min(inset, h / 2), \
+            max(h - inset, h / 2)
+        for _ in range(_PLACE_TRIES):
+            x, y = float(rng.uniform(lo_x, hi_x)), float(rng.uniform(lo_y, hi_y))
+            if x0 - r <= x <= x1 + r and y0 - r <= y <= y1 + r:
+                continue
+            if all(math.dist((x, y), c) > gap for c, gap in bodies):
+                return (x, y)
+        return None
 
     def take_events(self) -> list[str]:
         """The events since the last call, in the order they happened."""
