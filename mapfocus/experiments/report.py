@@ -37,7 +37,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, TypeAlias
 
@@ -554,24 +554,8 @@ def _map_section(rows: Sequence[Row], alpha: float, h: str) -> list[str]:
                 helps = stats.gehan_test(*a, *b, alternative="less").p_value
                 hurts = stats.gehan_test(*a, *b, alternative="greater").p_value
                 cells.append((s, k, adv[k][0], helps, hurts))
-        h_adj = stats.holm([c[3] for c in cells])
-        x_adj = stats.holm([c[4] for c in cells])
         sizes = sorted({c[1] for c in cells})
-        body = []
-        verdicts: dict[str, dict[str, list[int]]] = {}
-        for s in sets:
-            row = _setting_cells(s, regimes)
-            for k in sizes:
-                hit = [(c, ha, xa) for c, ha, xa in zip(cells, h_adj, x_adj, strict=True)
-                       if c[0] is s and c[1] == k]
-                if not hit:
-                    row.append("")
-                    continue
-                c, ha, xa = hit[0]
-                tag = "helps" if ha < alpha else "hurts" if xa < alpha else "·"
-                row.append(f"{_f(c[2])} {'**' + tag + '**' if tag != '·' else tag}")
-                verdicts.setdefault(s.label, {}).setdefault(tag, []).append(k)
-            body.append(row)
+        body, verdicts = _map_rows(sets, cells, sizes, alpha, regimes, _f)
         out.append(f"{h}## {MEASURES[field].capitalize()}")
         out.append("")
         out += _table(_setting_header(regimes) + [f"{k} robots" for k in sizes], body)
@@ -589,6 +573,37 @@ def _map_section(rows: Sequence[Row], alpha: float, h: str) -> list[str]:
                            + ".")
     return [*out, "Where focus helps and where it hurts, in plain words:", "", *summary, "",
             *_paired_map(sets, alpha, h)]
+
+
+#: One cell of a map: its setting, team size, value, and the p-values of
+#: "focus helps" and "focus hurts" before Holm.
+_Cell: TypeAlias = tuple[Setting, int, Any, float, float]
+
+
+def _map_rows(sets: Sequence[Setting], cells: Sequence[_Cell], sizes: Sequence[int],
+              alpha: float, regimes: bool, fmt: Callable[[Any], str]
+              ) -> tuple[list[list[str]], dict[str, dict[str, list[int]]]]:
+    """A map's table rows (a setting per row, a size per column: the value
+    and **helps** / **hurts** after Holm across all cells) and, by setting
+    label, the sizes of each verdict."""
+    h_adj = stats.holm([c[3] for c in cells])
+    x_adj = stats.holm([c[4] for c in cells])
+    body = []
+    verdicts: dict[str, dict[str, list[int]]] = {}
+    for s in sets:
+        row = _setting_cells(s, regimes)
+        for k in sizes:
+            hit = [(c, ha, xa) for c, ha, xa in zip(cells, h_adj, x_adj, strict=True)
+                   if c[0] is s and c[1] == k]
+            if not hit:
+                row.append("")
+                continue
+            c, ha, xa = hit[0]
+            tag = "helps" if ha < alpha else "hurts" if xa < alpha else "·"
+            row.append(f"{fmt(c[2])} {'**' + tag + '**' if tag != '·' else tag}")
+            verdicts.setdefault(s.label, {}).setdefault(tag, []).append(k)
+        body.append(row)
+    return body, verdicts
 
 
 def _paired_map(sets: Sequence[Setting], alpha: float, h: str) -> list[str]:
@@ -611,22 +626,8 @@ def _paired_map(sets: Sequence[Setting], alpha: float, h: str) -> list[str]:
                               stats.signed_rank_test(v, alternative="less").p_value))
         if not cells:
             continue
-        h_adj = stats.holm([c[3] for c in cells])
-        x_adj = stats.holm([c[4] for c in cells])
         sizes = sorted({c[1] for c in cells})
-        body = []
-        for s in sets:
-            row = _setting_cells(s, regimes)
-            for k in sizes:
-                hit = [(c, ha, xa) for c, ha, xa in zip(cells, h_adj, x_adj, strict=True)
-                       if c[0] is s and c[1] == k]
-                if not hit:
-                    row.append("")
-                    continue
-                c, ha, xa = hit[0]
-                tag = "**helps**" if ha < alpha else "**hurts**" if xa < alpha else "·"
-                row.append(f"{_ci(*c[2])} {tag}")
-            body.append(row)
+        body, _ = _map_rows(sets, cells, sizes, alpha, regimes, lambda v: _ci(*v))
         out += [f"{h}### {MEASURES[field].capitalize()}, paired", ""]
         out += _table(_setting_header(regimes) + [f"{k} robots" for k in sizes], body)
     return out
