@@ -227,12 +227,12 @@ def test_the_focuser_charges_the_world_model_per_pass_with_focus_on_only(focus_o
 
 
 # -- the processor model ---------------------------------------------------------------------------
-def _latency(background: list[int], price: float, rate: float = 2.0, dt: float = 0.05
-             ) -> tuple[float | None, float]:
+def _latency(background: list[int], price: float, rate: float = 2.0, dt: float = 0.05,
+             schedule: str = "priority") -> tuple[float | None, float]:
     """Start a decision of ``price`` units at 0 and step, charging ``background[k]``
     focus units before step k+1; (commit time or None, debt left)."""
     work = Work()
-    p = Processor(rate, DEFAULT_COSTS, work)
+    p = Processor(rate, DEFAULT_COSTS, work, schedule)
     p.advance(0.0)
     p.start(0.0, Work(conditions=int(price)))
     for k, units in enumerate(background, start=1):
@@ -260,9 +260,37 @@ def test_background_work_is_paid_first_and_delays_the_decision() -> None:
     assert done == pytest.approx(2.5) and debt == 0
 
 
+def test_shared_never_starves_the_decision_and_conserves_work() -> None:
+    # the same overload, shared: the decision gets half of the 0.1 units per
+    # step, so its 3 units take 60 steps (twice as long as on an idle processor)
+    done, debt = _latency([1] * 100, price=3, schedule="shared")
+    assert done == pytest.approx(3.0) and debt == pytest.approx(60 - 0.05 * 60)
+    # 2 units once: both threads share until the debt is paid; 5 units in all
+    # at 2 units/s, done at 2.5 s as with priority (the processor never idles)
+    done, debt = _latency([2] + [0] * 100, price=3, schedule="shared")
+    assert done == pytest.approx(2.5) and debt == 0
+    # a light load is absorbed: with 0.02 units a step, the decision gets the rest
+    done, _ = _latency([0] * 100, price=3, schedule="shared")
+    assert done == pytest.approx(1.5)
+
+
+def test_a_shared_debt_is_paid_beside_the_next_decision() -> None:
+    work = Work()
+    p = Processor(2.0, DEFAULT_COSTS, work)  # shared, the default
+    p.advance(0.0)
+    work.messages += 5  # 5 units before 0.5 s: no decision wants any, 1 is paid
+    p.advance(0.5)
+    assert p.debt == 4.0
+    assert p.start(0.5, Work(objects=1)) == 1.0
+    p.advance(1.0)      # half each: 0.5 to the debt, 0.5 to the decision
+    assert not p.ready(1.0) and p.debt == 3.5 and p.done == 1.25
+    p.advance(3.0)
+    assert p.debt == 0 and p.done == 3.0 and p.ready(3.0)
+
+
 def test_a_debt_is_carried_into_the_next_decision() -> None:
     work = Work()
-    p = Processor(2.0, DEFAULT_COSTS, work)
+    p = Processor(2.0, DEFAULT_COSTS, work, "priority")
     p.advance(0.0)
     work.messages += 5  # 5 units arrive before 0.5 s, 1 is paid by then
     p.advance(0.5)
@@ -386,3 +414,40 @@ def test_a_bad_cost_override_is_a_one_line_usage_error(
                  "--db", str(db)]) == 2
     assert capsys.readouterr().err == f"mapfocus experiment: error: {message}\n"
     assert not db.exists()  # refused before anything ran
+
+
+def test_the_schedule_is_declared_checked_and_overridable(tmp_path: Path) -> None:
+    """``compute.schedule``: shared (the default) or priority, a located error
+    otherwise; ``--set compute_schedule=priority`` reaches it, typed."""
+    from mapfocus.errors import ConfigError
+
+    assert Scenario("s").compute.schedule == "shared"
+    text = Path(SCENARIO).read_text(encoding="utf-8").replace(
+        "robot_types:", "compute: {rate: 10, schedule: fair}\n\nrobot_types:", 1)
+    bad = tmp_path / "s.yaml"
+    bad.write_text(text.replace("../rules/", str(Path(SCENARIO).parent.parent / "rules") + "/"),
+                   encoding="utf-8")
+    with pytest.raises(ConfigError) as err:
+        load_scenario(bad)
+    assert [d.format() for d in err.value.diagnostics] == [
+        f"{bad}:{text.splitlines().index('compute: {rate: 10, schedule: fair}') + 1}:31: "
+        "error[enum]: expected one of 'shared', 'priority', got 'fair' (at compute.schedule)"]
+    sc = load_scenario(SCENARIO).with_overrides(compute_rate=5.0, compute_schedule="priority")
+    assert sc.compute.schedule == "priority"
+    with pytest.raises(ValueError, match="compute_schedule must be one of shared, priority"):
+        load_scenario(SCENARIO).with_overrides(compute_schedule="fair")
+    tasks = plan(bundle_scenario(SCENARIO), team_sizes=[2], seeds=[1],
+                 extra={"compute_schedule": RawValue("priority")})
+    assert tasks[0].params.extra == {"compute_schedule": "priority"}
+
+
+def test_under_overload_shared_decides_where_priority_starves() -> None:
+    """At 30 units/s a focused robot's background work (its Focuser at
+    uniform costs) exceeds its processor: with priority its decisions stop
+    coming; shared, they keep coming, slower."""
+    runs = {sch: run_scenario(load_scenario(SCENARIO).with_overrides(
+        robots=4, seed=1, compute_rate=30.0, compute_schedule=sch),
+        time_limit=30.0).summary() for sch in ("priority", "shared")}
+    assert runs["priority"]["decision_pending_max_s"] > 25.0
+    assert runs["shared"]["decisions_committed"] > 5 * runs["priority"]["decisions_committed"]
+    assert runs["shared"]["decision_pending_max_s"] < 5.0

@@ -48,7 +48,14 @@ from typing import Final
 from mapfocus.diagnostics import did_you_mean
 from mapfocus.lang.conditions import WorkCounter
 
-__all__ = ["DEFAULT_COSTS", "WORK_KINDS", "ComputeCosts", "Work", "check_cost"]
+__all__ = [
+    "DEFAULT_COSTS",
+    "SCHEDULES",
+    "WORK_KINDS",
+    "ComputeCosts",
+    "Work",
+    "check_cost",
+]
 
 #: The kinds of work, in the order summaries list them.
 WORK_KINDS: Final[tuple[str, ...]] = ("condition", "object", "game_evaluation",
@@ -58,6 +65,14 @@ WORK_KINDS: Final[tuple[str, ...]] = ("condition", "object", "game_evaluation",
 _FIELDS: Final[dict[str, str]] = {
     "condition": "conditions", "object": "objects", "game_evaluation": "evaluations",
     "game_comparison": "comparisons", "message": "messages", "focus_object": "focus_objects"}
+
+
+#: How a robot's processor splits its capacity when the background work and
+#: the decision in the making together want more than it has
+#: (:class:`~mapfocus.robot.compute.Processor`): ``shared`` -- two threads of
+#: equal priority, each getting at least half (the default); ``priority`` --
+#: the background first, the decision what is left (it may starve).
+SCHEDULES: Final[tuple[str, ...]] = ("shared", "priority")
 
 
 @dataclass

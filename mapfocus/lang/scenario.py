@@ -32,7 +32,7 @@ from typing import Any, Literal, get_args
 from mapfocus.diagnostics import Diagnostic, Diagnostics, Mark, did_you_mean
 from mapfocus.errors import ConfigError
 from mapfocus.focus.metrics import MetricRegistry
-from mapfocus.lang.compute import DEFAULT_COSTS, WORK_KINDS, ComputeCosts
+from mapfocus.lang.compute import DEFAULT_COSTS, SCHEDULES, WORK_KINDS, ComputeCosts
 from mapfocus.lang.faultspec import (
     FAULT_PARAMETERS,
     FAULTS_SCHEMA,
@@ -369,6 +369,9 @@ class ComputeSpec:
 
     rate: float | None = None
     costs: ComputeCosts = field(default_factory=ComputeCosts)
+    #: How the processor shares its capacity under overload
+    #: (:data:`~mapfocus.lang.compute.SCHEDULES`).
+    schedule: str = "shared"
 
 
 @dataclass(frozen=True)
@@ -436,6 +439,7 @@ class Scenario:
                        strength: float | None = None, time_limit: float | None = None,
                        compute_rate: float | None = None, ablation: str | None = None,
                        compute_costs: Mapping[str, float] | None = None,
+                       compute_schedule: str | None = None,
                        focus_exempt: tuple[str, ...] | list[str] | None = None,
                        faults: Mapping[str, Mapping[str, Any]] | None = None,
                        radio_retention: float | None = None,
@@ -516,6 +520,12 @@ class Scenario:
             # compute_costs.object=0.5 (each kind's cost, checked: a finite number >= 0)
             sc = dataclasses.replace(sc, compute=dataclasses.replace(
                 sc.compute, costs=sc.compute.costs.replaced(compute_costs)))
+        if compute_schedule is not None:
+            if compute_schedule not in SCHEDULES:
+                raise ValueError(f"compute_schedule must be one of {', '.join(SCHEDULES)}, "
+                                 f"not {compute_schedule!r}")
+            sc = dataclasses.replace(sc, compute=dataclasses.replace(
+                sc.compute, schedule=compute_schedule))
         if ablation is not None or focus_exempt is not None:
             ab = sc.ablation
             sc = dataclasses.replace(sc, ablation=AblationSpec(
@@ -849,6 +859,10 @@ _COMPUTE = Map({
                     default=getattr(DEFAULT_COSTS, kind), doc=f"units per item: {doc}")
         for kind, doc in _COST_DOCS.items()}, name="costs"),
                    doc="work units per item of each kind of work (each 1 unless set)"),
+    "schedule": Field(Str(enum=SCHEDULES), default="shared",
+                      doc="under overload: 'shared' (background and the decision each get at "
+                          "least half the capacity) or 'priority' (background first; the "
+                          "decision may starve)"),
 }, name="compute")
 _ABLATION = Map({
     "label": Field(Str(), default="", doc="the variant's name in summaries and reports"),
@@ -1675,7 +1689,8 @@ def _build(path: str, v: dict[str, Any]) -> Scenario:
         radio=RadioSpec(**v.get("radio", {})), task=_task(v.get("task", {})),
         focus=FocusSpec(**v.get("focus", {})),
         compute=ComputeSpec(v.get("compute", {}).get("rate"), ComputeCosts.from_mapping(
-            v.get("compute", {}).get("costs", {}))),
+            v.get("compute", {}).get("costs", {})), v.get("compute", {}).get(
+            "schedule", "shared")),
         ablation=AblationSpec(v.get("ablation", {}).get("label", ""), tuple(sorted(
             v.get("ablation", {}).get("focus_exempt", [])))),
         faults=build_faults(v.get("faults", {})),

@@ -16,12 +16,24 @@ and its Selector. The work each does is tallied by kind
   capacity ``rate x (t - t_prev)`` since the previous step, the background
   work charged since then (and any debt left from earlier steps) is taken
   first; what it cannot pay is carried as a debt to later steps;
-* **the decision in the making** gets what is left: it is committed once it
-  has received its own work (``Decision.tally()`` priced), and the next
-  decision starts at once. In time: started at ``t0``, it is done at
-  ``t0 + price / rate`` plus ``paid / rate`` for every unit of background
-  work paid while it waited -- with no background work, exactly the model of
-  a Selector-only charge (``done = t + work / rate``).
+* **the decision in the making** gets its share of the capacity, and is
+  committed once it has received its own work (``Decision.tally()``
+  priced); the next decision starts at once. How the capacity is split
+  when the two together want more than there is, is the declared
+  ``schedule`` (:data:`~mapfocus.lang.compute.SCHEDULES`):
+
+  - ``shared`` (the default): the background and the deliberation are two
+    threads of equal priority, as an operating system runs them: each gets
+    at least half of the capacity, and what one does not need the other
+    gets. A decision is then at most twice as slow as on an idle processor,
+    never starved; what the background cannot be given is carried as a
+    debt (its lateness is not simulated: the focused map stays current);
+  - ``priority``: the background is paid first, the debt included, and the
+    decision gets what is left -- a robot whose background work outgrows
+    its processor never decides again.
+
+  With no background work either way is the Selector-only model
+  (``done = t + work / rate``).
 
 The reactive path (range scanners, obstacle avoidance, physics) is never
 counted and never delayed. Everything here is a function of simulated time
@@ -29,7 +41,7 @@ and of counts taken from the meaning of the work, so the fast and the
 reference engines give the same times.
 
 >>> from mapfocus.lang.compute import ComputeCosts, Work
->>> p = Processor(rate=2.0, costs=ComputeCosts(), meter=Work())
+>>> p = Processor(rate=2.0, costs=ComputeCosts(), meter=Work(), schedule="priority")
 >>> p.advance(0.0)                 # the first step: no capacity yet
 >>> p.start(0.0, Work(conditions=3))  # 3 units: done at 1.5 s without load
 1.5
@@ -39,6 +51,17 @@ reference engines give the same times.
 >>> p.meter.messages += 4          # 4 units more by 1.0 s: 1 paid now, 3 owed
 >>> p.advance(1.0); p.done, p.debt
 (2.5, 3.0)
+
+Shared, the same load: each half of the 1 unit of each half second goes to
+either thread while both want it, so the decision is done at 2.0 s:
+
+>>> p = Processor(rate=2.0, costs=ComputeCosts(), meter=Work())
+>>> p.advance(0.0); p.start(0.0, Work(conditions=3))
+1.5
+>>> p.meter.focus_objects += 1; p.advance(0.5); p.done, p.debt
+(1.75, 0.5)
+>>> p.meter.messages += 4; p.advance(1.0); p.done, p.debt
+(2.0, 4.0)
 """
 
 from __future__ import annotations
@@ -69,11 +92,15 @@ class Processor:
     rate: float
     costs: ComputeCosts
     meter: Work | None = None
+    #: How the capacity is split under overload (see the module).
+    schedule: str = "shared"
     #: Background units charged but not yet paid.
     debt: float = 0.0
-    #: When the decision in the making is done, and when it started (None: none).
+    #: When the decision in the making is done if no more background work
+    #: comes, and when it started (None: none); the units it still needs.
     done: float | None = None
     started: float = 0.0
+    remaining: float = 0.0
     #: The work of the decisions started (tallied by kind), and the latency of
     #: those committed.
     decisions: Work = field(default_factory=Work)
@@ -89,11 +116,17 @@ class Processor:
             now = self.meter.copy()
             self.debt += self.costs.price(now.minus(self._seen))
             self._seen = now
-        if self._t is not None and t > self._t and self.debt > 0:
-            paid = min(self.rate * (t - self._t), self.debt)
-            self.debt -= paid
+        if self._t is not None and t > self._t:
+            capacity = self.rate * (t - self._t)
+            wanted = self.remaining if self.done is not None else 0.0
+            if self.schedule == "priority":
+                to_background = min(self.debt, capacity)
+            else:  # shared: at least half each while both want it
+                to_background = min(self.debt, max(capacity / 2, capacity - wanted))
+            self.debt -= to_background
             if self.done is not None:
-                self.done += paid / self.rate
+                self.remaining -= min(wanted, capacity - to_background)
+                self.done = t + self.remaining / self.rate
         self._t = t
 
     def ready(self, t: float) -> bool:
@@ -104,13 +137,14 @@ class Processor:
         """Start a decision of ``work`` at ``t``; the time it is done if no
         background work comes."""
         self.decisions.add(work)
-        self.started, self.done = t, t + self.costs.price(work) / self.rate
+        self.remaining = self.costs.price(work)
+        self.started, self.done = t, t + self.remaining / self.rate
         return self.done
 
     def commit(self, t: float) -> None:
         """The decision in the making is committed at ``t``."""
         self.latencies.append(t - self.started)
-        self.done = None
+        self.done, self.remaining = None, 0.0
 
     def total(self) -> Work:
         """All the work counted: the decisions' and the background's."""

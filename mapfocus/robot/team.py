@@ -226,6 +226,7 @@ class TeamOptions:
     lean: bool = True
     compute_rate: float | None = None
     compute_costs: ComputeCosts = DEFAULT_COSTS
+    compute_schedule: str = "shared"
     #: By robot id: physics steps between two decisions and between two ticks,
     #: and the focuser's period (robots left out: every step, ``focuser_period``).
     control: Mapping[str, tuple[int, int, float]] = field(default_factory=dict, hash=False)
@@ -252,6 +253,7 @@ class TeamOptions:
         return cls(focus_on=scenario.focus.enabled, strength=scenario.focus.strength,
                    exempt=frozenset(scenario.ablation.focus_exempt), avoidance=avoidance,
                    compute_rate=scenario.compute.rate, compute_costs=scenario.compute.costs,
+                   compute_schedule=scenario.compute.schedule,
                    control=control, engine=engine)
 
     def focus_for(self, rules: RuleSet) -> FocusConfig:
@@ -308,8 +310,10 @@ class Team(Generic[W]):
     record: bool = False
     #: Work units per second of every robot's processor (None: free computation).
     compute_rate: float | None = None
-    #: The units each kind of work costs.
+    #: The units each kind of work costs, and how a processor shares its
+    #: capacity under overload (:data:`~mapfocus.lang.compute.SCHEDULES`).
     compute_costs: ComputeCosts = DEFAULT_COSTS
+    compute_schedule: str = "shared"
     #: Each robot's decision in the making: (decision, time it is done if no
     #: more background work comes).
     pending: dict[str, tuple[Decision, float]] = field(default_factory=dict)
@@ -351,7 +355,8 @@ class Team(Generic[W]):
         rates = {rid: (c[0], c[1]) for rid, c in opts.control.items() if rid in members}
         hooks: FaultHooks | None = getattr(world, "fault_hooks", None)
         return cls(world, members, compute_rate=opts.compute_rate,
-                   compute_costs=opts.compute_costs, rates=rates, hooks=hooks)
+                   compute_costs=opts.compute_costs, compute_schedule=opts.compute_schedule,
+                   rates=rates, hooks=hooks)
 
     def step(self) -> list[tuple[str, Decision]]:
         """Sense and focus up to now, decide and tick every robot, move the world;
@@ -395,7 +400,8 @@ class Team(Generic[W]):
         if proc is None or proc.rate != self.compute_rate:
             assert self.compute_rate is not None
             proc = self.processors[rid] = Processor(
-                self.compute_rate, self.compute_costs, self.members[rid].ctx.work)
+                self.compute_rate, self.compute_costs, self.members[rid].ctx.work,
+                self.compute_schedule)
         return proc
 
     def _bounded(self, rid: str, m: Member, t: float, *, deciding: bool = True,
