@@ -34,7 +34,6 @@ DECLARATION = re.compile(r"^\*\*Store:\*\* `(results/[^`]+\.sqlite)`", re.MULTIL
 #: were fixed in docs/experiments.md in prose ("Statistics, fixed in advance",
 #: "Faults and robustness") before they ran, but not with a Store line.
 LEGACY = {
-    "results/foraging.sqlite": "the 8-seed sweep of issue 8, replaced by results/reproduction",
     "results/faults.sqlite": "the robustness table of issue 13",
     "results/faults-stopped.sqlite": "the robustness table of issue 13 at 2400 s",
 }
