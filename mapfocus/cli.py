@@ -919,9 +919,12 @@ def _store_rows(db: str, command: str, content_hash: str | None = None,
 def _cmd_plot(args: argparse.Namespace) -> int:
     from mapfocus.experiments.figures import plot_all
 
-    rows = _store_rows(args.db, "plot")
-    if not rows:
-        return EXIT_USAGE if rows is None else EXIT_INVALID
+    rows: list[dict[str, Any]] = []
+    for db in args.db:  # several stores: each group drawn apart, and the atlas of all
+        got = _store_rows(db, "plot")
+        if not got:
+            return EXIT_USAGE if got is None else EXIT_INVALID
+        rows += got
     for path in plot_all(rows, args.output):
         print(f"wrote {path}")
     return EXIT_OK
@@ -1368,7 +1371,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("plot", help="Fig. 6, Fig. 7 and more from a results DB (PNG and SVG)")
-    p.add_argument("db", metavar="DB", help="a results store written by mapfocus experiment")
+    p.add_argument("db", metavar="DB", nargs="+",
+                   help="results stores written by mapfocus experiment (one or more)")
     p.add_argument("-o", "--output", required=True, metavar="DIR", type=dir_arg)
     p.set_defaults(func=_cmd_plot)
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 import pytest
 
@@ -216,3 +217,17 @@ def test_runs_of_different_regimes_are_never_compared() -> None:
     assert ss[1].label.endswith("background_traffic.rate 20.0")
     assert len(verdict_table(quiet + loud)) > 4
     assert verdict_table(quiet) == []  # one setting: its claims section says it all
+
+
+def test_plot_of_several_groups_draws_the_atlas_of_every_regime(tmp_path: Path) -> None:
+    """Issue 16, point 6: one figure with a row per (group, setting) -- team
+    size x compute rate x load x ... -- beside each group's own figures."""
+    from mapfocus.experiments import figures
+
+    a = synthetic_rows(seed=5, seeds=3, sizes=[2, 3, 4], content_hash="aaaa" * 4)
+    b = synthetic_rows(seed=6, seeds=3, sizes=[2, 3, 4], code_hash="bbbb" * 4,
+                       compute_rates=[None, 5.0])
+    paths = [p.name for p in figures.plot_all(a + b, tmp_path)]
+    assert paths[-2:] == ["advantage_atlas.png", "advantage_atlas.svg"]
+    assert (tmp_path / "advantage_atlas.png").stat().st_size > 0
+    assert figures.advantage_atlas(a, tmp_path / "one") == []  # one group: its own map says it

@@ -72,8 +72,8 @@ from mapfocus.viz.figures import (
     save_figure,
 )
 
-__all__ = ["COLORS", "LABELS", "advantage_map", "fig6", "fig7", "plot_all", "strength_curve",
-           "switches"]
+__all__ = ["COLORS", "LABELS", "advantage_atlas", "advantage_map", "fig6", "fig7", "plot_all",
+           "strength_curve", "switches"]
 
 PathLike = str | os.PathLike[str]
 #: The colour of each focus condition in every figure.
@@ -264,6 +264,50 @@ def _advantage_grid(sets: Sequence[Setting], sizes: Sequence[int],
     return grid
 
 
+def _advantage_figure(sets: Sequence[Setting], ylabels: Sequence[str], out_dir: PathLike,
+                      stem: str, ylabel: str, note: str) -> list[Path]:
+    sizes = sorted({k for s in sets for k in set(by_size(s.on)) & set(by_size(s.off))})
+    maps = [Heatmap(key=field, labels=Labels(f"Focus advantage: {what}", _TEAM_SIZE, ylabel),
+                    values=_advantage_grid(sets, sizes, field),
+                    xticklabels=[str(k) for k in sizes], yticklabels=list(ylabels),
+                    colorbar_label="off − on (s); > 0: focus faster")
+            for field, what in ((COMPLETION, "mission completion"), (FIRST, "first item home"))]
+    return save_figure(diverging_heatmaps(maps, note=note), out_dir, stem)
+
+
+def _setting_label(s: Setting) -> str:
+    return (rate_label(s.compute_rate)
+            + ("" if s.strength is None else f", str. {s.strength:g}")
+            + "".join(f", {k.rpartition('.')[2]} {v}" for k, v in s.regime))
+
+
+def advantage_atlas(rows: Sequence[Row], out_dir: PathLike) -> list[Path]:
+    """The advantage map over every regime of several sweeps at once: a row
+    per (scenario, code) group and un-ablated setting, labelled with its
+    scenario and setting (team size x compute rate x load x ...); the cells
+    as in :func:`advantage_map`. Groups are drawn side by side, never
+    pooled: each row's on and off runs come from one group. [] for one group.
+    """
+    groups = group_rows(rows)
+    if len(groups) < 2:
+        return []
+    sets, labels = [], []
+    for (_, code), rs in groups.items():
+        # the code hash tells apart sweeps of one scenario run at different commits
+        scen = "+".join(sorted({str(r["scenario"]) for r in rs})) + f" @{code[:7]}"
+        for s in settings(rs):
+            if s.on and s.off:
+                sets.append(s)
+                labels.append(f"{scen}: {_setting_label(s)}")
+    if not sets:
+        return []
+    return _advantage_figure(sets, labels, out_dir, "advantage_atlas",
+                             "scenario: compute rate, strength, regime",
+                             "every regime of the stores given; KM restricted means up to each "
+                             "sweep's limit; blue: focus helps, red: focus hurts (tests in the "
+                             "report)")
+
+
 def advantage_map(rows: Sequence[Row], out_dir: PathLike) -> list[Path]:
     """Heatmap of the focus advantage over team size x compute rate (and strength,
     and regime: background traffic, dynamic items...).
@@ -274,23 +318,15 @@ def advantage_map(rows: Sequence[Row], out_dir: PathLike) -> list[Path]:
     sets = [s for s in _base_settings(rows, "advantage_map") if s.on and s.off]
     if not sets:
         return []
-    sizes = sorted({k for s in sets for k in set(by_size(s.on)) & set(by_size(s.off))})
-    ylabels = [rate_label(s.compute_rate)
-               + ("" if s.strength is None else f", str. {s.strength:g}")
-               + "".join(f", {k.rpartition('.')[2]} {v}" for k, v in s.regime) for s in sets]
-    maps = [Heatmap(key=field, labels=Labels(f"Focus advantage: {what}", _TEAM_SIZE,
-                                             "compute rate (work units/s), strength, regime"),
-                    values=_advantage_grid(sets, sizes, field),
-                    xticklabels=[str(k) for k in sizes], yticklabels=ylabels,
-                    colorbar_label="off − on (s); > 0: focus faster")
-            for field, what in ((COMPLETION, "mission completion"), (FIRST, "first item home"))]
-    fig = diverging_heatmaps(maps, note="KM restricted means up to the time limit; blue: focus "
-                             "helps, red: focus hurts (tests in the report)")
-    return save_figure(fig, out_dir, "advantage_map")
+    return _advantage_figure(sets, [_setting_label(s) for s in sets], out_dir,
+                             "advantage_map", "compute rate (work units/s), strength, regime",
+                             "KM restricted means up to the time limit; blue: focus helps, "
+                             "red: focus hurts (tests in the report)")
 
 
 def plot_all(rows: Sequence[Row], out_dir: PathLike) -> list[Path]:
-    """Every figure the rows support; one subdirectory per (content, code) hash group if several."""
+    """Every figure the rows support; one subdirectory per (content, code) hash
+    group if several, and then :func:`advantage_atlas` over them all."""
     rows = list(rows)
     if not rows:
         return []
@@ -302,4 +338,4 @@ def plot_all(rows: Sequence[Row], out_dir: PathLike) -> list[Path]:
             target = target / f"{content[:12]}-{code[:12]}"
         for draw in (fig6, fig7, switches, strength_curve, advantage_map):
             paths += draw(rs, target)
-    return paths
+    return paths + advantage_atlas(rows, out_dir)
