@@ -88,8 +88,11 @@ def test_groups_go_to_their_own_directories(tmp_path: Path) -> None:
     a = synthetic_rows(seed=5, seeds=2, sizes=[2, 3], content_hash="a" * 16)
     b = synthetic_rows(seed=6, seeds=2, sizes=[2, 3], content_hash="b" * 16)
     paths = plots.plot_all(a + b, tmp_path)
-    assert {p.parent.name for p in paths} == {"a" * 12 + "-" + "decade" * 2,
-                                             "b" * 12 + "-" + "decade" * 2}
+    # each group in its own directory; the atlas of both beside them (issue 16)
+    assert {p.parent.name for p in paths if p.parent != tmp_path} == {
+        "a" * 12 + "-" + "decade" * 2, "b" * 12 + "-" + "decade" * 2}
+    assert sorted(p.name for p in paths if p.parent == tmp_path) == [
+        "advantage_atlas.png", "advantage_atlas.svg"]
 
 
 # -- drawing plain numbers ---------------------------------------------------------------------
