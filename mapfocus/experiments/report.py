@@ -651,7 +651,14 @@ def _sizes(ks: Sequence[int]) -> str:
 def _mean_advantage(s: Setting, field: str, sizes: Sequence[int]) -> tuple[float, float]:
     tau = tau_of(list(s.on) + list(s.off))
     adv = _advantage(s.on, s.off, field, tau)
-    d = [adv[k] for k in sizes if k in adv]
+    return _over_sizes(adv, sizes)
+
+
+def _over_sizes(per_size: Mapping[int, tuple[float, float]], sizes: Sequence[int]
+                ) -> tuple[float, float]:
+    """The mean over ``sizes`` of per-size (estimate, variance) pairs and its
+    standard error (the sizes' runs are independent); nan when none is there."""
+    d = [per_size[k] for k in sizes if k in per_size]
     if not d:
         return math.nan, math.nan
     return (float(np.mean([x for x, _ in d])), math.sqrt(sum(v for _, v in d)) / len(d))
@@ -687,11 +694,7 @@ def _contribution(ablated: Setting, base: Setting, field: str,
     """
     tau = tau_of([*ablated.on, *ablated.off, *base.on, *base.off])
     # _advantage(on, off) is RM(off) - RM(on): here RM(ablated on) - RM(base on).
-    per_size = _advantage(base.on, ablated.on, field, tau)
-    d = [per_size[k] for k in sizes if k in per_size]
-    if not d:
-        return math.nan, math.nan
-    return (float(np.mean([x for x, _ in d])), math.sqrt(sum(v for _, v in d)) / len(d))
+    return _over_sizes(_advantage(base.on, ablated.on, field, tau), sizes)
 
 
 def _paired_contribution(ablated: Setting, base: Setting, field: str,
